@@ -1,0 +1,431 @@
+//! One match: the only way to advance a game is `reset(seed)` then `step(actions)`.
+
+use glam::Vec2;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::config::{ConfigError, MatchConfig, RewardMode};
+use crate::fitness::{self, FitnessTracker, GuidelineCounts};
+use crate::formation::home_formation;
+use crate::physics::{self, Ball, Body};
+use crate::sensors::{self, OBS_SIZE};
+
+/// Outputs per player: dash, turn, kick power, kick direction.
+pub const ACTION_SIZE: usize = 4;
+
+/// Names of the 4 outputs, in order.
+pub const ACTION_NAMES: [&str; ACTION_SIZE] = ["dash", "turn", "kick_power", "kick_direction"];
+
+/// Raw action bounds: (low, high) of dash, turn, kick power, kick direction.
+pub const RAW_ACTION_BOUNDS: [(f32, f32); ACTION_SIZE] = [
+    (-100.0, 100.0),
+    (-180.0, 180.0),
+    (0.0, 100.0),
+    (-180.0, 180.0),
+];
+
+/// Team index: 0 = home (attacks +x), 1 = away (attacks -x).
+pub const HOME: usize = 0;
+pub const AWAY: usize = 1;
+
+/// Why a step was rejected. A rejected step changes nothing.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum StepError {
+    #[error("actions have {got} values, expected {expected} ({players} players x 4: dash, turn, kick_power, kick_direction)")]
+    WrongLength {
+        expected: usize,
+        got: usize,
+        players: usize,
+    },
+    #[error(
+        "action of agent {agent} index {index} ({name}) is {value}: actions must be finite numbers"
+    )]
+    NotFinite {
+        agent: String,
+        index: usize,
+        name: &'static str,
+        value: f32,
+    },
+    #[error("the game is over after {cycles} cycles: call reset(seed) before stepping again")]
+    GameOver { cycles: u32 },
+    #[error("match {index} of the batch: {source}")]
+    InBatch {
+        index: usize,
+        #[source]
+        source: Box<StepError>,
+    },
+}
+
+/// What happened in a cycle, for replays and logs.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Event {
+    Kick { cycle: u32, player: usize },
+    Goal { cycle: u32, team: usize },
+    Out { cycle: u32 },
+}
+
+/// The whole physical state of a match: plain data, enough to draw or replay a cycle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MatchState {
+    /// Home players first, then away.
+    pub players: Vec<Body>,
+    pub ball: Ball,
+    /// Cycles played so far.
+    pub cycle: u32,
+    /// Goals of home and away.
+    pub score: [u32; 2],
+}
+
+/// The result of a game (or of the game so far).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GameResult {
+    pub score: [u32; 2],
+    pub fitness: [f64; 2],
+    pub counts: [GuidelineCounts; 2],
+    pub cycles: u32,
+}
+
+impl GameResult {
+    /// 0 home won, 1 away won, None a draw: the higher fitness wins (SPEC 4).
+    pub fn winner(&self) -> Option<usize> {
+        if self.fitness[0] > self.fitness[1] {
+            Some(HOME)
+        } else if self.fitness[1] > self.fitness[0] {
+            Some(AWAY)
+        } else {
+            None
+        }
+    }
+}
+
+/// A game of two teams. Same config, seed and actions: bit-identical observations.
+#[derive(Clone, Debug)]
+pub struct Match {
+    config: MatchConfig,
+    state: MatchState,
+    seed: u64,
+    rng: ChaCha8Rng,
+    tracker: FitnessTracker,
+    checkpoints: Vec<Vec2>,
+    observations: Vec<f32>,
+    rewards: Vec<f32>,
+    events: Vec<Event>,
+    /// Scratch: team of each kicker this cycle.
+    kickers: Vec<usize>,
+}
+
+impl Match {
+    /// A match reset with `seed`. Fails when the config is out of range.
+    pub fn new(config: MatchConfig, seed: u64) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let n = config.num_players();
+        let mut m = Self {
+            checkpoints: fitness::checkpoints(&config.field, config.fitness.coverage_grid),
+            state: MatchState {
+                players: vec![Body::default(); n],
+                ball: Ball::default(),
+                cycle: 0,
+                score: [0, 0],
+            },
+            observations: vec![0.0; n * OBS_SIZE],
+            rewards: vec![0.0; n],
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            seed,
+            tracker: FitnessTracker::default(),
+            events: Vec::new(),
+            kickers: Vec::with_capacity(n),
+            config,
+        };
+        m.reset(seed);
+        Ok(m)
+    }
+
+    pub fn config(&self) -> &MatchConfig {
+        &self.config
+    }
+
+    /// Starts a new game: the formation (jittered when `start_jitter` > 0), ball at the centre.
+    pub fn reset(&mut self, seed: u64) {
+        self.seed = seed;
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = self.config.players_per_team;
+        let formation = home_formation(n, &self.config.field);
+        let jitter = self.config.start_jitter;
+        let players = &mut self.state.players;
+        for (team, sign) in [(0usize, 1.0f32), (1, -1.0)] {
+            for (k, spot) in formation.iter().enumerate() {
+                let mut pos = *spot * sign;
+                if jitter > 0.0 {
+                    pos += Vec2::new(
+                        self.rng.random_range(-jitter..=jitter),
+                        self.rng.random_range(-jitter..=jitter),
+                    );
+                }
+                players[team * n + k] = Body {
+                    pos,
+                    vel: Vec2::ZERO,
+                    dir: if team == 0 { 0.0 } else { -180.0 },
+                };
+            }
+        }
+        self.state.ball = Ball::default();
+        self.state.cycle = 0;
+        self.state.score = [0, 0];
+        self.tracker = FitnessTracker::default();
+        self.rewards.fill(0.0);
+        self.events.clear();
+        self.observe();
+    }
+
+    /// The seed of the current game.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    pub fn state(&self) -> &MatchState {
+        &self.state
+    }
+
+    /// Puts the match into a constructed state (tests, replays, curricula) and
+    /// recomputes the observations. The fitness counts are kept.
+    pub fn set_state(&mut self, state: MatchState) -> Result<(), ConfigError> {
+        if state.players.len() != self.config.num_players() {
+            return Err(ConfigError::new(
+                "state.players",
+                state.players.len().to_string(),
+                &format!(
+                    "{} bodies (2 x players_per_team)",
+                    self.config.num_players()
+                ),
+            ));
+        }
+        self.state = state;
+        self.observe();
+        Ok(())
+    }
+
+    /// Observations of all players, num_players x 13, home first.
+    pub fn observations(&self) -> &[f32] {
+        &self.observations
+    }
+
+    /// Rewards of the last step, one per player (see `RewardMode`).
+    pub fn rewards(&self) -> &[f32] {
+        &self.rewards
+    }
+
+    /// Events of the last step.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    pub fn cycle(&self) -> u32 {
+        self.state.cycle
+    }
+
+    /// The final whistle has blown.
+    pub fn is_over(&self) -> bool {
+        self.state.cycle >= self.config.max_cycles
+    }
+
+    pub fn result(&self) -> GameResult {
+        GameResult {
+            score: self.state.score,
+            fitness: self.tracker.fitness(&self.config.fitness),
+            counts: self.tracker.counts,
+            cycles: self.state.cycle,
+        }
+    }
+
+    /// Checks a step's actions without touching the match.
+    pub fn validate_actions(&self, actions: &[f32]) -> Result<(), StepError> {
+        let players = self.config.num_players();
+        if self.is_over() {
+            return Err(StepError::GameOver {
+                cycles: self.state.cycle,
+            });
+        }
+        if actions.len() != players * ACTION_SIZE {
+            return Err(StepError::WrongLength {
+                expected: players * ACTION_SIZE,
+                got: actions.len(),
+                players,
+            });
+        }
+        if let Some(pos) = actions.iter().position(|a| !a.is_finite()) {
+            let index = pos % ACTION_SIZE;
+            return Err(StepError::NotFinite {
+                agent: self.config.agent_name(pos / ACTION_SIZE),
+                index,
+                name: ACTION_NAMES[index],
+                value: actions[pos],
+            });
+        }
+        Ok(())
+    }
+
+    /// Plays one cycle. `actions` holds num_players x 4 values in match order
+    /// (raw units, or [-1,1] when `normalize`). Out-of-range finite values are
+    /// clamped; NaN, infinity, a wrong length or a step after the final whistle
+    /// are rejected and leave the match unchanged.
+    pub fn step(&mut self, actions: &[f32]) -> Result<(), StepError> {
+        self.validate_actions(actions)?;
+        self.advance(actions);
+        Ok(())
+    }
+
+    /// The cycle itself, on validated actions.
+    fn advance(&mut self, actions: &[f32]) {
+        let cfg = &self.config;
+        let p = &cfg.physics;
+        let n = cfg.players_per_team;
+        let before = self.tracker.fitness(&cfg.fitness);
+        let score_before = self.state.score;
+        self.events.clear();
+        self.kickers.clear();
+        let cycle = self.state.cycle + 1;
+
+        // Turn, dash, kick (kicks use positions at the start of the cycle).
+        let mut kick_total = Vec2::ZERO;
+        let ball = self.state.ball;
+        for (i, (body, a)) in self
+            .state
+            .players
+            .iter_mut()
+            .zip(actions.chunks_exact(ACTION_SIZE))
+            .enumerate()
+        {
+            let [dash, turn, power, direction] = raw_action(a, cfg.normalize);
+            physics::turn(body, turn, p);
+            physics::dash(body, dash, p);
+            if let Some(acc) = physics::kick_accel(body, &ball, power, direction, p) {
+                kick_total += acc;
+                self.kickers.push(usize::from(i >= n));
+                self.events.push(Event::Kick { cycle, player: i });
+            }
+        }
+        physics::accelerate_ball(&mut self.state.ball, kick_total, p);
+        self.tracker.record_kicks(&self.kickers, &cfg.fitness);
+
+        // Move and decay, with the optional rcssserver noise.
+        let hx = cfg.field.half_length() + cfg.field.player_margin;
+        let hy = cfg.field.half_width() + cfg.field.player_margin;
+        for body in &mut self.state.players {
+            if cfg.noise {
+                body.vel += noise(&mut self.rng, body.vel, p.player_rand);
+            }
+            physics::move_and_decay(&mut body.pos, &mut body.vel, p.player_decay);
+            // Held inside the margin: stop against the invisible wall.
+            if body.pos.x.abs() > hx {
+                body.pos.x = body.pos.x.clamp(-hx, hx);
+                body.vel.x = 0.0;
+            }
+            if body.pos.y.abs() > hy {
+                body.pos.y = body.pos.y.clamp(-hy, hy);
+                body.vel.y = 0.0;
+            }
+        }
+        let ball = &mut self.state.ball;
+        if cfg.noise {
+            ball.vel += noise(&mut self.rng, ball.vel, p.ball_rand);
+        }
+        let from = ball.pos;
+        physics::move_and_decay(&mut ball.pos, &mut ball.vel, p.ball_decay);
+
+        // Goal or out: the ball goes back to the centre at rest.
+        match crate::rules::ball_exit(from, ball.pos, &cfg.field) {
+            crate::rules::Exit::None => {}
+            crate::rules::Exit::Goal(team) => {
+                self.state.score[team] += 1;
+                self.tracker.record_goal(team);
+                self.events.push(Event::Goal { cycle, team });
+                *ball = Ball::default();
+            }
+            crate::rules::Exit::Out => {
+                self.tracker.record_out();
+                self.events.push(Event::Out { cycle });
+                *ball = Ball::default();
+            }
+        }
+        self.state.cycle = cycle;
+
+        // Fitness sampling.
+        let w = &cfg.fitness;
+        let (home, away) = self.state.players.split_at(n);
+        if cycle % w.coverage_every == 0 {
+            let got = fitness::coverage(home, away, &self.checkpoints);
+            self.tracker.counts[0].coverage += got[0];
+            self.tracker.counts[1].coverage += got[1];
+        }
+        if cycle % w.near_ball_every == 0 {
+            if let Some(team) = fitness::near_ball(home, away, &self.state.ball) {
+                self.tracker.counts[team].near_ball += 1;
+            }
+        }
+        if cycle % w.ball_towards_goal_every == 0 {
+            if let Some(team) = fitness::ball_towards_goal(&self.state.ball, &cfg.field) {
+                self.tracker.counts[team].ball_towards_goal += 1;
+            }
+        }
+
+        // Rewards.
+        let after = self.tracker.fitness(w);
+        let gain = [
+            ((after[0] - before[0]) / w.goal_weight) as f32,
+            ((after[1] - before[1]) / w.goal_weight) as f32,
+        ];
+        let team_reward = match cfg.reward_mode {
+            RewardMode::Fitness => gain,
+            RewardMode::ZeroSum => [gain[0] - gain[1], gain[1] - gain[0]],
+            RewardMode::Goals => {
+                let scored = [
+                    (self.state.score[0] - score_before[0]) as f32,
+                    (self.state.score[1] - score_before[1]) as f32,
+                ];
+                [scored[0] - scored[1], scored[1] - scored[0]]
+            }
+        };
+        let (home_r, away_r) = self.rewards.split_at_mut(n);
+        home_r.fill(team_reward[0]);
+        away_r.fill(team_reward[1]);
+
+        self.observe();
+    }
+
+    fn observe(&mut self) {
+        sensors::observe_all(
+            &self.config,
+            &self.state.players,
+            &self.state.ball,
+            &mut self.observations,
+        );
+    }
+}
+
+/// Converts one agent's 4 values to raw units (clamping happens in the physics).
+#[inline]
+pub fn raw_action(a: &[f32], normalized: bool) -> [f32; 4] {
+    if normalized {
+        let c = |v: f32| v.clamp(-1.0, 1.0);
+        [
+            c(a[0]) * 100.0,
+            c(a[1]) * 180.0,
+            (c(a[2]) + 1.0) * 50.0,
+            c(a[3]) * 180.0,
+        ]
+    } else {
+        [a[0], a[1], a[2], a[3]]
+    }
+}
+
+/// rcssserver movement noise: each component uniform in +-rand * speed.
+fn noise(rng: &mut ChaCha8Rng, vel: Vec2, rand: f32) -> Vec2 {
+    let r = rand * vel.length();
+    if r <= 0.0 {
+        return Vec2::ZERO;
+    }
+    Vec2::new(rng.random_range(-r..=r), rng.random_range(-r..=r))
+}

@@ -1,0 +1,39 @@
+//! sos-soccer: the robot soccer simulator of "Evolutionary Methods in
+//! Self-organizing System Design" (Fehervari and Elmenreich).
+//!
+//! Two teams of 11 (1..=30) players on a 105 x 68 field, one rcssserver cycle
+//! of physics per step, 13 egocentric inputs and 4 outputs per player, and the
+//! paper's step-by-step fitness. [`Match`] is one game, [`MatchBatch`] many
+//! games stepped together in contiguous buffers. Both are pure functions of
+//! (config, seed, actions).
+//!
+//! ```
+//! use sos_soccer::{Match, MatchConfig, ACTION_SIZE};
+//! let mut game = Match::new(MatchConfig::default(), 7).unwrap();
+//! let actions = vec![0.0; game.config().num_players() * ACTION_SIZE];
+//! while !game.is_over() {
+//!     game.step(&actions).unwrap();
+//! }
+//! assert_eq!(game.result().score, [0, 0]);
+//! ```
+
+pub mod batch;
+pub mod config;
+pub mod fitness;
+pub mod formation;
+pub mod game;
+pub mod geometry;
+pub mod physics;
+pub mod rules;
+pub mod sensors;
+
+pub use batch::MatchBatch;
+pub use config::{ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode};
+pub use fitness::GuidelineCounts;
+pub use game::{
+    Event, GameResult, Match, MatchState, StepError, ACTION_NAMES, ACTION_SIZE, AWAY, HOME,
+    RAW_ACTION_BOUNDS,
+};
+pub use glam::Vec2;
+pub use physics::{Ball, Body};
+pub use sensors::{OBS_NAMES, OBS_SIZE};
