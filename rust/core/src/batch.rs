@@ -109,13 +109,49 @@ impl MatchBatch {
     /// Every match's actions are checked first: one bad value rejects the whole
     /// batch step and no match moves.
     pub fn step(&mut self, actions: &[f32]) -> Result<(), StepError> {
-        let per = self.players() * ACTION_SIZE;
-        if actions.len() != per * self.len() {
+        let mut observations = std::mem::take(&mut self.observations);
+        let mut rewards = std::mem::take(&mut self.rewards);
+        let mut over = std::mem::take(&mut self.over);
+        let result = self.step_into(actions, &mut observations, &mut rewards, &mut over);
+        self.observations = observations;
+        self.rewards = rewards;
+        self.over = over;
+        result
+    }
+
+    /// Like [`MatchBatch::step`], but writes observations (matches x players x 13),
+    /// rewards (matches x players) and the final-whistle flags (matches) straight
+    /// into the caller's buffers, e.g. numpy arrays, with no copy in between.
+    /// The batch's own buffers are not updated.
+    pub fn step_into(
+        &mut self,
+        actions: &[f32],
+        observations: &mut [f32],
+        rewards: &mut [f32],
+        over: &mut [bool],
+    ) -> Result<(), StepError> {
+        let players = self.players();
+        let per = players * ACTION_SIZE;
+        let n = self.len();
+        if actions.len() != per * n {
             return Err(StepError::WrongLength {
-                expected: per * self.len(),
+                expected: per * n,
                 got: actions.len(),
-                players: self.players() * self.len(),
+                players: players * n,
             });
+        }
+        for (name, got, expected) in [
+            ("observations", observations.len(), n * players * OBS_SIZE),
+            ("rewards", rewards.len(), n * players),
+            ("over", over.len(), n),
+        ] {
+            if got != expected {
+                return Err(StepError::WrongBuffer {
+                    name,
+                    got,
+                    expected,
+                });
+            }
         }
         for (index, (m, a)) in self
             .matches
@@ -128,14 +164,13 @@ impl MatchBatch {
                 source: Box::new(e),
             })?;
         }
-        let players = self.players();
         self.matches
             .par_iter_mut()
             .with_min_len(MIN_MATCHES_PER_TASK)
             .zip(actions.par_chunks_exact(per))
-            .zip(self.observations.par_chunks_exact_mut(players * OBS_SIZE))
-            .zip(self.rewards.par_chunks_exact_mut(players))
-            .zip(self.over.par_iter_mut())
+            .zip(observations.par_chunks_exact_mut(players * OBS_SIZE))
+            .zip(rewards.par_chunks_exact_mut(players))
+            .zip(over.par_iter_mut())
             .for_each(|((((m, a), obs), rew), over)| {
                 m.step(a).expect("actions were validated above");
                 obs.copy_from_slice(m.observations());

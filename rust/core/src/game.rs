@@ -50,6 +50,12 @@ pub enum StepError {
     },
     #[error("the game is over after {cycles} cycles: call reset(seed) before stepping again")]
     GameOver { cycles: u32 },
+    #[error("output buffer `{name}` has {got} values, expected {expected}")]
+    WrongBuffer {
+        name: &'static str,
+        got: usize,
+        expected: usize,
+    },
     #[error("match {index} of the batch: {source}")]
     InBatch {
         index: usize,

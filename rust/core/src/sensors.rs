@@ -179,3 +179,240 @@ pub fn normalize_row(row: &mut [f32], max_distance: f32) {
         };
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::index::*;
+    use super::*;
+    use crate::geometry::unit_from_degrees;
+
+    fn config(n: usize) -> MatchConfig {
+        MatchConfig {
+            players_per_team: n,
+            ..Default::default()
+        }
+    }
+
+    fn body(x: f32, y: f32, dir: f32) -> Body {
+        Body {
+            pos: Vec2::new(x, y),
+            vel: Vec2::ZERO,
+            dir,
+        }
+    }
+
+    fn observe(cfg: &MatchConfig, players: &[Body], ball: Vec2) -> Vec<f32> {
+        let mut out = vec![0.0; players.len() * OBS_SIZE];
+        observe_all(
+            cfg,
+            players,
+            &Ball {
+                pos: ball,
+                vel: Vec2::ZERO,
+            },
+            &mut out,
+        );
+        out
+    }
+
+    #[test]
+    fn ball_distance_and_direction() {
+        let cfg = config(1);
+        let players = [body(0.0, 0.0, 90.0), body(30.0, 0.0, 0.0)];
+        let obs = observe(&cfg, &players, Vec2::new(0.0, -10.0));
+        assert!((obs[BALL_DISTANCE] - 10.0).abs() < 1e-5);
+        // Facing +y, the ball at -y is straight behind: -180 (the range is half-open).
+        assert!((obs[BALL_DIRECTION] + 180.0).abs() < 1e-4);
+        let obs = observe(&cfg, &players, Vec2::new(-5.0, 0.0));
+        assert!(
+            (obs[BALL_DIRECTION] - 90.0).abs() < 1e-4,
+            "left of the body is positive"
+        );
+        let far = observe(
+            &cfg,
+            &[body(-52.0, -34.0, 0.0), body(0.0, 0.0, 0.0)],
+            Vec2::new(57.0, 38.0),
+        );
+        assert!((far[BALL_DISTANCE] - 140.0).abs() > 0.0 && far[BALL_DISTANCE] <= 140.0);
+    }
+
+    #[test]
+    fn three_sector_boundaries() {
+        // Observer at the origin facing +x; one teammate placed at a given angle, 10 m away.
+        let cfg = config(2);
+        let read = |angle: f32| {
+            let at = unit_from_degrees(angle) * 10.0;
+            let players = [
+                body(0.0, 0.0, 0.0),
+                body(at.x, at.y, 0.0),
+                body(40.0, 30.0, 0.0),
+                body(40.0, -30.0, 0.0),
+            ];
+            let obs = observe(&cfg, &players, Vec2::new(0.0, -20.0));
+            [
+                obs[TEAMMATE_SECTOR_1],
+                obs[TEAMMATE_SECTOR_2],
+                obs[TEAMMATE_SECTOR_3],
+            ]
+        };
+        let d = 140.0;
+        let e = 0.01;
+        assert_eq!(read(-45.0 - e), [d, d, d], "beyond -45: unseen");
+        assert!(
+            (read(-45.0 + e)[0] - 10.0).abs() < 1e-4,
+            "just inside -45: sector 1"
+        );
+        assert!(
+            (read(-15.0 - e)[0] - 10.0).abs() < 1e-4,
+            "below -15: sector 1"
+        );
+        assert!(
+            (read(-15.0 + e)[1] - 10.0).abs() < 1e-4,
+            "above -15: sector 2"
+        );
+        assert!((read(0.0)[1] - 10.0).abs() < 1e-4);
+        assert!(
+            (read(15.0 - e)[1] - 10.0).abs() < 1e-4,
+            "below 15: sector 2"
+        );
+        assert!(
+            (read(15.0 + e)[2] - 10.0).abs() < 1e-4,
+            "above 15: sector 3"
+        );
+        assert!(
+            (read(45.0 - e)[2] - 10.0).abs() < 1e-4,
+            "just inside 45: sector 3"
+        );
+        assert_eq!(read(45.0 + e), [d, d, d], "beyond 45: unseen");
+        assert_eq!(read(180.0 - 1.0), [d, d, d], "behind: unseen");
+        // The nearest of several counts, teammates and opponents apart.
+        let players = [
+            body(0.0, 0.0, 0.0),
+            body(20.0, 0.0, 0.0),
+            body(8.0, 0.5, 0.0),
+            body(5.0, 0.0, 0.0),
+        ];
+        let obs = observe(&cfg, &players, Vec2::ZERO);
+        assert!((obs[TEAMMATE_SECTOR_2] - 20.0).abs() < 1e-4);
+        assert!((obs[OPPONENT_SECTOR_2] - 5.0).abs() < 1e-4);
+        assert_eq!(obs[OPPONENT_SECTOR_1], 140.0);
+    }
+
+    #[test]
+    fn border_crossings_zero_one_two_and_farthest_distance() {
+        let cfg = config(1);
+        let row = |x: f32, y: f32, dir: f32| {
+            let obs = observe(&cfg, &[body(x, y, dir), body(0.0, 30.0, 0.0)], Vec2::ZERO);
+            (obs[BORDERS_SEEN], obs[BORDER_DISTANCE])
+        };
+        // Inside: one crossing, the distance to the border straight ahead.
+        let (c, d) = row(0.0, 0.0, 0.0);
+        assert_eq!(c, 1.0);
+        assert!((d - 52.5).abs() < 1e-4);
+        let (c, d) = row(10.0, 0.0, 90.0);
+        assert_eq!(c, 1.0);
+        assert!((d - 34.0).abs() < 1e-4);
+        // Out behind the +x goal line looking away: none, distance 0.
+        assert_eq!(row(55.0, 0.0, 0.0), (0.0, 0.0));
+        // Out looking in: two crossings, the farthest is the far goal line.
+        let (c, d) = row(55.0, 0.0, -180.0);
+        assert_eq!(c, 2.0);
+        assert!((d - 107.5).abs() < 1e-3);
+        // Out beside the field looking across it at 45 degrees: enters at y=-34, leaves at x=52.5.
+        let (c, d) = row(0.0, -36.0, 45.0);
+        assert_eq!(c, 2.0);
+        assert!((d - 52.5 * 2f32.sqrt()).abs() < 1e-3);
+        // Out looking past the field: none.
+        assert_eq!(row(0.0, -36.0, 0.0), (0.0, 0.0));
+    }
+
+    #[test]
+    fn goal_distances_and_directions_for_both_teams() {
+        let cfg = config(1);
+        let players = [body(-40.0, 10.0, 0.0), body(40.0, -10.0, -180.0)];
+        let obs = observe(&cfg, &players, Vec2::ZERO);
+        let (home, away) = obs.split_at(OBS_SIZE);
+        assert!((home[OWN_GOAL_DISTANCE] - (12.5f32.powi(2) + 100.0).sqrt()).abs() < 1e-4);
+        assert!((home[OPPONENT_GOAL_DISTANCE] - (92.5f32.powi(2) + 100.0).sqrt()).abs() < 1e-4);
+        let expected = (-10.0f32).atan2(92.5).to_degrees();
+        assert!((home[OPPONENT_GOAL_DIRECTION] - expected).abs() < 1e-3);
+        // Away sees the mirrored situation exactly as home sees its own.
+        for k in 0..OBS_SIZE {
+            assert!(
+                (home[k] - away[k]).abs() < 1e-3,
+                "input {k}: home {} away {}",
+                home[k],
+                away[k]
+            );
+        }
+    }
+
+    #[test]
+    fn egocentric_symmetry_of_a_whole_mirrored_field() {
+        // Any situation mirrored through the centre spot, (x,y) -> (-x,-y), heading + 180,
+        // with the teams swapped, gives every away player the observation of its home twin.
+        let n = 5;
+        let cfg = config(n);
+        let mut players = Vec::new();
+        for k in 0..n {
+            let f = k as f32;
+            players.push(body(-30.0 + 11.0 * f, -20.0 + 7.3 * f, -150.0 + 61.0 * f));
+        }
+        for k in 0..n {
+            let h = players[k];
+            players.push(body(
+                -h.pos.x,
+                -h.pos.y,
+                crate::geometry::wrap_degrees(h.dir + 180.0),
+            ));
+        }
+        // With the ball on the centre spot the field is its own mirror: twins see the same.
+        let centred = observe(&cfg, &players, Vec2::ZERO);
+        for k in 0..n * OBS_SIZE {
+            assert!(
+                (centred[k] - centred[n * OBS_SIZE + k]).abs() < 2e-3,
+                "home/away twin differ at {k}"
+            );
+        }
+        let obs = observe(&cfg, &players, Vec2::new(7.0, -3.0));
+        let mirrored = {
+            let mut swapped: Vec<Body> = players[n..].to_vec();
+            swapped.extend_from_slice(&players[..n]);
+            for b in &mut swapped {
+                b.pos = -b.pos;
+                b.dir = crate::geometry::wrap_degrees(b.dir + 180.0);
+            }
+            observe(&cfg, &swapped, Vec2::new(-7.0, 3.0))
+        };
+        // The mirrored, team-swapped field: the away players (now first) see what home saw.
+        for k in 0..2 * n * OBS_SIZE {
+            let twin = (k + n * OBS_SIZE) % (2 * n * OBS_SIZE);
+            assert!(
+                (obs[k] - mirrored[twin]).abs() < 2e-3,
+                "mirror differs at {k}"
+            );
+        }
+    }
+
+    #[test]
+    fn normalized_inputs_stay_in_bounds() {
+        let mut cfg = config(3);
+        cfg.normalize = true;
+        let players: Vec<Body> = (0..6)
+            .map(|k| {
+                body(
+                    -56.0 + 22.0 * k as f32,
+                    38.0 - 15.0 * k as f32,
+                    70.0 * k as f32 - 180.0,
+                )
+            })
+            .collect();
+        let obs = observe(&cfg, &players, Vec2::new(52.0, -33.0));
+        let bounds = normalized_bounds();
+        for row in obs.chunks(OBS_SIZE) {
+            for (v, (lo, hi)) in row.iter().zip(bounds) {
+                assert!(*v >= lo && *v <= hi, "{v} outside [{lo}, {hi}]");
+            }
+        }
+    }
+}
