@@ -361,17 +361,17 @@ impl Match {
         // Fitness sampling.
         let w = &cfg.fitness;
         let (home, away) = self.state.players.split_at(n);
-        if cycle % w.coverage_every == 0 {
+        if cycle.is_multiple_of(w.coverage_every) {
             let got = fitness::coverage(home, away, &self.checkpoints);
             self.tracker.counts[0].coverage += got[0];
             self.tracker.counts[1].coverage += got[1];
         }
-        if cycle % w.near_ball_every == 0 {
+        if cycle.is_multiple_of(w.near_ball_every) {
             if let Some(team) = fitness::near_ball(home, away, &self.state.ball) {
                 self.tracker.counts[team].near_ball += 1;
             }
         }
-        if cycle % w.ball_towards_goal_every == 0 {
+        if cycle.is_multiple_of(w.ball_towards_goal_every) {
             if let Some(team) = fitness::ball_towards_goal(&self.state.ball, &cfg.field) {
                 self.tracker.counts[team].ball_towards_goal += 1;
             }

@@ -385,10 +385,10 @@ mod tests {
             observe(&cfg, &swapped, Vec2::new(-7.0, 3.0))
         };
         // The mirrored, team-swapped field: the away players (now first) see what home saw.
-        for k in 0..2 * n * OBS_SIZE {
+        for (k, value) in obs.iter().enumerate() {
             let twin = (k + n * OBS_SIZE) % (2 * n * OBS_SIZE);
             assert!(
-                (obs[k] - mirrored[twin]).abs() < 2e-3,
+                (value - mirrored[twin]).abs() < 2e-3,
                 "mirror differs at {k}"
             );
         }

@@ -199,7 +199,7 @@ fn deterministic_and_noise_depends_on_seed() {
     // A chasing game actually plays: kicks, coverage, ball samples.
     let r = &a.2;
     assert!(r.counts[0].kicks + r.counts[1].kicks > 0);
-    assert_eq!(r.counts[0].coverage + r.counts[1].coverage <= 64 * 12, true);
+    assert!(r.counts[0].coverage + r.counts[1].coverage <= 64 * 12);
 }
 
 #[test]

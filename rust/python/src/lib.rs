@@ -1,5 +1,236 @@
+//! The thin pyo3 layer over the `sos-soccer` core: module `sos_soccer_env._core`.
+//!
+//! Everything of substance lives in the core crate. This file only converts:
+//! numpy buffers in and out (no copies: the simulator writes straight into
+//! arrays the caller allocated), core errors into `ValueError`, and a Rust
+//! panic, should one ever happen, into a `RuntimeError` instead of an abort.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use numpy::{PyReadonlyArrayDyn, PyReadwriteArrayDyn};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use sos_soccer::{sensors, MatchBatch, MatchConfig, ACTION_NAMES, OBS_NAMES, OBS_SIZE};
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Runs `f`, turning a panic into a Python RuntimeError.
+fn guarded<T>(what: &str, f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(result) => result,
+        Err(panic) => {
+            let msg = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("unknown panic");
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in {what}: {msg} (please report this)"
+            )))
+        }
+    }
+}
+
+fn contiguous<'a>(
+    name: &str,
+    slice: Result<&'a [f32], numpy::NotContiguousError>,
+) -> PyResult<&'a [f32]> {
+    slice.map_err(|_| {
+        PyValueError::new_err(format!("`{name}` must be a C-contiguous float32 array"))
+    })
+}
+
+/// A batch of matches of one config, stepped together (one match for the
+/// ParallelEnv, many for vector envs). Buffers are (matches, players, ...).
+#[pyclass(module = "sos_soccer_env._core")]
+struct Batch {
+    inner: MatchBatch,
+}
+
+#[pymethods]
+impl Batch {
+    /// `config_json`: a JSON object of MatchConfig fields (missing ones take defaults).
+    #[new]
+    fn new(config_json: &str, seeds: Vec<u64>) -> PyResult<Self> {
+        guarded("Batch()", || {
+            let config = MatchConfig::from_json(config_json).map_err(value_error)?;
+            Ok(Self {
+                inner: MatchBatch::new(config, &seeds).map_err(value_error)?,
+            })
+        })
+    }
+
+    #[getter]
+    fn num_matches(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// Players per match, both teams.
+    #[getter]
+    fn num_players(&self) -> usize {
+        self.inner.players()
+    }
+
+    /// The validated config, as JSON with every field.
+    #[getter]
+    fn config_json(&self) -> String {
+        self.inner.config().to_json()
+    }
+
+    fn reset(&mut self, seeds: Vec<u64>) -> PyResult<()> {
+        guarded("Batch.reset", || {
+            self.inner.reset(&seeds).map_err(value_error)
+        })
+    }
+
+    fn reset_one(&mut self, index: usize, seed: u64) -> PyResult<()> {
+        guarded("Batch.reset_one", || {
+            self.inner.reset_one(index, seed).map_err(value_error)
+        })
+    }
+
+    /// Steps every match. Writes observations (float32, matches x players x 13),
+    /// rewards (float32, matches x players) and over (bool, matches) in place.
+    /// Releases the GIL while the matches play. A rejected step changes nothing.
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: PyReadonlyArrayDyn<'_, f32>,
+        mut observations: PyReadwriteArrayDyn<'_, f32>,
+        mut rewards: PyReadwriteArrayDyn<'_, f32>,
+        mut over: PyReadwriteArrayDyn<'_, bool>,
+    ) -> PyResult<()> {
+        let actions = contiguous("actions", actions.as_slice())?;
+        let obs = observations.as_slice_mut().map_err(|_| {
+            PyValueError::new_err("`observations` must be a C-contiguous float32 array")
+        })?;
+        let rew = rewards
+            .as_slice_mut()
+            .map_err(|_| PyValueError::new_err("`rewards` must be a C-contiguous float32 array"))?;
+        let over = over
+            .as_slice_mut()
+            .map_err(|_| PyValueError::new_err("`over` must be a C-contiguous bool array"))?;
+        let inner = &mut self.inner;
+        py.allow_threads(|| {
+            guarded("Batch.step", || {
+                inner
+                    .step_into(actions, obs, rew, over)
+                    .map_err(value_error)
+            })
+        })
+    }
+
+    /// Copies the current observations of every match into `out` (matches x players x 13).
+    fn observations_into(&self, mut out: PyReadwriteArrayDyn<'_, f32>) -> PyResult<()> {
+        let out = out
+            .as_slice_mut()
+            .map_err(|_| PyValueError::new_err("`out` must be a C-contiguous float32 array"))?;
+        let per = self.inner.players() * OBS_SIZE;
+        if out.len() != per * self.inner.len() {
+            return Err(PyValueError::new_err(format!(
+                "`out` has {} values, expected {}",
+                out.len(),
+                per * self.inner.len()
+            )));
+        }
+        for (m, chunk) in self.inner.matches().iter().zip(out.chunks_exact_mut(per)) {
+            chunk.copy_from_slice(m.observations());
+        }
+        Ok(())
+    }
+
+    /// The game result so far of match `index` as JSON: score, fitness, guideline counts, cycles.
+    fn result_json(&self, index: usize) -> PyResult<String> {
+        let m = self.match_at(index)?;
+        serde_json::to_string(&m.result()).map_err(value_error)
+    }
+
+    /// The physical state of match `index` as JSON: players (pos, vel, dir), ball, cycle, score.
+    fn state_json(&self, index: usize) -> PyResult<String> {
+        let m = self.match_at(index)?;
+        serde_json::to_string(m.state()).map_err(value_error)
+    }
+
+    /// Writes match `index`'s state as floats: players x 5 (x, y, vx, vy, dir) then ball (x, y, vx, vy).
+    fn state_into(&self, index: usize, mut out: PyReadwriteArrayDyn<'_, f32>) -> PyResult<()> {
+        let m = self.match_at(index)?;
+        let out = out
+            .as_slice_mut()
+            .map_err(|_| PyValueError::new_err("`out` must be a C-contiguous float32 array"))?;
+        let s = m.state();
+        let expected = s.players.len() * 5 + 4;
+        if out.len() != expected {
+            return Err(PyValueError::new_err(format!(
+                "`out` has {} values, expected {expected}",
+                out.len()
+            )));
+        }
+        for (b, row) in s.players.iter().zip(out.chunks_exact_mut(5)) {
+            row.copy_from_slice(&[b.pos.x, b.pos.y, b.vel.x, b.vel.y, b.dir]);
+        }
+        let tail = out.len() - 4;
+        out[tail..].copy_from_slice(&[s.ball.pos.x, s.ball.pos.y, s.ball.vel.x, s.ball.vel.y]);
+        Ok(())
+    }
+
+    /// Events (kicks, goals, outs) of match `index`'s last step, as JSON.
+    fn events_json(&self, index: usize) -> PyResult<String> {
+        let m = self.match_at(index)?;
+        serde_json::to_string(m.events()).map_err(value_error)
+    }
+
+    /// Cycles played in match `index`.
+    fn cycle(&self, index: usize) -> PyResult<u32> {
+        Ok(self.match_at(index)?.cycle())
+    }
+}
+
+impl Batch {
+    fn match_at(&self, index: usize) -> PyResult<&sos_soccer::Match> {
+        self.inner.matches().get(index).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "match index {index} out of range: the batch has {}",
+                self.inner.len()
+            ))
+        })
+    }
+}
+
+/// The default MatchConfig as JSON: the single source of every default.
+#[pyfunction]
+fn default_config_json() -> String {
+    MatchConfig::default().to_json()
+}
+
+/// Validates a config JSON and returns it with every field filled in.
+#[pyfunction]
+fn validate_config_json(config_json: &str) -> PyResult<String> {
+    MatchConfig::from_json(config_json)
+        .map(|c| c.to_json())
+        .map_err(value_error)
+}
+
+/// Observation bounds (low, high) per input, raw or normalized, for a given D_MAX.
+#[pyfunction]
+fn observation_bounds(normalize: bool, max_distance: f32) -> Vec<(f32, f32)> {
+    if normalize {
+        sensors::normalized_bounds().to_vec()
+    } else {
+        sensors::raw_bounds(max_distance).to_vec()
+    }
+}
+
 #[pymodule]
-fn _core(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Batch>()?;
+    m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(observation_bounds, m)?)?;
+    m.add("OBS_NAMES", OBS_NAMES.to_vec())?;
+    m.add("ACTION_NAMES", ACTION_NAMES.to_vec())?;
+    m.add("RAW_ACTION_BOUNDS", sos_soccer::RAW_ACTION_BOUNDS.to_vec())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,48 @@
+"""sos-soccer: the robot soccer of "Evolutionary Methods in Self-organizing System Design".
+
+``parallel_env()`` is the PettingZoo ParallelEnv (22 agents), ``env()`` the AEC
+view, ``SoccerTeamEnv`` (gymnasium id ``sos_soccer_env/Team-v0``) one team
+as a single Gymnasium agent against a built-in or given opponent.
+"""
+
+from __future__ import annotations
+
+import gymnasium
+import pettingzoo
+
+from sos_soccer_env import _core
+from sos_soccer_env.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
+from sos_soccer_env.parallel import SoccerParallelEnv, env, parallel_env, raw_env
+from sos_soccer_env.spaces import ACTION_NAMES, OBS_NAMES
+from sos_soccer_env.team_env import SoccerTeamEnv
+
+__version__ = _core.__version__
+
+__all__ = [
+    "ACTION_NAMES",
+    "BOTS",
+    "OBS_NAMES",
+    "ChaseBot",
+    "RandomBot",
+    "SoccerParallelEnv",
+    "SoccerTeamEnv",
+    "StillBot",
+    "env",
+    "make_bot",
+    "parallel_env",
+    "raw_env",
+]
+
+PETTINGZOO_ID = "sos_soccer_env/soccer-v0"
+GYMNASIUM_ID = "sos_soccer_env/Team-v0"
+
+
+def _register() -> None:
+    if PETTINGZOO_ID not in pettingzoo.parallel_registry:
+        pettingzoo.register("parallel", PETTINGZOO_ID, entry_point="sos_soccer_env:parallel_env")
+        pettingzoo.register("aec", PETTINGZOO_ID, entry_point="sos_soccer_env:env")
+    if GYMNASIUM_ID not in gymnasium.registry:
+        gymnasium.register(GYMNASIUM_ID, entry_point="sos_soccer_env.team_env:SoccerTeamEnv")
+
+
+_register()

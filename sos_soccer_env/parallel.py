@@ -1,0 +1,222 @@
+"""The PettingZoo ParallelEnv: 22 agents, one match, stepped in Rust."""
+
+from __future__ import annotations
+
+import functools
+import json
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces as gym_spaces
+from pettingzoo import ParallelEnv
+from pettingzoo.utils import OrderEnforcingWrapper, parallel_to_aec
+
+from sos_soccer_env import _core
+from sos_soccer_env import spaces as soccer_spaces
+from sos_soccer_env.config import build_config
+
+#: Floats per player in ``state()``: x, y, vx, vy, body direction.
+STATE_PER_PLAYER = 5
+
+
+class SoccerParallelEnv(ParallelEnv):
+    """The paper's robot soccer as a PettingZoo ParallelEnv.
+
+    Agents ``home_0..home_{n-1}`` (attacking +x) and ``away_0..away_{n-1}``
+    (attacking -x) each observe the 13 egocentric inputs of the paper's
+    Table 1 and act with ``[dash, turn, kick_power, kick_direction]``.
+    The game ends after ``max_cycles`` cycles (a termination: the match is
+    over). Rewards follow ``reward_mode`` (see the README).
+
+    Options other than ``render_mode`` go to the simulator's MatchConfig:
+    ``max_cycles, players_per_team, normalize, reward_mode, noise,
+    start_jitter, max_distance, cycle_ms`` and the sections ``field``,
+    ``physics`` and ``fitness`` (dicts).
+    """
+
+    metadata = {
+        "name": "sos_soccer_v0",
+        "render_modes": [],
+        "render_fps": 5,
+        "is_parallelizable": True,
+    }
+
+    def __init__(self, render_mode: str | None = None, **options: Any):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode {render_mode!r} is not supported; allowed: None"
+                + "".join(f", {m!r}" for m in self.metadata["render_modes"])
+            )
+        self.render_mode = render_mode
+        self._build(build_config(**options))
+        self._rng = np.random.default_rng()
+        self.agents: list[str] = []
+
+    # -- construction ---------------------------------------------------------------
+
+    def _build(self, config: dict[str, Any]) -> None:
+        self.config = config
+        n = config["players_per_team"]
+        self.players_per_team = n
+        self.possible_agents = [f"home_{i}" for i in range(n)] + [f"away_{i}" for i in range(n)]
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._team = {a: ("home" if i < n else "away") for i, a in enumerate(self.possible_agents)}
+        self._batch = _core.Batch(json.dumps(config), [0])
+        normalize = config["normalize"]
+        obs_space = soccer_spaces.observation_space(normalize, config["max_distance"])
+        act_space = soccer_spaces.action_space(normalize)
+        # One space object per agent, created once (seeding an agent's space is per agent).
+        self.observation_spaces = {a: _copy_box(obs_space) for a in self.possible_agents}
+        self.action_spaces = {a: _copy_box(act_space) for a in self.possible_agents}
+        players = 2 * n
+        self.state_space = gym_spaces.Box(
+            -np.inf, np.inf, (players * STATE_PER_PLAYER + 4 + 3,), np.float32
+        )
+        self._actions = np.zeros((1, players, 4), dtype=np.float32)
+        self._over = np.zeros(1, dtype=bool)
+        self._obs = np.zeros((1, players, soccer_spaces.OBS_SIZE), dtype=np.float32)
+        self._started = False
+
+    @property
+    def max_cycles(self) -> int:
+        return self.config["max_cycles"]
+
+    @max_cycles.setter
+    def max_cycles(self, value: int) -> None:
+        """Takes effect at the next reset."""
+        if value != self.config["max_cycles"]:
+            self._build(build_config(**{**self.config, "max_cycles": value}))
+            self.agents = []
+
+    # -- spaces ---------------------------------------------------------------------
+
+    @functools.cache  # noqa: B019 - spaces are fixed per env
+    def observation_space(self, agent: str) -> gym_spaces.Box:
+        return self.observation_spaces[self._check_agent(agent)]
+
+    @functools.cache  # noqa: B019
+    def action_space(self, agent: str) -> gym_spaces.Box:
+        return self.action_spaces[self._check_agent(agent)]
+
+    def _check_agent(self, agent: str) -> str:
+        if agent not in self._index:
+            raise ValueError(
+                f"unknown agent {agent!r}; agents are {self.possible_agents[0]}..."
+                f"{self.possible_agents[self.players_per_team - 1]} and "
+                f"{self.possible_agents[self.players_per_team]}...{self.possible_agents[-1]}"
+            )
+        return agent
+
+    # -- the game -------------------------------------------------------------------
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+            match_seed = int(seed) & 0xFFFF_FFFF_FFFF_FFFF
+        else:
+            match_seed = int(self._rng.integers(0, 2**63))
+        self._batch.reset([match_seed])
+        self.seed_used = match_seed
+        self.agents = list(self.possible_agents)
+        self._started = True
+        obs = np.empty((1, len(self.possible_agents), soccer_spaces.OBS_SIZE), dtype=np.float32)
+        self._batch.observations_into(obs)
+        return self._obs_dict(obs[0]), {a: self._base_info(a) for a in self.agents}
+
+    def step(self, actions: dict[str, Any]):
+        if not self._started:
+            raise ValueError("step() called before reset(): call reset(seed=...) first")
+        if not self.agents:
+            raise ValueError("the game is over (final whistle): call reset() before stepping again")
+        if not isinstance(actions, dict):
+            raise ValueError(
+                f"actions must be a dict of agent name -> action, got {type(actions).__name__}"
+            )
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise ValueError(f"actions missing for agent(s) {missing}; every live agent must act")
+        buf = self._actions[0]
+        for agent, action in actions.items():
+            i = self._index.get(agent)
+            if i is None:
+                self._check_agent(agent)
+            a = np.asarray(action, dtype=np.float32)
+            if a.shape != (4,):
+                raise ValueError(
+                    f"action of agent {agent!r} has shape {a.shape}, expected (4,): "
+                    "[dash, turn, kick_power, kick_direction]"
+                )
+            buf[i] = a
+        obs = np.empty((1, len(self.possible_agents), soccer_spaces.OBS_SIZE), dtype=np.float32)
+        rewards = np.empty((1, len(self.possible_agents)), dtype=np.float32)
+        self._batch.step(self._actions, obs, rewards, self._over)
+        over = bool(self._over[0])
+        obs_d = self._obs_dict(obs[0])
+        rew_d = {a: float(r) for a, r in zip(self.agents, rewards[0])}
+        term_d = dict.fromkeys(self.agents, over)
+        trunc_d = dict.fromkeys(self.agents, False)
+        if over:
+            final = self.result()
+            info_d = {a: {**self._base_info(a), **final} for a in self.agents}
+            self.agents = []
+        else:
+            info_d = {a: self._base_info(a) for a in self.agents}
+        return obs_d, rew_d, term_d, trunc_d, info_d
+
+    def _obs_dict(self, obs: np.ndarray) -> dict[str, np.ndarray]:
+        return dict(zip(self.possible_agents, obs))
+
+    def _base_info(self, agent: str) -> dict[str, Any]:
+        return {"team": self._team[agent]}
+
+    def result(self) -> dict[str, Any]:
+        """Score, fitness and guideline counts of the game so far, by team."""
+        r = json.loads(self._batch.result_json(0))
+        return {
+            "score": {"home": r["score"][0], "away": r["score"][1]},
+            "fitness": {"home": r["fitness"][0], "away": r["fitness"][1]},
+            "guidelines": {"home": r["counts"][0], "away": r["counts"][1]},
+            "cycles": r["cycles"],
+        }
+
+    def state(self) -> np.ndarray:
+        """Global state: (x, y, vx, vy, dir) per player, ball (x, y, vx, vy), cycle, score."""
+        players = len(self.possible_agents)
+        out = np.empty(players * STATE_PER_PLAYER + 4, dtype=np.float32)
+        self._batch.state_into(0, out)
+        r = json.loads(self._batch.result_json(0))
+        tail = np.array([r["cycles"], r["score"][0], r["score"][1]], dtype=np.float32)
+        return np.concatenate([out, tail])
+
+    def physical_state(self) -> dict[str, Any]:
+        """The match state as plain data: players (pos, vel, dir), ball, cycle, score."""
+        return json.loads(self._batch.state_json(0))
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        raise NotImplementedError  # pragma: no cover - no render modes are listed yet
+
+    def close(self) -> None:
+        pass
+
+
+def _copy_box(box: gym_spaces.Box) -> gym_spaces.Box:
+    return gym_spaces.Box(box.low.copy(), box.high.copy(), box.shape, box.dtype)
+
+
+def parallel_env(render_mode: str | None = None, **options: Any) -> SoccerParallelEnv:
+    """The ParallelEnv (see SoccerParallelEnv for the options)."""
+    return SoccerParallelEnv(render_mode=render_mode, **options)
+
+
+def raw_env(render_mode: str | None = None, **options: Any):
+    """The AEC view of the same game: agents act in turn, the match steps once all have acted."""
+    return parallel_to_aec(parallel_env(render_mode=render_mode, **options))
+
+
+def env(render_mode: str | None = None, **options: Any):
+    """The AEC env with PettingZoo's order-enforcing wrapper."""
+    aec = raw_env(render_mode=render_mode, **options)
+    # parallel_to_aec already returns an OrderEnforcingWrapper; do not wrap twice.
+    return aec if isinstance(aec, OrderEnforcingWrapper) else OrderEnforcingWrapper(aec)

@@ -1,0 +1,127 @@
+"""One team as a single Gymnasium agent against a fixed opponent."""
+
+from __future__ import annotations
+
+import inspect
+import json
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from sos_soccer_env import _core
+from sos_soccer_env import spaces as soccer_spaces
+from sos_soccer_env.bots import Bot, make_bot
+from sos_soccer_env.config import build_config
+
+TEAMS = ("home", "away")
+
+
+class SoccerTeamEnv(gym.Env):
+    """The learner controls all players of one team; ``opponent`` plays the other.
+
+    Observation: (players_per_team, 13) float32, the team's players in order.
+    Action: (players_per_team, 4) float32. Reward: the team's reward of the
+    cycle (``reward_mode``), the same for every player, given once. The game
+    ends (terminated) at the final whistle.
+
+    ``opponent`` is a built-in bot name (``"still"``, ``"random"``, ``"chase"``)
+    or any object with ``act(observations) -> actions`` on (players, 13) ->
+    (players, 4) arrays in this env's units, and optionally ``reset()``.
+    """
+
+    metadata = {"render_modes": [], "render_fps": 5}
+
+    def __init__(
+        self,
+        opponent: Any = "chase",
+        team: str = "home",
+        render_mode: str | None = None,
+        **options: Any,
+    ):
+        if render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r} is not supported; allowed: None")
+        if team not in TEAMS:
+            raise ValueError(f"team must be 'home' or 'away', got {team!r}")
+        self.render_mode = render_mode
+        self.config = build_config(**options)
+        normalize = self.config["normalize"]
+        if isinstance(opponent, str):
+            opponent = make_bot(
+                opponent, normalize=normalize, max_distance=self.config["max_distance"]
+            )
+        elif not callable(getattr(opponent, "act", None)):
+            raise ValueError(
+                "opponent must be a bot name ('still', 'random', 'chase') or an object with "
+                f"act(observations) -> actions, got {opponent!r}"
+            )
+        self.opponent = opponent
+        self.team = team
+        n = self.config["players_per_team"]
+        self.players_per_team = n
+        self._mine = slice(0, n) if team == "home" else slice(n, 2 * n)
+        self._theirs = slice(n, 2 * n) if team == "home" else slice(0, n)
+        self._batch = _core.Batch(json.dumps(self.config), [0])
+        self.observation_space = soccer_spaces.observation_space(
+            normalize, self.config["max_distance"], shape=(n,)
+        )
+        self.action_space = soccer_spaces.action_space(normalize, shape=(n,))
+        self._actions = np.zeros((1, 2 * n, 4), dtype=np.float32)
+        self._obs = np.zeros((1, 2 * n, soccer_spaces.OBS_SIZE), dtype=np.float32)
+        self._rewards = np.zeros((1, 2 * n), dtype=np.float32)
+        self._over = np.zeros(1, dtype=bool)
+        self._started = False
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        match_seed = int(self.np_random.integers(0, 2**63))
+        self._batch.reset([match_seed])
+        self._batch.observations_into(self._obs)
+        self._over[0] = False
+        opponent_seed = int(self.np_random.integers(0, 2**63))
+        reset = getattr(self.opponent, "reset", None)
+        if reset is not None:
+            # Seed the opponent too when it takes a seed, so a seeded reset replays the game.
+            if "seed" in inspect.signature(reset).parameters:
+                reset(seed=opponent_seed)
+            else:
+                reset()
+        self._started = True
+        return self._obs[0, self._mine].copy(), {"team": self.team}
+
+    def step(self, action):
+        if not self._started:
+            raise ValueError("step() called before reset(): call reset(seed=...) first")
+        if self._over[0]:
+            raise ValueError("the game is over (final whistle): call reset() before stepping again")
+        a = np.asarray(action, dtype=np.float32)
+        n = self.players_per_team
+        if a.shape != (n, 4):
+            raise ValueError(f"action has shape {a.shape}, expected ({n}, 4): one row per player")
+        theirs = np.asarray(self.opponent.act(self._obs[0, self._theirs]), dtype=np.float32)
+        if theirs.shape != (n, 4):
+            raise ValueError(
+                f"opponent {self.opponent!r} returned shape {theirs.shape}, expected ({n}, 4)"
+            )
+        self._actions[0, self._mine] = a
+        self._actions[0, self._theirs] = theirs
+        obs = np.empty_like(self._obs)
+        self._batch.step(self._actions, obs, self._rewards, self._over)
+        self._obs = obs
+        terminated = bool(self._over[0])
+        reward = float(self._rewards[0, self._mine.start])
+        info: dict[str, Any] = {"team": self.team}
+        if terminated:
+            r = json.loads(self._batch.result_json(0))
+            info.update(
+                score={"home": r["score"][0], "away": r["score"][1]},
+                fitness={"home": r["fitness"][0], "away": r["fitness"][1]},
+                guidelines={"home": r["counts"][0], "away": r["counts"][1]},
+            )
+        return obs[0, self._mine].copy(), reward, terminated, False, info
+
+    def render(self):
+        return None
+
+
+__all__ = ["SoccerTeamEnv", "Bot"]
