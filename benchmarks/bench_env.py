@@ -53,6 +53,16 @@ def bench_aec(steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
+def bench_vector(steps: int, num_envs: int = 64) -> float:
+    env = sos_soccer_env.vector_env(num_envs, copy=False)
+    env.reset(seed=0)
+    fixed = np.tile(np.array([60.0, 10.0, 100.0, 0.0], np.float32), (num_envs, 22, 1))
+    start = time.perf_counter()
+    for _ in range(steps):
+        env.step(fixed)
+    return steps * num_envs / (time.perf_counter() - start)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=7)
@@ -63,6 +73,8 @@ def main() -> None:
         ("parallel_env() dict API", bench_parallel, args.steps),
         ("SoccerTeamEnv vs still", bench_team, args.steps),
         ("env() AEC, 22 agent turns", bench_aec, args.steps // 10),
+        ("vector_env(64), copy=False", bench_vector, args.steps // 10),
+        ("vector_env(256), copy=False", lambda s: bench_vector(s, 256), args.steps // 40),
     ]:
         fn(steps // 10)
         rate = statistics.median(fn(steps) for _ in range(args.repeats))

@@ -15,6 +15,7 @@ from sos_soccer_env.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
 from sos_soccer_env.parallel import SoccerParallelEnv, env, parallel_env, raw_env
 from sos_soccer_env.spaces import ACTION_NAMES, OBS_NAMES
 from sos_soccer_env.team_env import SoccerTeamEnv
+from sos_soccer_env.vector import SoccerVectorEnv, vector_env
 
 __version__ = _core.__version__
 
@@ -26,11 +27,13 @@ __all__ = [
     "RandomBot",
     "SoccerParallelEnv",
     "SoccerTeamEnv",
+    "SoccerVectorEnv",
     "StillBot",
     "env",
     "make_bot",
     "parallel_env",
     "raw_env",
+    "vector_env",
 ]
 
 PETTINGZOO_ID = "sos_soccer_env/soccer-v0"

@@ -6,11 +6,45 @@
 use rayon::prelude::*;
 
 use crate::config::{ConfigError, MatchConfig};
-use crate::game::{Match, StepError, ACTION_SIZE};
+use crate::game::{GameResult, Match, StepError, ACTION_SIZE};
 use crate::sensors::OBS_SIZE;
 
 /// Matches per rayon task: one step of one match is only microseconds.
 const MIN_MATCHES_PER_TASK: usize = 4;
+
+/// What a batch does with a match that reached its final whistle (Gymnasium 1.x `AutoresetMode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Autoreset {
+    /// The step after the final whistle resets the match instead of stepping it
+    /// (its actions are ignored; it returns the first observation, reward 0).
+    NextStep,
+    /// The final step resets the match at once: it returns the first observation
+    /// of the next game, and the last one goes to the `final_observations` buffer.
+    SameStep,
+}
+
+/// The seed of a match's next game under autoreset: a SplitMix64 step of the
+/// last seed, so every match runs its own reproducible sequence of games.
+pub fn next_seed(seed: u64) -> u64 {
+    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Caller-owned output buffers of an autoreset step (see [`MatchBatch::step_autoreset_into`]).
+pub struct AutoresetBuffers<'a> {
+    /// matches x players x 13.
+    pub observations: &'a mut [f32],
+    /// matches x players.
+    pub rewards: &'a mut [f32],
+    /// matches: the game ended in this step.
+    pub terminated: &'a mut [bool],
+    /// matches: the match was reset in this step.
+    pub reset: &'a mut [bool],
+    /// matches x players x 13, written only for matches that ended (SameStep mode).
+    pub final_observations: &'a mut [f32],
+}
 
 /// A batch of matches of one config. Buffers are (matches, players, ...) row-major.
 #[derive(Clone, Debug)]
@@ -19,6 +53,8 @@ pub struct MatchBatch {
     observations: Vec<f32>,
     rewards: Vec<f32>,
     over: Vec<bool>,
+    /// Result of each match's most recently finished game (kept across autoresets).
+    finished: Vec<Option<GameResult>>,
 }
 
 impl MatchBatch {
@@ -46,6 +82,7 @@ impl MatchBatch {
             observations: vec![0.0; n * players * OBS_SIZE],
             rewards: vec![0.0; n * players],
             over: vec![false; n],
+            finished: vec![None; n],
         };
         batch.gather();
         Ok(batch)
@@ -178,6 +215,104 @@ impl MatchBatch {
                 *over = m.is_over();
             });
         Ok(())
+    }
+
+    /// Steps every match with Gymnasium-style autoreset, writing into the caller's buffers.
+    /// Matches that are over are reset with [`next_seed`] of their last seed, as `mode` says.
+    /// Actions of a match being reset (NextStep) are ignored, not validated.
+    pub fn step_autoreset_into(
+        &mut self,
+        actions: &[f32],
+        mode: Autoreset,
+        out: AutoresetBuffers<'_>,
+    ) -> Result<(), StepError> {
+        let players = self.players();
+        let per = players * ACTION_SIZE;
+        let n = self.len();
+        let obs_len = players * OBS_SIZE;
+        if actions.len() != per * n {
+            return Err(StepError::WrongLength {
+                expected: per * n,
+                got: actions.len(),
+                players: players * n,
+            });
+        }
+        for (name, got, expected) in [
+            ("observations", out.observations.len(), n * obs_len),
+            ("rewards", out.rewards.len(), n * players),
+            ("terminated", out.terminated.len(), n),
+            ("reset", out.reset.len(), n),
+            (
+                "final_observations",
+                out.final_observations.len(),
+                n * obs_len,
+            ),
+        ] {
+            if got != expected {
+                return Err(StepError::WrongBuffer {
+                    name,
+                    got,
+                    expected,
+                });
+            }
+        }
+        for (index, (m, a)) in self
+            .matches
+            .iter()
+            .zip(actions.chunks_exact(per))
+            .enumerate()
+        {
+            if !m.is_over() {
+                m.validate_actions(a).map_err(|e| StepError::InBatch {
+                    index,
+                    source: Box::new(e),
+                })?;
+            }
+        }
+        self.matches
+            .par_iter_mut()
+            .with_min_len(MIN_MATCHES_PER_TASK)
+            .zip(actions.par_chunks_exact(per))
+            .zip(out.observations.par_chunks_exact_mut(obs_len))
+            .zip(out.final_observations.par_chunks_exact_mut(obs_len))
+            .zip(out.rewards.par_chunks_exact_mut(players))
+            .zip(out.terminated.par_iter_mut().zip(out.reset.par_iter_mut()))
+            .zip(self.finished.par_iter_mut())
+            .for_each(
+                |((((((m, a), obs), final_obs), rew), (terminated, reset)), finished)| {
+                    *terminated = false;
+                    *reset = false;
+                    if m.is_over() {
+                        // NextStep: this call is the reset; SameStep never leaves a match over.
+                        m.reset(next_seed(m.seed()));
+                        *reset = true;
+                        obs.copy_from_slice(m.observations());
+                        rew.fill(0.0);
+                        return;
+                    }
+                    m.step(a).expect("actions were validated above");
+                    rew.copy_from_slice(m.rewards());
+                    *terminated = m.is_over();
+                    if *terminated {
+                        *finished = Some(m.result());
+                    }
+                    if *terminated && mode == Autoreset::SameStep {
+                        final_obs.copy_from_slice(m.observations());
+                        m.reset(next_seed(m.seed()));
+                        *reset = true;
+                    }
+                    obs.copy_from_slice(m.observations());
+                },
+            );
+        for (i, m) in self.matches.iter().enumerate() {
+            self.over[i] = m.is_over();
+        }
+        Ok(())
+    }
+
+    /// The result of match `index`'s most recently finished game under autoreset.
+    pub fn last_result(&self, index: usize) -> Option<&GameResult> {
+        self.finished.get(index).and_then(Option::as_ref)
     }
 
     /// matches x players x 13.

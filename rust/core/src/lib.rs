@@ -27,7 +27,7 @@ pub mod physics;
 pub mod rules;
 pub mod sensors;
 
-pub use batch::MatchBatch;
+pub use batch::{Autoreset, AutoresetBuffers, MatchBatch};
 pub use config::{ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode};
 pub use fitness::GuidelineCounts;
 pub use game::{

@@ -312,3 +312,78 @@ fn batch_equals_single_matches_and_rejects_whole_step() {
     assert_eq!(batch.observations(), &before[..]);
     assert_eq!(batch.matches()[0].cycle(), 50);
 }
+
+#[test]
+fn autoreset_next_step_and_same_step() {
+    use sos_soccer::batch::next_seed;
+    use sos_soccer::{Autoreset, AutoresetBuffers};
+    let cfg = MatchConfig {
+        max_cycles: 3,
+        noise: true,
+        start_jitter: 0.5,
+        ..small(2)
+    };
+    for mode in [Autoreset::NextStep, Autoreset::SameStep] {
+        let mut batch = MatchBatch::new(cfg.clone(), &[1, 2]).unwrap();
+        let (mut obs, mut fin) = (vec![0.0; 2 * 4 * 13], vec![0.0; 2 * 4 * 13]);
+        let mut rew = vec![0.0; 8];
+        let (mut term, mut reset) = (vec![false; 2], vec![false; 2]);
+        let actions = vec![40.0; 2 * 4 * 4];
+        let mut log = vec![];
+        for _ in 0..5 {
+            batch
+                .step_autoreset_into(
+                    &actions,
+                    mode,
+                    AutoresetBuffers {
+                        observations: &mut obs,
+                        rewards: &mut rew,
+                        terminated: &mut term,
+                        reset: &mut reset,
+                        final_observations: &mut fin,
+                    },
+                )
+                .unwrap();
+            log.push((term[0], reset[0], batch.matches()[0].cycle()));
+        }
+        let expected_first_obs = Match::new(cfg.clone(), next_seed(1))
+            .unwrap()
+            .observations()
+            .to_vec();
+        match mode {
+            Autoreset::NextStep => {
+                assert_eq!(
+                    log,
+                    vec![
+                        (false, false, 1),
+                        (false, false, 2),
+                        (true, false, 3),
+                        (false, true, 0),
+                        (false, false, 1)
+                    ]
+                );
+            }
+            Autoreset::SameStep => {
+                assert_eq!(
+                    log,
+                    vec![
+                        (false, false, 1),
+                        (false, false, 2),
+                        (true, true, 0),
+                        (false, false, 1),
+                        (false, false, 2)
+                    ]
+                );
+            }
+        }
+        assert_eq!(batch.matches()[0].seed(), next_seed(1));
+        // The reset game is the one a fresh match with the next seed plays.
+        let mut fresh = Match::new(cfg.clone(), next_seed(1)).unwrap();
+        assert_eq!(fresh.observations(), &expected_first_obs[..]);
+        let steps = batch.matches()[0].cycle();
+        for _ in 0..steps {
+            fresh.step(&actions[..16]).unwrap();
+        }
+        assert_eq!(&obs[..4 * 13], fresh.observations());
+    }
+}

@@ -7,10 +7,15 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod media;
+
 use numpy::{PyReadonlyArrayDyn, PyReadwriteArrayDyn};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use sos_soccer::{sensors, MatchBatch, MatchConfig, ACTION_NAMES, OBS_NAMES, OBS_SIZE};
+use sos_soccer::{
+    sensors, Autoreset, AutoresetBuffers, MatchBatch, MatchConfig, ACTION_NAMES, OBS_NAMES,
+    OBS_SIZE,
+};
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -42,11 +47,22 @@ fn contiguous<'a>(
     })
 }
 
+fn writable<'a, T>(
+    name: &str,
+    slice: Result<&'a mut [T], numpy::NotContiguousError>,
+) -> PyResult<&'a mut [T]> {
+    slice.map_err(|_| {
+        PyValueError::new_err(format!(
+            "`{name}` must be a C-contiguous array of the right dtype"
+        ))
+    })
+}
+
 /// A batch of matches of one config, stepped together (one match for the
 /// ParallelEnv, many for vector envs). Buffers are (matches, players, ...).
 #[pyclass(module = "sos_soccer_env._core")]
-struct Batch {
-    inner: MatchBatch,
+pub(crate) struct Batch {
+    pub(crate) inner: MatchBatch,
 }
 
 #[pymethods]
@@ -122,6 +138,48 @@ impl Batch {
         })
     }
 
+    /// Steps every match with Gymnasium 1.x autoreset (`mode`: "next_step" or "same_step"),
+    /// writing observations, rewards, terminated, reset flags and (same_step) final
+    /// observations in place. Releases the GIL. A rejected step changes nothing.
+    #[allow(clippy::too_many_arguments)]
+    fn step_autoreset(
+        &mut self,
+        py: Python<'_>,
+        actions: PyReadonlyArrayDyn<'_, f32>,
+        mode: &str,
+        mut observations: PyReadwriteArrayDyn<'_, f32>,
+        mut rewards: PyReadwriteArrayDyn<'_, f32>,
+        mut terminated: PyReadwriteArrayDyn<'_, bool>,
+        mut reset: PyReadwriteArrayDyn<'_, bool>,
+        mut final_observations: PyReadwriteArrayDyn<'_, f32>,
+    ) -> PyResult<()> {
+        let mode = match mode {
+            "next_step" => Autoreset::NextStep,
+            "same_step" => Autoreset::SameStep,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                "autoreset mode {other:?} is not supported; allowed: \"next_step\", \"same_step\""
+            )))
+            }
+        };
+        let actions = contiguous("actions", actions.as_slice())?;
+        let out = AutoresetBuffers {
+            observations: writable("observations", observations.as_slice_mut())?,
+            rewards: writable("rewards", rewards.as_slice_mut())?,
+            terminated: writable("terminated", terminated.as_slice_mut())?,
+            reset: writable("reset", reset.as_slice_mut())?,
+            final_observations: writable("final_observations", final_observations.as_slice_mut())?,
+        };
+        let inner = &mut self.inner;
+        py.allow_threads(|| {
+            guarded("Batch.step_autoreset", || {
+                inner
+                    .step_autoreset_into(actions, mode, out)
+                    .map_err(value_error)
+            })
+        })
+    }
+
     /// Copies the current observations of every match into `out` (matches x players x 13).
     fn observations_into(&self, mut out: PyReadwriteArrayDyn<'_, f32>) -> PyResult<()> {
         let out = out
@@ -145,6 +203,17 @@ impl Batch {
     fn result_json(&self, index: usize) -> PyResult<String> {
         let m = self.match_at(index)?;
         serde_json::to_string(&m.result()).map_err(value_error)
+    }
+
+    /// The result of match `index`'s most recently finished game under autoreset, as JSON.
+    fn last_result_json(&self, index: usize) -> PyResult<String> {
+        self.match_at(index)?;
+        let r = self.inner.last_result(index).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "match {index} has not finished a game under autoreset yet"
+            ))
+        })?;
+        serde_json::to_string(r).map_err(value_error)
     }
 
     /// The physical state of match `index` as JSON: players (pos, vel, dir), ball, cycle, score.
@@ -188,7 +257,7 @@ impl Batch {
 }
 
 impl Batch {
-    fn match_at(&self, index: usize) -> PyResult<&sos_soccer::Match> {
+    pub(crate) fn match_at(&self, index: usize) -> PyResult<&sos_soccer::Match> {
         self.inner.matches().get(index).ok_or_else(|| {
             PyValueError::new_err(format!(
                 "match index {index} out of range: the batch has {}",
@@ -232,5 +301,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ACTION_NAMES", ACTION_NAMES.to_vec())?;
     m.add("RAW_ACTION_BOUNDS", sos_soccer::RAW_ACTION_BOUNDS.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    media::register(m)?;
     Ok(())
 }
