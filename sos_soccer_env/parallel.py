@@ -140,7 +140,13 @@ class SoccerParallelEnv(ParallelEnv):
             i = self._index.get(agent)
             if i is None:
                 self._check_agent(agent)
-            a = np.asarray(action, dtype=np.float32)
+            try:
+                a = np.asarray(action, dtype=np.float32)
+            except (TypeError, ValueError) as err:
+                raise ValueError(
+                    f"action of agent {agent!r} is not 4 numbers "
+                    f"[dash, turn, kick_power, kick_direction]: {err}"
+                ) from None
             if a.shape != (4,):
                 raise ValueError(
                     f"action of agent {agent!r} has shape {a.shape}, expected (4,): "

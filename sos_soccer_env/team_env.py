@@ -94,8 +94,11 @@ class SoccerTeamEnv(gym.Env):
             raise ValueError("step() called before reset(): call reset(seed=...) first")
         if self._over[0]:
             raise ValueError("the game is over (final whistle): call reset() before stepping again")
-        a = np.asarray(action, dtype=np.float32)
         n = self.players_per_team
+        try:
+            a = np.asarray(action, dtype=np.float32)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"action is not a ({n}, 4) array of numbers: {err}") from None
         if a.shape != (n, 4):
             raise ValueError(f"action has shape {a.shape}, expected ({n}, 4): one row per player")
         theirs = np.asarray(self.opponent.act(self._obs[0, self._theirs]), dtype=np.float32)

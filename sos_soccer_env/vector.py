@@ -57,7 +57,8 @@ class SoccerVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
         if autoreset_mode not in _MODES:
             raise ValueError(
-                f"autoreset_mode {autoreset_mode!r} is not supported; allowed: 'next_step', 'same_step'"
+                f"autoreset_mode {autoreset_mode!r} is not supported; "
+                "allowed: 'next_step', 'same_step'"
             )
         self.autoreset_mode = _MODES[autoreset_mode]
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
@@ -105,7 +106,10 @@ class SoccerVectorEnv(VectorEnv):
     def step(self, actions):
         if not self._started:
             raise ValueError("step() called before reset(): call reset(seed=...) first")
-        a = np.ascontiguousarray(actions, dtype=np.float32)
+        try:
+            a = np.ascontiguousarray(actions, dtype=np.float32)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"actions are not a numeric array: {err}") from None
         if a.shape != self.action_space.shape:
             raise ValueError(
                 f"actions have shape {a.shape}, expected {self.action_space.shape} "
