@@ -106,13 +106,12 @@ pub fn observe_all(config: &MatchConfig, players: &[Body], ball: &Ball, out: &mu
     let d_max = config.max_distance;
     let hl = config.field.half_length();
     let hw = config.field.half_width();
-    let axes: Vec<(Vec2, Vec2)> = players
-        .iter()
-        .map(|b| {
-            let (s, c) = b.dir.to_radians().sin_cos();
-            (Vec2::new(c, s), Vec2::new(-s, c))
-        })
-        .collect();
+    // Body axes (forward, left) of every player; at most 2 x 30 players.
+    let mut axes = [(Vec2::ZERO, Vec2::ZERO); 2 * crate::config::MAX_PLAYERS_PER_TEAM];
+    for (axis, b) in axes.iter_mut().zip(players) {
+        let (s, c) = b.dir.to_radians().sin_cos();
+        *axis = (Vec2::new(c, s), Vec2::new(-s, c));
+    }
     for (i, (me, row)) in players
         .iter()
         .zip(out.chunks_exact_mut(OBS_SIZE))
@@ -124,7 +123,8 @@ pub fn observe_all(config: &MatchConfig, players: &[Body], ball: &Ball, out: &mu
         row[index::BALL_DISTANCE] = to_ball.length().min(d_max);
         row[index::BALL_DIRECTION] = relative_direction(to_ball, me.dir);
 
-        let mut sectors = [d_max; 6];
+        // Nearest per sector by squared distance; one square root per sector at the end.
+        let mut nearest2 = [f32::INFINITY; 6];
         for (j, other) in players.iter().enumerate() {
             if j == i {
                 continue;
@@ -132,13 +132,15 @@ pub fn observe_all(config: &MatchConfig, players: &[Body], ball: &Ball, out: &mu
             let r = other.pos - me.pos;
             if let Some(s) = sector_of(r.dot(fwd), r.dot(left)) {
                 let slot = if (j < n) == home { s } else { 3 + s };
-                let d = r.length();
-                if d < sectors[slot] {
-                    sectors[slot] = d;
-                }
+                nearest2[slot] = nearest2[slot].min(r.length_squared());
             }
         }
-        row[index::TEAMMATE_SECTOR_1..=index::OPPONENT_SECTOR_3].copy_from_slice(&sectors);
+        for (value, d2) in row[index::TEAMMATE_SECTOR_1..=index::OPPONENT_SECTOR_3]
+            .iter_mut()
+            .zip(nearest2)
+        {
+            *value = d2.sqrt().min(d_max);
+        }
 
         let (count, far) = border_crossings(me.pos, fwd, hl, hw);
         row[index::BORDERS_SEEN] = count as f32;
