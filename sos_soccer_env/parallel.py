@@ -12,6 +12,7 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils import OrderEnforcingWrapper, parallel_to_aec
 
 from sos_soccer_env import _core
+from sos_soccer_env import render as soccer_render
 from sos_soccer_env import spaces as soccer_spaces
 from sos_soccer_env.config import build_config
 
@@ -36,19 +37,20 @@ class SoccerParallelEnv(ParallelEnv):
 
     metadata = {
         "name": "sos_soccer_v0",
-        "render_modes": [],
+        "render_modes": ["human", "rgb_array"],
         "render_fps": 5,
         "is_parallelizable": True,
     }
 
     def __init__(self, render_mode: str | None = None, **options: Any):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode {render_mode!r} is not supported; allowed: None"
-                + "".join(f", {m!r}" for m in self.metadata["render_modes"])
-            )
+        soccer_render.check_render_mode(render_mode, self.metadata["render_modes"])
         self.render_mode = render_mode
+        #: (width, height) of rendered frames; change it at any time.
+        self.render_size = soccer_render.DEFAULT_SIZE
+        self._window = None
         self._build(build_config(**options))
+        # Real-time playback follows the config's cycle length.
+        self.metadata = {**type(self).metadata, "render_fps": 1000 / self.config["cycle_ms"]}
         self._rng = np.random.default_rng()
         self.agents: list[str] = []
 
@@ -121,6 +123,8 @@ class SoccerParallelEnv(ParallelEnv):
         self._started = True
         obs = np.empty((1, len(self.possible_agents), soccer_spaces.OBS_SIZE), dtype=np.float32)
         self._batch.observations_into(obs)
+        if self.render_mode == "human":
+            self.render()
         return self._obs_dict(obs[0]), {a: self._base_info(a) for a in self.agents}
 
     def step(self, actions: dict[str, Any]):
@@ -167,6 +171,8 @@ class SoccerParallelEnv(ParallelEnv):
             self.agents = []
         else:
             info_d = {a: self._base_info(a) for a in self.agents}
+        if self.render_mode == "human":
+            self.render()
         return obs_d, rew_d, term_d, trunc_d, info_d
 
     def _obs_dict(self, obs: np.ndarray) -> dict[str, np.ndarray]:
@@ -199,12 +205,22 @@ class SoccerParallelEnv(ParallelEnv):
         return json.loads(self._batch.state_json(0))
 
     def render(self):
+        """``rgb_array``: the current frame, uint8 (height, width, 3) of ``render_size``.
+        ``human``: shows it in a pygame window and returns None. No render mode: None."""
         if self.render_mode is None:
             return None
-        raise NotImplementedError  # pragma: no cover - no render modes are listed yet
+        frame = soccer_render.render_frame(self._batch, 0, self.render_size)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._window is None:
+            self._window = soccer_render.HumanWindow("sos-soccer", self.metadata["render_fps"])
+        self._window.show(frame)
+        return None
 
     def close(self) -> None:
-        pass
+        if self._window is not None:
+            self._window.close()
+            self._window = None
 
 
 def _copy_box(box: gym_spaces.Box) -> gym_spaces.Box:

@@ -10,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 
 from sos_soccer_env import _core
+from sos_soccer_env import render as soccer_render
 from sos_soccer_env import spaces as soccer_spaces
 from sos_soccer_env.bots import Bot, make_bot
 from sos_soccer_env.config import build_config
@@ -30,7 +31,7 @@ class SoccerTeamEnv(gym.Env):
     (players, 4) arrays in this env's units, and optionally ``reset()``.
     """
 
-    metadata = {"render_modes": [], "render_fps": 5}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 5}
 
     def __init__(
         self,
@@ -39,12 +40,15 @@ class SoccerTeamEnv(gym.Env):
         render_mode: str | None = None,
         **options: Any,
     ):
-        if render_mode is not None:
-            raise ValueError(f"render_mode {render_mode!r} is not supported; allowed: None")
+        soccer_render.check_render_mode(render_mode, self.metadata["render_modes"])
         if team not in TEAMS:
             raise ValueError(f"team must be 'home' or 'away', got {team!r}")
         self.render_mode = render_mode
+        #: (width, height) of rendered frames; change it at any time.
+        self.render_size = soccer_render.DEFAULT_SIZE
+        self._window = None
         self.config = build_config(**options)
+        self.metadata = {**type(self).metadata, "render_fps": 1000 / self.config["cycle_ms"]}
         normalize = self.config["normalize"]
         if isinstance(opponent, str):
             opponent = make_bot(
@@ -87,6 +91,8 @@ class SoccerTeamEnv(gym.Env):
             else:
                 reset()
         self._started = True
+        if self.render_mode == "human":
+            self.render()
         return self._obs[0, self._mine].copy(), {"team": self.team}
 
     def step(self, action):
@@ -121,10 +127,28 @@ class SoccerTeamEnv(gym.Env):
                 fitness={"home": r["fitness"][0], "away": r["fitness"][1]},
                 guidelines={"home": r["counts"][0], "away": r["counts"][1]},
             )
+        if self.render_mode == "human":
+            self.render()
         return obs[0, self._mine].copy(), reward, terminated, False, info
 
     def render(self):
+        """``rgb_array``: the whole field as uint8 (height, width, 3) of ``render_size``.
+        ``human``: shows it in a pygame window and returns None. No render mode: None."""
+        if self.render_mode is None:
+            return None
+        frame = soccer_render.render_frame(self._batch, 0, self.render_size)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._window is None:
+            self._window = soccer_render.HumanWindow("sos-soccer", self.metadata["render_fps"])
+        self._window.show(frame)
         return None
+
+    def close(self):
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+        super().close()
 
 
 __all__ = ["SoccerTeamEnv", "Bot"]

@@ -24,8 +24,11 @@ pub mod formation;
 pub mod game;
 pub mod geometry;
 pub mod physics;
+pub mod render;
+pub mod replay;
 pub mod rules;
 pub mod sensors;
+pub mod viewer;
 
 pub use batch::{Autoreset, AutoresetBuffers, MatchBatch};
 pub use config::{ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode};
@@ -36,4 +39,6 @@ pub use game::{
 };
 pub use glam::Vec2;
 pub use physics::{Ball, Body};
+pub use render::{render_rgb, render_rgb_vec, RenderError};
+pub use replay::{Recorder, Replay, ReplayError, VerifyReport};
 pub use sensors::{OBS_NAMES, OBS_SIZE};
