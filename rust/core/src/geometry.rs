@@ -5,6 +5,20 @@ use glam::Vec2;
 /// Wraps an angle in degrees into [-180, 180).
 #[inline]
 pub fn wrap_degrees(angle: f32) -> f32 {
+    // Fast path for the sums and differences of two wrapped angles the simulator makes.
+    if (-180.0..180.0).contains(&angle) {
+        return angle;
+    }
+    if (-540.0..540.0).contains(&angle) {
+        let shifted = if angle >= 180.0 {
+            angle - 360.0
+        } else {
+            angle + 360.0
+        };
+        if (-180.0..180.0).contains(&shifted) {
+            return shifted;
+        }
+    }
     let wrapped = (angle + 180.0).rem_euclid(360.0) - 180.0;
     // rem_euclid can return exactly 360 for tiny negative inputs; keep the half-open range.
     if wrapped >= 180.0 {
@@ -73,6 +87,23 @@ mod tests {
         assert_eq!(wrap_degrees(-190.0), 170.0);
         assert_eq!(wrap_degrees(720.0 + 45.0), 45.0);
         assert!(wrap_degrees(-1e-9) < 180.0);
+        assert_eq!(wrap_degrees(539.0), 179.0);
+        assert_eq!(wrap_degrees(-540.0), -180.0);
+        assert_eq!(wrap_degrees(-181.0), 179.0);
+        assert!(wrap_degrees(f32::NAN).is_nan());
+        // Fast and slow paths agree on a sweep of angles.
+        for k in -4000..4000 {
+            let a = k as f32 * 0.37;
+            let slow = {
+                let w = (a + 180.0).rem_euclid(360.0) - 180.0;
+                if w >= 180.0 {
+                    w - 360.0
+                } else {
+                    w
+                }
+            };
+            assert!((wrap_degrees(a) - slow).abs() < 1e-3, "{a}");
+        }
     }
 
     #[test]
