@@ -1,0 +1,287 @@
+//! Playing games: one round of a ranking is one call from a list of
+//! (team A, team B, seed) to game results.
+//!
+//! [`Executor`] is that call; [`LocalExecutor`] runs it on a rayon pool of the
+//! configured size, and a cluster executor can implement the same trait later.
+//! Every game goes through the simulator's step API (`Match::reset` /
+//! `Match::step`), exactly as the Python env drives it.
+//!
+//! Sides: team A plays home (attacks +x) when the top bit of the game's seed
+//! is 0, away otherwise. The seed is derived from the run seed, generation,
+//! round and game index, so the sides are as deterministic as the game itself
+//! and balanced over many games.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sos_soccer::{ConfigError, GameResult, Match, MatchConfig, StepError, ACTION_SIZE, OBS_SIZE};
+use thiserror::Error;
+
+use crate::genome::Genome;
+use crate::network::{ShapeError, TeamController};
+use crate::swiss::Outcome;
+
+/// A game to play between teams `a` and `b` (indices into the round's team list).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GameSpec {
+    pub a: usize,
+    pub b: usize,
+    pub seed: u64,
+}
+
+impl GameSpec {
+    pub fn new(a: usize, b: usize, seed: u64) -> Self {
+        Self { a, b, seed }
+    }
+
+    /// A plays home when the seed's top bit is 0.
+    pub fn a_is_home(&self) -> bool {
+        self.seed >> 63 == 0
+    }
+
+    /// (home, away) team indices.
+    pub fn sides(&self) -> (usize, usize) {
+        if self.a_is_home() {
+            (self.a, self.b)
+        } else {
+            (self.b, self.a)
+        }
+    }
+
+    /// Index of A's side in the game result (0 home, 1 away).
+    pub fn side_of_a(&self) -> usize {
+        usize::from(!self.a_is_home())
+    }
+
+    /// The result seen from (A, B).
+    pub fn outcome(&self, result: &GameResult) -> Outcome {
+        match result.winner() {
+            None => Outcome::Draw,
+            Some(side) if side == self.side_of_a() => Outcome::FirstWins,
+            Some(_) => Outcome::SecondWins,
+        }
+    }
+}
+
+/// Why a round could not be played.
+#[derive(Debug, Error)]
+pub enum EvalError {
+    #[error("invalid match config: {0}")]
+    Config(#[from] ConfigError),
+    #[error("a team cannot play: {0}")]
+    Shape(#[from] ShapeError),
+    #[error("the simulator rejected a step: {0}")]
+    Step(#[from] StepError),
+    #[error("game {game} names team {team}, but the round has {teams} teams")]
+    UnknownTeam {
+        game: usize,
+        team: usize,
+        teams: usize,
+    },
+    #[error("cannot start {threads} worker threads: {message}")]
+    Threads { threads: usize, message: String },
+}
+
+/// Plays one round: a result (home/away as in [`GameSpec::sides`]) per game, in order.
+pub trait Executor: Sync {
+    fn play_round(
+        &self,
+        teams: &[Genome],
+        games: &[GameSpec],
+    ) -> Result<Vec<GameResult>, EvalError>;
+}
+
+/// Plays games in this process on its own rayon pool. Each game is a pure
+/// function of (config, genomes, seed), so any thread count gives the same bits.
+pub struct LocalExecutor {
+    config: MatchConfig,
+    pool: rayon::ThreadPool,
+    threads: usize,
+}
+
+impl LocalExecutor {
+    /// `threads` = 0 means one per available core.
+    pub fn new(config: MatchConfig, threads: usize) -> Result<Self, EvalError> {
+        config.validate()?;
+        let threads = if threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        } else {
+            threads
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("sos-evolve-{i}"))
+            .build()
+            .map_err(|e| EvalError::Threads {
+                threads,
+                message: e.to_string(),
+            })?;
+        Ok(Self {
+            config,
+            pool,
+            threads,
+        })
+    }
+
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    pub fn config(&self) -> &MatchConfig {
+        &self.config
+    }
+}
+
+impl Executor for LocalExecutor {
+    fn play_round(
+        &self,
+        teams: &[Genome],
+        games: &[GameSpec],
+    ) -> Result<Vec<GameResult>, EvalError> {
+        for (game, g) in games.iter().enumerate() {
+            for team in [g.a, g.b] {
+                if team >= teams.len() {
+                    return Err(EvalError::UnknownTeam {
+                        game,
+                        team,
+                        teams: teams.len(),
+                    });
+                }
+            }
+        }
+        let config = &self.config;
+        self.pool.install(|| {
+            games
+                .par_iter()
+                .map_init(
+                    || Player::new(config.clone()),
+                    |player, g| {
+                        let (home, away) = g.sides();
+                        player
+                            .as_mut()
+                            .map_err(|e| EvalError::Config(e.clone()))?
+                            .play(&teams[home], &teams[away], g.seed)
+                    },
+                )
+                .collect()
+        })
+    }
+}
+
+/// Plays whole games on one reusable match.
+pub struct Player {
+    game: Match,
+    actions: Vec<f32>,
+}
+
+impl Player {
+    pub fn new(config: MatchConfig) -> Result<Self, ConfigError> {
+        let game = Match::new(config, 0)?;
+        let actions = vec![0.0; game.config().num_players() * ACTION_SIZE];
+        Ok(Self { game, actions })
+    }
+
+    /// One game of `home` against `away` from `seed` to the final whistle.
+    pub fn play(
+        &mut self,
+        home: &Genome,
+        away: &Genome,
+        seed: u64,
+    ) -> Result<GameResult, EvalError> {
+        let p = self.game.config().players_per_team;
+        let mut home = home.controller(p)?;
+        let mut away = away.controller(p)?;
+        self.play_controllers(&mut home, &mut away, seed)
+    }
+
+    /// One game between two controllers (reset first), e.g. from Python.
+    pub fn play_controllers(
+        &mut self,
+        home: &mut TeamController,
+        away: &mut TeamController,
+        seed: u64,
+    ) -> Result<GameResult, EvalError> {
+        let p = self.game.config().players_per_team;
+        for c in [&*home, &*away] {
+            if c.players() != p {
+                return Err(EvalError::Shape(ShapeError::Players(c.players())));
+            }
+        }
+        home.reset();
+        away.reset();
+        self.game.reset(seed);
+        let split_obs = p * OBS_SIZE;
+        let split_act = p * ACTION_SIZE;
+        while !self.game.is_over() {
+            let obs = self.game.observations();
+            let (act_home, act_away) = self.actions.split_at_mut(split_act);
+            home.act(&obs[..split_obs], act_home);
+            away.act(&obs[split_obs..], act_away);
+            self.game.step(&self.actions)?;
+        }
+        Ok(self.game.result())
+    }
+}
+
+/// One game with the default-free API: a fresh match of `config`.
+pub fn play_game(
+    config: &MatchConfig,
+    home: &Genome,
+    away: &Genome,
+    seed: u64,
+) -> Result<GameResult, EvalError> {
+    Player::new(config.clone())?.play(home, away, seed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ga::GaConfig;
+    use crate::network::Shape;
+    use rand::SeedableRng;
+
+    fn teams(n: usize) -> Vec<Genome> {
+        let ga = GaConfig::default();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        (0..n)
+            .map(|_| ga.random_genome(Shape::new(6).unwrap(), &mut rng))
+            .collect()
+    }
+
+    #[test]
+    fn one_and_two_threads_give_the_same_bits() {
+        let t = teams(6);
+        let games: Vec<GameSpec> = (0..6)
+            .flat_map(|i| (i + 1..6).map(move |j| (i, j)))
+            .enumerate()
+            .map(|(k, (a, b))| GameSpec::new(a, b, crate::seeds::game_seed(9, 0, 0, k as u64)))
+            .collect();
+        let one = LocalExecutor::new(MatchConfig::default(), 1).unwrap();
+        let two = LocalExecutor::new(MatchConfig::default(), 2).unwrap();
+        let r1 = one.play_round(&t, &games).unwrap();
+        let r2 = two.play_round(&t, &games).unwrap();
+        assert_eq!(r1, r2);
+        // And the same as a single game played alone.
+        let (h, a) = games[3].sides();
+        assert_eq!(
+            play_game(&MatchConfig::default(), &t[h], &t[a], games[3].seed).unwrap(),
+            r1[3]
+        );
+    }
+
+    #[test]
+    fn sides_follow_the_seed_bit() {
+        let g = GameSpec::new(1, 2, 5);
+        assert_eq!(g.sides(), (1, 2));
+        let g = GameSpec::new(1, 2, 1 << 63);
+        assert_eq!(g.sides(), (2, 1));
+        assert_eq!(g.side_of_a(), 1);
+    }
+
+    #[test]
+    fn unknown_team_is_an_error() {
+        let t = teams(2);
+        let ex = LocalExecutor::new(MatchConfig::default(), 1).unwrap();
+        let e = ex.play_round(&t, &[GameSpec::new(0, 5, 1)]).unwrap_err();
+        assert!(e.to_string().contains("team 5"), "{e}");
+    }
+}

@@ -1,0 +1,47 @@
+//! Seed derivation: every random stream of a run (initial population, each
+//! generation's GA, each game) is seeded from the run seed and its position,
+//! so a run needs no RNG state in its checkpoints and does not depend on the
+//! order or thread in which games are played.
+
+/// The random streams of a run.
+pub mod stream {
+    pub const INITIAL_POPULATION: u64 = 1;
+    pub const GA: u64 = 2;
+    pub const GAME: u64 = 3;
+    pub const TOURNAMENT: u64 = 4;
+}
+
+/// SplitMix64's finalizer: a bijective mix of 64 bits.
+fn splitmix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A seed from the run seed and a path of integers (stream, generation, round, game, ...).
+pub fn derive(run_seed: u64, path: &[u64]) -> u64 {
+    path.iter()
+        .fold(splitmix(run_seed), |h, &p| splitmix(h ^ splitmix(p)))
+}
+
+/// The seed of one game: run seed, generation, round and game index.
+pub fn game_seed(run_seed: u64, generation: u64, round: u64, game: u64) -> u64 {
+    derive(run_seed, &[stream::GAME, generation, round, game])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_differ_by_position_and_are_stable() {
+        let a = game_seed(1, 0, 0, 0);
+        assert_ne!(a, game_seed(1, 0, 0, 1));
+        assert_ne!(a, game_seed(1, 0, 1, 0));
+        assert_ne!(a, game_seed(1, 1, 0, 0));
+        assert_ne!(a, game_seed(2, 0, 0, 0));
+        assert_ne!(derive(1, &[1, 2]), derive(1, &[2, 1]));
+        assert_eq!(a, game_seed(1, 0, 0, 0));
+    }
+}
