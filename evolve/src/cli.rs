@@ -60,6 +60,28 @@ enum Command {
     Play(PlayArgs),
     /// Games a run costs with the Swiss system and with a round robin, and the saving.
     Games(GamesArgs),
+    /// Check a replay file (re-simulate it bit for bit) and write the web viewer.
+    Replay(ReplayArgs),
+    /// Training plots of a run (PNG, matplotlib): run through the pip-installed `sos-evolve`.
+    Plot(PlotArgs),
+}
+
+#[derive(Args, Debug)]
+struct ReplayArgs {
+    /// A replay file (from `sos-evolve play --replay` or the Python RecordReplay wrapper).
+    file: PathBuf,
+    /// Write the self-contained HTML viewer here.
+    #[arg(long, value_name = "OUT.html")]
+    html: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct PlotArgs {
+    /// The run directory.
+    run_dir: PathBuf,
+    /// Where to write the PNGs (default RUN_DIR/plots).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -138,6 +160,9 @@ struct PlayArgs {
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
+    /// Also record the game to this replay file (`.gz` compresses it).
+    #[arg(long, value_name = "FILE")]
+    replay: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -202,7 +227,29 @@ fn dispatch(cli: Cli) -> Result<i32, String> {
         Command::Tournament(a) => tournament(a),
         Command::Play(a) => play(a),
         Command::Games(a) => games(a),
+        Command::Replay(a) => replay(a),
+        Command::Plot(_) => Err("`sos-evolve plot` draws with matplotlib in Python: run the sos-evolve \
+             that `pip install sos-soccer` puts on PATH, or `python -m sos_soccer_env.plots RUN_DIR`"
+            .into()),
     }
+}
+
+fn replay(a: ReplayArgs) -> Result<i32, String> {
+    let replay = sos_soccer::Replay::load(&a.file).map_err(|e| e.to_string())?;
+    let report = replay.verify().map_err(|e| e.to_string())?;
+    outln!(
+        "{}: {} cycles, score {} : {}, {} events; re-simulated bit for bit",
+        a.file.display(),
+        report.cycles,
+        report.score[0],
+        report.score[1],
+        report.events
+    );
+    if let Some(out) = &a.html {
+        sos_soccer::viewer::write_html(&replay, out).map_err(|e| e.to_string())?;
+        outln!("viewer: {}", out.display());
+    }
+    Ok(0)
 }
 
 fn train(a: TrainArgs) -> Result<i32, String> {
@@ -460,10 +507,33 @@ fn play(a: PlayArgs) -> Result<i32, String> {
     if config.normalize {
         return Err("match config `normalize` = true: the paper's networks play in raw units (set it to false)".into());
     }
-    let mut player = Player::new(config).map_err(|e| e.to_string())?;
-    let r = player
-        .play(&home, &away, a.seed)
-        .map_err(|e| e.to_string())?;
+    let r = match &a.replay {
+        None => {
+            let mut player = Player::new(config).map_err(|e| e.to_string())?;
+            player
+                .play(&home, &away, a.seed)
+                .map_err(|e| e.to_string())?
+        }
+        Some(path) => {
+            // The same game, recorded: the two controllers act on each cycle's observations.
+            let p = config.players_per_team;
+            let mut h = home.controller(p).map_err(|e| e.to_string())?;
+            let mut w = away.controller(p).map_err(|e| e.to_string())?;
+            let (split_obs, split_act) = (p * sos_soccer::OBS_SIZE, p * sos_soccer::ACTION_SIZE);
+            let mut replay = sos_soccer::Replay::play(config, a.seed, |game, actions| {
+                let obs = game.observations();
+                let (act_home, act_away) = actions.split_at_mut(split_act);
+                h.act(&obs[..split_obs], act_home);
+                w.act(&obs[split_obs..], act_away);
+            })
+            .map_err(|e| e.to_string())?;
+            replay.meta.insert("home".into(), a.a.display().to_string());
+            replay.meta.insert("away".into(), a.b.display().to_string());
+            replay.save(path).map_err(|e| e.to_string())?;
+            errln!("replay: {}", path.display());
+            replay.result
+        }
+    };
     let winner = r.winner().map(|w| if w == 0 { "home" } else { "away" });
     if a.json {
         let report = PlayReport {

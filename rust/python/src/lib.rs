@@ -7,6 +7,7 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod evolve;
 mod media;
 
 use numpy::{PyReadonlyArrayDyn, PyReadwriteArrayDyn};
@@ -17,12 +18,12 @@ use sos_soccer::{
     OBS_SIZE,
 };
 
-fn value_error(e: impl std::fmt::Display) -> PyErr {
+pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
 /// Runs `f`, turning a panic into a Python RuntimeError.
-fn guarded<T>(what: &str, f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+pub(crate) fn guarded<T>(what: &str, f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(result) => result,
         Err(panic) => {
@@ -302,5 +303,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RAW_ACTION_BOUNDS", sos_soccer::RAW_ACTION_BOUNDS.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     media::register(m)?;
+    evolve::register(m)?;
     Ok(())
 }

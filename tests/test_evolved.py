@@ -1,0 +1,139 @@
+"""Evolved teams in Python: the sos-evolve CLI, EvolvedTeam, and the same game in both."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import sos_soccer_env
+from sos_soccer_env import cli
+from sos_soccer_env.policies import EvolvedTeam, Policy, load_policy, play_game
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    code = cli.main(
+        [
+            "train",
+            "--population",
+            "8",
+            "--generations",
+            "12",
+            "--seed",
+            "3",
+            "--out",
+            str(out),
+            "-q",
+        ]
+        + ["--hall-of-fame-interval", "5", "--force"]
+    )
+    assert code == 0
+    return out
+
+
+def test_train_writes_champion_log_and_hall_of_fame(run_dir):
+    assert (run_dir / "champion.json").is_file()
+    lines = (run_dir / "log.jsonl").read_text().splitlines()
+    assert len(lines) == 12
+    first = json.loads(lines[0])
+    assert first["games"] == 12  # Swiss, n = 8: 3 rounds of 4 games
+    assert sorted(p.name for p in (run_dir / "hall_of_fame").iterdir())[:2] == [
+        "gen-000000.json",
+        "gen-000005.json",
+    ]
+
+
+def sos_evolve(*args):
+    done = subprocess.run(
+        [sys.executable, "-m", "sos_soccer_env.cli", *args], capture_output=True, text=True
+    )
+    return done.returncode, done.stdout, done.stderr
+
+
+@pytest.mark.parametrize("seed", [0, 4])
+def test_python_plays_the_same_game_as_sos_evolve_play(run_dir, tmp_path, seed):
+    champion = run_dir / "champion.json"
+    first = run_dir / "hall_of_fame" / "gen-000000.json"
+    config = {"noise": True, "start_jitter": 1.0}
+    (tmp_path / "match.json").write_text(json.dumps(config))
+    code, out, err = sos_evolve(
+        "play", str(champion), str(first), "--seed", str(seed), "--json",
+        "--match-config", str(tmp_path / "match.json"),
+    )  # fmt: skip
+    assert code == 0, err
+    rust = json.loads(out)["result"]
+    python = play_game(EvolvedTeam.load(champion), EvolvedTeam.load(first), seed=seed, **config)
+    assert [python["score"]["home"], python["score"]["away"]] == rust["score"]
+    assert [python["fitness"]["home"], python["fitness"]["away"]] == rust["fitness"]
+    assert python["guidelines"]["home"] == rust["counts"][0]
+
+
+def test_policy_protocol_and_reset_semantics(run_dir):
+    team = EvolvedTeam.load(run_dir / "champion.json")
+    assert isinstance(team, Policy)
+    assert isinstance(sos_soccer_env.make_bot("chase"), Policy)
+    env = sos_soccer_env.parallel_env()
+    obs, _ = env.reset(seed=0)
+    home = np.stack([obs[f"home_{i}"] for i in range(11)])
+    first = team.act(home)
+    assert first.shape == (11, 4) and first.dtype == np.float32
+    second = team.act(home)
+    team.reset()
+    again = team.act(home)
+    np.testing.assert_array_equal(first, again)  # reset clears the recurrent state
+    assert not np.array_equal(first, second) or team.hidden == 0
+    # Normalized envs: the policy converts units and stays inside the action space.
+    norm = EvolvedTeam.load(run_dir / "champion.json", normalize=True)
+    nenv = sos_soccer_env.parallel_env(normalize=True)
+    nobs, _ = nenv.reset(seed=0)
+    acts = norm.act(np.stack([nobs[f"home_{i}"] for i in range(11)]))
+    assert all(nenv.action_space("home_0").contains(a) for a in acts)
+    small = EvolvedTeam.load(run_dir / "champion.json", players=3)
+    assert small.act(np.zeros((3, 13), np.float32)).shape == (3, 4)
+
+
+def test_load_policy_specs(run_dir):
+    assert isinstance(load_policy(f"evolved:{run_dir / 'champion.json'}"), EvolvedTeam)
+    assert load_policy("still").name == "still"
+    with pytest.raises(ValueError, match="unknown policy 'goalkeeper'"):
+        load_policy("goalkeeper")
+
+
+def test_bad_genomes_and_shapes(run_dir, tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "sos-soccer-genome", "version": 1, "shape": ')
+    with pytest.raises(ValueError, match="bad.json"):
+        EvolvedTeam.load(bad)
+    with pytest.raises(ValueError):
+        EvolvedTeam.load(tmp_path / "missing.json")
+    team = EvolvedTeam.load(run_dir / "champion.json")
+    with pytest.raises(ValueError, match=r"expected \(11, 13\)"):
+        team.act(np.zeros((10, 13), np.float32))
+    with pytest.raises(ValueError, match="1..=30"):
+        EvolvedTeam.load(run_dir / "champion.json", players=0)
+
+
+def test_cli_errors_and_replay(run_dir, tmp_path):
+    code, _, err = sos_evolve("train", "--population", "1")
+    assert code != 0 and "population" in err
+    replay = tmp_path / "game.replay.json.gz"
+    code, _, err = sos_evolve(
+        "play", str(run_dir / "champion.json"), str(run_dir / "champion.json"),
+        "--replay", str(replay),
+    )  # fmt: skip
+    assert code == 0, err
+    code, out, err = sos_evolve("replay", str(replay), "--html", str(tmp_path / "game.html"))
+    assert code == 0, err
+    assert "re-simulated bit for bit" in out
+    assert (tmp_path / "game.html").stat().st_size > 10_000
+    code, out, err = sos_evolve("games", "--population", "20", "--generations", "5000")
+    assert code == 0 and "250 000" in out and "74%" in out
+
+
+def test_plot_subcommand(run_dir, tmp_path):
+    assert cli.main(["tournament", str(run_dir)]) == 0
+    assert cli.main(["plot", str(run_dir), "--out", str(tmp_path)]) == 0
+    assert {"tournament.png", "guidelines.png", "games.png"} <= {p.name for p in tmp_path.iterdir()}
