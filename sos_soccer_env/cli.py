@@ -50,6 +50,17 @@ def main(argv: list[str] | None = None) -> int:
             code = _core.evolve_cli(["sos-evolve", "tournament", run_dir])
             if code == 0:
                 code = _plot(run_dir, None)
+            if code == 0:
+                run = Path(run_dir)
+                print(f"\nchampion:     {run / 'champion.json'}")
+                print(f"log:          {run / 'log.jsonl'}")
+                print(f"hall of fame: {run / 'hall_of_fame'} (ranked in {run / 'tournament.json'})")
+                print(f"plots:        {run / 'plots'}")
+                print(
+                    f"watch it:     sos-evolve play {run / 'champion.json'} "
+                    f"{run / 'hall_of_fame' / 'gen-000000.json'} --replay game.json.gz && "
+                    "sos-evolve replay game.json.gz --html game.html"
+                )
     return code
 
 
