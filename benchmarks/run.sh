@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
-# Reruns every figure of BENCHMARKS.md's simulator section: the Rust step API
-# (one match, a batch of 64) and the Python envs. Needs the .venv of the README.
+# Reruns the figures of BENCHMARKS.md that take minutes, not hours: the Rust step
+# API (one match, a batch of 64), the Python envs, full evolved games per core,
+# and the scaling table and plot. Needs the .venv of the README's test command.
+# The long trainer runs (scenarios 1 and 2) are listed in BENCHMARKS.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
-cargo run --quiet --release -p sos-soccer --example bench_steps
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load: $(cut -d' ' -f1-3 /proc/loadavg)"
+cargo build --quiet --release -p sos-soccer --example bench_steps -p sos-evolve --example bench_games --example scaling
+./target/release/examples/bench_steps
 .venv/bin/python benchmarks/bench_env.py
+./target/release/examples/bench_games 200 7 6
+./target/release/examples/scaling > benchmarks/scaling.json
+.venv/bin/python benchmarks/plot_scaling.py benchmarks/scaling.json docs/images/scaling.png
+echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
