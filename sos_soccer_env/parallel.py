@@ -217,10 +217,19 @@ class SoccerParallelEnv(ParallelEnv):
         self._window.show(frame)
         return None
 
+    def __reduce__(self):
+        # Vectorizing wrappers (SuperSuit, SB3 subprocesses) copy envs with pickle: a copy
+        # is a fresh env of the same config (the Rust match itself is not pickled).
+        return (_rebuild_parallel_env, (self.render_mode, self.config))
+
     def close(self) -> None:
         if self._window is not None:
             self._window.close()
             self._window = None
+
+
+def _rebuild_parallel_env(render_mode, config):
+    return SoccerParallelEnv(render_mode=render_mode, **config)
 
 
 def _copy_box(box: gym_spaces.Box) -> gym_spaces.Box:

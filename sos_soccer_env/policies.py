@@ -7,12 +7,20 @@ A policy controls one team::
 
 ``EvolvedTeam.load("champion.json")`` runs the genome's recurrent network in
 Rust (one state per player, no Python loop over neurons) and plays exactly the
-game ``sos-evolve play`` plays. ``load_policy("chase" | "still" | "random" |
-"evolved:PATH")`` builds any of them from a short spec.
+game ``sos-evolve play`` plays. ``PPOTeam.load("model.zip")`` is a
+Stable-Baselines3 model trained by ``sos-baselines`` (needs the ``rl`` extra).
+``load_policy("chase" | "still" | "random" | "evolved:PATH" | "ppo:PATH")``
+builds any of them from a short spec.
+
+Many games at once: ``PolicyBatch`` gives each of M matches its own policy
+(a clone for stateful ones, a shared object for stateless ones) and computes
+all their actions for an (M, players, 13) array, grouping the stateless ones
+into one call (one network forward for a PPO model over every match).
 """
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 from typing import Protocol, runtime_checkable
 
@@ -20,7 +28,7 @@ import numpy as np
 
 from sos_soccer_env import _core
 from sos_soccer_env import spaces as soccer_spaces
-from sos_soccer_env.bots import BOTS, make_bot
+from sos_soccer_env.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
 
 
 @runtime_checkable
@@ -38,6 +46,9 @@ class EvolvedTeam:
     The network plays in the paper's raw units; with ``normalize=True`` the
     policy converts the env's normalized observations and actions for it.
     """
+
+    #: Per-player recurrent state: a batch of games needs one clone per game.
+    stateless = False
 
     def __init__(self, network, normalize: bool = False, max_distance: float = 140.0, name=None):
         self._net = network
@@ -65,6 +76,11 @@ class EvolvedTeam:
     def genome_json(self) -> str:
         return self._net.to_json()
 
+    def clone(self) -> EvolvedTeam:
+        """The same genome with its own, fresh recurrent state (one per game of a batch)."""
+        network = _core.EvolvedNetwork.from_json(self._net.to_json(), self.players)
+        return EvolvedTeam(network, self.normalize, self.max_distance, name=self.name)
+
     def reset(self, seed: int | None = None) -> None:
         self._net.reset()
 
@@ -81,15 +97,191 @@ class EvolvedTeam:
         return f"EvolvedTeam({self.name!r}, hidden={self.hidden}, players={self.players})"
 
 
+def normalize_observation(raw: np.ndarray, max_distance: float = 140.0) -> np.ndarray:
+    """Raw observations to the env's normalized units (inverse of ``denormalize_observation``)."""
+    obs = np.asarray(raw, dtype=np.float32) / np.float32(max_distance)
+    obs[..., _ANGLE_INPUTS] = raw[..., _ANGLE_INPUTS] / 180.0
+    obs[..., _BORDER_INPUT] = raw[..., _BORDER_INPUT] / 2.0
+    return obs
+
+
+def denormalize_action(action: np.ndarray) -> np.ndarray:
+    """Normalized actions ([-1, 1] each) to raw (dash, turn, kick power, kick direction)."""
+    a = np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
+    raw = np.empty_like(a)
+    raw[..., 0] = a[..., 0] * 100.0
+    raw[..., 1] = a[..., 1] * 180.0
+    raw[..., 2] = (a[..., 2] + 1.0) * 50.0
+    raw[..., 3] = a[..., 3] * 180.0
+    return raw
+
+
+_ANGLE_INPUTS = np.array([1, 12])
+_BORDER_INPUT = 8
+
+
+class PPOTeam:
+    """A Stable-Baselines3 model (``sos-baselines ppo``) as a team policy.
+
+    The model shares its parameters over the players: it maps each player's 13
+    normalized inputs to its 4 normalized outputs, so ``act`` takes any number
+    of rows (players of one game, or of many games at once). ``normalize`` is the
+    unit of the env it plays in: with ``normalize=False`` (raw units, the league's
+    default) it converts observations and actions. Deterministic by default
+    (the mean action), so a game is a function of the seed.
+    """
+
+    stateless = True
+
+    def __init__(
+        self,
+        policy,
+        normalize: bool = False,
+        max_distance: float = 140.0,
+        deterministic: bool = True,
+        name: str | None = None,
+    ):
+        self.policy = policy
+        self.normalize = normalize
+        self.max_distance = max_distance
+        self.deterministic = deterministic
+        self.name = name or "ppo"
+
+    @classmethod
+    def load(
+        cls,
+        path: str | Path,
+        normalize: bool = False,
+        max_distance: float = 140.0,
+        deterministic: bool = True,
+        device: str = "cpu",
+    ) -> PPOTeam:
+        """Loads a model saved by ``sos-baselines`` (``model.zip``, a checkpoint, a pool
+        snapshot). Needs the ``rl`` extra (stable-baselines3, torch)."""
+        path = Path(path)
+        if not path.is_file():
+            raise ValueError(f"PPO model {str(path)!r} does not exist (expected a .zip file)")
+        try:
+            from stable_baselines3 import PPO
+        except ImportError as err:
+            raise ImportError(
+                "loading a PPO model needs the 'rl' extra: pip install 'sos-soccer[rl]'"
+            ) from err
+        try:
+            model = PPO.load(str(path), device=device)
+        except Exception as err:  # a damaged or foreign zip
+            raise ValueError(f"{str(path)!r} is not a Stable-Baselines3 PPO model: {err}") from None
+        shapes = (model.observation_space.shape, model.action_space.shape)
+        if shapes != ((soccer_spaces.OBS_SIZE,), (soccer_spaces.ACTION_SIZE,)):
+            raise ValueError(
+                f"{str(path)!r} maps {shapes[0]} to {shapes[1]}; a team policy maps one "
+                f"player's ({soccer_spaces.OBS_SIZE},) inputs to ({soccer_spaces.ACTION_SIZE},)"
+            )
+        model.policy.set_training_mode(False)
+        return cls(model.policy, normalize, max_distance, deterministic, name=f"ppo:{path}")
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def act(self, observations: np.ndarray) -> np.ndarray:
+        obs = np.asarray(observations, dtype=np.float32)
+        if not self.normalize:
+            obs = normalize_observation(obs, self.max_distance)
+        actions, _ = self.policy.predict(obs, deterministic=self.deterministic)
+        actions = np.clip(np.asarray(actions, dtype=np.float32), -1.0, 1.0)
+        return actions if self.normalize else denormalize_action(actions)
+
+    def __repr__(self) -> str:
+        return f"PPOTeam({self.name!r})"
+
+
 def load_policy(
     spec: str, players: int = 11, normalize: bool = False, seed: int | None = None
 ) -> Policy:
-    """A policy from a spec: a bot name (``still``, ``random``, ``chase``) or ``evolved:PATH``."""
+    """A policy from a spec: a bot name (``still``, ``random``, ``chase``), ``evolved:PATH``
+    (a genome file) or ``ppo:PATH`` (a model zip of ``sos-baselines``)."""
     if spec.startswith("evolved:"):
         return EvolvedTeam.load(spec[len("evolved:") :], players=players, normalize=normalize)
+    if spec.startswith("ppo:"):
+        return PPOTeam.load(spec[len("ppo:") :], normalize=normalize)
     if spec in BOTS:
         return make_bot(spec, normalize=normalize, seed=seed)
-    raise ValueError(f"unknown policy {spec!r}; expected one of {', '.join(BOTS)} or evolved:PATH")
+    raise ValueError(
+        f"unknown policy {spec!r}; expected one of {', '.join(BOTS)}, evolved:PATH or ppo:PATH"
+    )
+
+
+def _reset(policy, seed: int | None) -> None:
+    reset = getattr(policy, "reset", None)
+    if reset is None:
+        return
+    if "seed" in inspect.signature(reset).parameters:
+        reset(seed=seed)
+    else:
+        reset()
+
+
+class PolicyBatch:
+    """One policy per match of a batch of M matches, acting for one team in each.
+
+    ``assign(i, policy, seed)`` gives match i its policy for the next game and resets
+    it: a policy with ``stateless = True`` (still, chase, PPO) is shared by every match
+    it plays and gets one call for all of them; any other policy with ``clone()``
+    (evolved teams, the random bot) gets a fresh clone per match, so recurrent state
+    and random streams are per game, the same as in ``play_game``. A policy with
+    neither is shared and called once per match (give a stateful policy ``clone()``).
+    """
+
+    def __init__(self, num_matches: int):
+        self.num_matches = num_matches
+        self.slots: list = [None] * num_matches
+
+    def assign(self, index: int, policy, seed: int | None = None) -> None:
+        if not _stateless(policy):
+            policy = _clone(policy)
+        _reset(policy, seed)
+        self.slots[index] = policy
+
+    def act(self, observations: np.ndarray) -> np.ndarray:
+        """(M, players, 13) -> (M, players, 4) float32, in the policies' units."""
+        m, p, _ = observations.shape
+        if m != self.num_matches:
+            raise ValueError(f"observations are for {m} matches, the batch has {self.num_matches}")
+        out = np.empty((m, p, soccer_spaces.ACTION_SIZE), dtype=np.float32)
+        shared: dict[int, list[int]] = {}
+        for i, policy in enumerate(self.slots):
+            if policy is None:
+                raise ValueError(f"match {i} has no policy: call assign({i}, policy) first")
+            if _stateless(policy):
+                shared.setdefault(id(policy), []).append(i)
+            else:
+                out[i] = _checked(policy, policy.act(observations[i]), (p, 4))
+        for rows in shared.values():
+            policy = self.slots[rows[0]]
+            flat = observations[rows].reshape(len(rows) * p, -1)
+            acts = _checked(policy, policy.act(flat), (len(rows) * p, 4))
+            out[rows] = acts.reshape(len(rows), p, -1)
+        return out
+
+
+def _stateless(policy) -> bool:
+    if isinstance(policy, (StillBot, ChaseBot)):
+        return True
+    return bool(getattr(policy, "stateless", False))
+
+
+def _clone(policy):
+    if isinstance(policy, RandomBot):
+        return RandomBot(policy.normalize, policy.max_distance, policy.seed)
+    clone = getattr(policy, "clone", None)
+    return clone() if callable(clone) else policy
+
+
+def _checked(policy, actions, shape) -> np.ndarray:
+    a = np.asarray(actions, dtype=np.float32)
+    if a.shape != shape:
+        raise ValueError(f"policy {policy!r} returned actions of shape {a.shape}, expected {shape}")
+    return a
 
 
 def play_game(home: Policy, away: Policy, seed: int = 0, **options) -> dict:

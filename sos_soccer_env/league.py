@@ -1,0 +1,383 @@
+"""``sos-league``: a round robin among any mix of teams, with ratings and confidence intervals.
+
+::
+
+    sos-league still chase random evo300=evolved:runs/evo/champion.json \\
+        ppo=ppo:runs/ppo/model.zip --seeds 10 --out runs/league
+
+Every pairing plays on both sides over the same K seeds (``--first-seed`` ..
+``+ K - 1``), so each pair meets 2K times. The seeds matter through the
+rcssserver movement noise and a 1 m start jitter (``--no-noise`` and
+``--start-jitter`` change that), and they seed the random bot. Games play in
+batches of matches stepped together in Rust (``_core.Batch``), the teams'
+actions computed per batch (``PolicyBatch``), the same games as ``play_game``.
+
+The table: games, won, drawn, lost, goals for and against, mean fitness (the
+paper's, per game), points share (a win 1, a draw 1/2). A game is won by the
+higher fitness, the paper's rule (``--win-by goals``: by the score; most games
+between weak teams end 0-0), and a Bradley-Terry rating on
+the Elo scale (400 log10 of the strength, mean 0) fitted by Hunter's MM
+algorithm with draws as half a win each and a prior of one drawn game per
+pairing (so an unbeaten team stays finite), with a 95% bootstrap interval
+(games resampled within each pairing). Written as ``league.md``,
+``league.json`` and ``league.png`` in ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from itertools import combinations
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sos_soccer_env import _core
+from sos_soccer_env import spaces as soccer_spaces
+from sos_soccer_env.config import build_config
+from sos_soccer_env.policies import PolicyBatch, load_policy
+
+#: Match options of the league: noise and jitter make the seeds matter.
+LEAGUE_OPTIONS: dict[str, Any] = {"noise": True, "start_jitter": 1.0}
+
+
+def parse_participant(text: str) -> tuple[str, str]:
+    """``NAME=SPEC`` or a bare ``SPEC`` (named after the spec: a bot's name, or the
+    file's folder and stem for ``evolved:`` and ``ppo:``)."""
+    if "=" in text:
+        name, spec = text.split("=", 1)
+        if not name:
+            raise ValueError(f"participant {text!r} has an empty name before '='")
+        return name, spec
+    for prefix in ("evolved:", "ppo:"):
+        if text.startswith(prefix):
+            path = Path(text[len(prefix) :])
+            return f"{prefix[:-1]}:{path.parent.name}/{path.stem}", text
+    return text, text
+
+
+def play_games(games: list[tuple[Any, Any, int]], batch_size: int = 256, **options) -> list[dict]:
+    """Plays (home policy, away policy, seed) games, ``batch_size`` at a time in one Rust
+    batch; returns one result per game (score, fitness, cycles) in order. The same games
+    as ``play_game(home, away, seed, **options)``."""
+    config = build_config(**options)
+    n = config["players_per_team"]
+    results: list[dict] = []
+    for start in range(0, len(games), batch_size):
+        chunk = games[start : start + batch_size]
+        m = len(chunk)
+        seeds = [int(seed) & 0xFFFF_FFFF_FFFF_FFFF for _, _, seed in chunk]
+        batch = _core.Batch(json.dumps(config), seeds)
+        home, away = PolicyBatch(m), PolicyBatch(m)
+        for i, (h, a, seed) in enumerate(chunk):
+            home.assign(i, h, seed=seed)
+            away.assign(i, a, seed=seed)
+        obs = np.zeros((m, 2 * n, soccer_spaces.OBS_SIZE), np.float32)
+        rewards = np.zeros((m, 2 * n), np.float32)
+        over = np.zeros(m, bool)
+        actions = np.zeros((m, 2 * n, 4), np.float32)
+        batch.observations_into(obs)
+        while not over.all():
+            actions[:, :n] = home.act(obs[:, :n])
+            actions[:, n:] = away.act(obs[:, n:])
+            batch.step(actions, obs, rewards, over)
+        for i in range(m):
+            r = json.loads(batch.result_json(i))
+            results.append({"score": r["score"], "fitness": r["fitness"], "cycles": r["cycles"]})
+    return results
+
+
+def bradley_terry(wins: np.ndarray, prior: float = 1.0, iters: int = 500) -> np.ndarray:
+    """Bradley-Terry strengths by Hunter's MM algorithm; ``wins[i, j]``: i's wins over j
+    (draws counted half to each). ``prior`` drawn games are added to every pairing.
+    Returns log-strengths with mean 0."""
+    k = wins.shape[0]
+    w = wins + prior / 2.0 * (1.0 - np.eye(k))
+    games = w + w.T
+    total = w.sum(axis=1)
+    p = np.ones(k)
+    for _ in range(iters):
+        denom = (games / (p[:, None] + p[None, :])).sum(axis=1)
+        new = total / denom
+        new /= np.exp(np.log(new).mean())
+        if np.max(np.abs(new - p)) < 1e-10:
+            p = new
+            break
+        p = new
+    return np.log(p)
+
+
+def _win_matrix(k: int, records: list[tuple[int, int, float]]) -> np.ndarray:
+    w = np.zeros((k, k))
+    for i, j, s in records:  # s: i's points (1 win, 0.5 draw, 0 loss)
+        w[i, j] += s
+        w[j, i] += 1.0 - s
+    return w
+
+
+ELO = 400.0 / np.log(10.0)
+
+
+def ratings(
+    k: int, records: list[tuple[int, int, float]], bootstrap: int = 1000, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Elo-scale Bradley-Terry ratings and a 95% percentile bootstrap interval, games
+    resampled with replacement within each pairing."""
+    point = bradley_terry(_win_matrix(k, records)) * ELO
+    by_pair: dict[tuple[int, int], list[float]] = {}
+    for i, j, s in records:
+        by_pair.setdefault((i, j), []).append(s)
+    rng = np.random.default_rng(seed)
+    samples = np.empty((bootstrap, k))
+    pairs = [(i, j, np.array(v)) for (i, j), v in by_pair.items()]
+    for b in range(bootstrap):
+        w = np.zeros((k, k))
+        for i, j, s in pairs:
+            won = rng.choice(s, size=len(s), replace=True).sum()
+            w[i, j] += won
+            w[j, i] += len(s) - won
+        samples[b] = bradley_terry(w) * ELO
+    if bootstrap:
+        lo, hi = np.percentile(samples, [2.5, 97.5], axis=0)
+    else:
+        lo, hi = point.copy(), point.copy()
+    return point, lo, hi
+
+
+WIN_BY = ("fitness", "goals")
+
+
+def _points(result: dict, win_by: str) -> float:
+    """The home team's points of a game: 1 win, 0.5 draw, 0 loss."""
+    key = "fitness" if win_by == "fitness" else "score"
+    h, a = result[key]
+    return 1.0 if h > a else 0.0 if h < a else 0.5
+
+
+def run_league(
+    participants: list[tuple[str, str]],
+    seeds: int = 10,
+    first_seed: int = 0,
+    batch_size: int = 256,
+    bootstrap: int = 1000,
+    win_by: str = "fitness",
+    **options,
+) -> dict:
+    """Plays the round robin; returns the league as plain data (see the module docstring)."""
+    if win_by not in WIN_BY:
+        raise ValueError(f"win_by must be one of {WIN_BY}, got {win_by!r}")
+    names = [name for name, _ in participants]
+    if len(set(names)) != len(names):
+        raise ValueError(f"participant names must be unique, got {names}")
+    if len(participants) < 2:
+        raise ValueError("a league needs at least 2 participants")
+    if seeds < 1:
+        raise ValueError(f"seeds must be >= 1, got {seeds}")
+    options = {**LEAGUE_OPTIONS, **options}
+    config = build_config(**options)
+    n = config["players_per_team"]
+    policies = [load_policy(spec, players=n, normalize=config["normalize"])
+                for _, spec in participants]  # fmt: skip
+    schedule = []
+    for i, j in combinations(range(len(participants)), 2):
+        for home, away in ((i, j), (j, i)):
+            for s in range(seeds):
+                schedule.append((home, away, first_seed + s))
+    start = time.perf_counter()
+    results = play_games(
+        [(policies[h], policies[a], seed) for h, a, seed in schedule], batch_size, **options
+    )
+    wall = time.perf_counter() - start
+    k = len(participants)
+    rows = [
+        {"name": name, "spec": spec, "games": 0, "won": 0, "drawn": 0, "lost": 0,
+         "goals_for": 0, "goals_against": 0, "fitness_sum": 0.0}
+        for name, spec in participants
+    ]  # fmt: skip
+    games, records = [], []
+    for (h, a, seed), r in zip(schedule, results):
+        gh, ga = r["score"]
+        games.append(
+            {"home": names[h], "away": names[a], "seed": seed, "score": r["score"],
+             "fitness": r["fitness"]}
+        )  # fmt: skip
+        fh, fa = r["fitness"]
+        pts = _points(r, win_by)
+        for me, gf, gag, fit, p in ((h, gh, ga, fh, pts), (a, ga, gh, fa, 1.0 - pts)):
+            row = rows[me]
+            row["games"] += 1
+            row["goals_for"] += gf
+            row["goals_against"] += gag
+            row["fitness_sum"] += fit
+            row["won" if p == 1.0 else "lost" if p == 0.0 else "drawn"] += 1
+        i, j = (h, a) if h < a else (a, h)
+        records.append((i, j, pts if h == i else 1.0 - pts))
+    point, lo, hi = ratings(k, records, bootstrap=bootstrap)
+    for row, r, lo_, hi_ in zip(rows, point, lo, hi):
+        row["mean_fitness"] = row.pop("fitness_sum") / row["games"]
+        row["points_share"] = (row["won"] + 0.5 * row["drawn"]) / row["games"]
+        row["rating"] = float(r)
+        row["rating_low"] = float(lo_)
+        row["rating_high"] = float(hi_)
+    table = sorted(rows, key=lambda row: -row["rating"])
+    return {
+        "participants": [{"name": n_, "spec": s} for n_, s in participants],
+        "seeds": list(range(first_seed, first_seed + seeds)),
+        "options": options,
+        "win_by": win_by,
+        "games_played": len(games),
+        "wall_s": round(wall, 2),
+        "rating": "Bradley-Terry (MM, draws half a win, prior 1 draw per pairing), Elo scale, "
+        f"mean 0; 95% bootstrap interval over {bootstrap} resamples of the games per pairing",
+        "table": table,
+        "games": games,
+    }
+
+
+def markdown(league: dict) -> str:
+    lines = [
+        "| # | team | G | W | D | L | GF | GA | mean fitness | points | rating (95% CI) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for rank, r in enumerate(league["table"], 1):
+        lines.append(
+            f"| {rank} | {r['name']} | {r['games']} | {r['won']} | {r['drawn']} | {r['lost']} "
+            f"| {r['goals_for']} | {r['goals_against']} | {r['mean_fitness']:.4g} "
+            f"| {r['points_share']:.3f} "
+            f"| {r['rating']:+.0f} [{r['rating_low']:+.0f}, {r['rating_high']:+.0f}] |"
+        )
+    seeds = league["seeds"]
+    lines += [
+        "",
+        f"{league['games_played']} games, seeds {seeds[0]}..{seeds[-1]} on both sides of every "
+        f"pairing, options {json.dumps(league['options'])}, {league['wall_s']} s. "
+        f"W/D/L by {league['win_by']} (a draw: equal {league['win_by']}). "
+        f"Rating: {league['rating']}.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def plot(league: dict, path: str | Path) -> None:
+    """Ratings with their intervals, and the pairwise points share."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    table = league["table"]
+    names = [r["name"] for r in table]
+    k = len(names)
+    index = {n: i for i, n in enumerate(names)}
+    share = np.zeros((k, k))
+    count = np.zeros((k, k))
+    for g in league["games"]:
+        h, a = index[g["home"]], index[g["away"]]
+        s = _points(g, league["win_by"])
+        share[h, a] += s
+        share[a, h] += 1.0 - s
+        count[h, a] += 1
+        count[a, h] += 1
+    with np.errstate(invalid="ignore"):
+        share = np.where(count > 0, share / np.maximum(count, 1), np.nan)
+    fig, (ax1, ax2) = plt.subplots(
+        1, 2, figsize=(12, 0.5 * k + 2.5), gridspec_kw={"width_ratios": [1, 1.1]}
+    )
+    y = np.arange(k)[::-1]
+    rating = np.array([r["rating"] for r in table])
+    err = np.array([[r["rating"] - r["rating_low"], r["rating_high"] - r["rating"]] for r in table])
+    ax1.barh(y, rating, color="#4c72b0", alpha=0.8)
+    ax1.errorbar(rating, y, xerr=err.T, fmt="none", ecolor="black", capsize=3)
+    ax1.set_yticks(y, names)
+    ax1.axvline(0, color="grey", lw=0.8)
+    ax1.set_xlabel("Bradley-Terry rating (Elo scale), 95% bootstrap CI")
+    ax1.set_title("League ratings")
+    im = ax2.imshow(share, cmap="RdYlGn", vmin=0, vmax=1)
+    ax2.set_xticks(range(k), names, rotation=45, ha="right")
+    ax2.set_yticks(range(k), names)
+    for i in range(k):
+        for j in range(k):
+            if not np.isnan(share[i, j]):
+                ax2.text(j, i, f"{share[i, j]:.2f}", ha="center", va="center", fontsize=8)
+    ax2.set_title("points share of row vs column")
+    fig.colorbar(im, ax=ax2, fraction=0.046)
+    seeds = league["seeds"]
+    fig.suptitle(
+        f"sos-soccer league: {league['games_played']} games, seeds {seeds[0]}..{seeds[-1]}, "
+        f"both sides, won by {league['win_by']}"
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="sos-league",
+        description="Round robin among policies (bots, evolved:PATH, ppo:PATH), both sides, "
+        "K seeds; writes league.md, league.json and league.png",
+    )
+    parser.add_argument(
+        "participants", nargs="+", help="SPEC or NAME=SPEC: still, random, chase, evolved:PATH, "
+        "ppo:PATH"
+    )  # fmt: skip
+    parser.add_argument("--seeds", type=int, default=10, help="seeds per pairing and side")
+    parser.add_argument("--first-seed", type=int, default=0)
+    parser.add_argument("--out", default="runs/league")
+    parser.add_argument("--batch-size", type=int, default=256, help="games played at once")
+    parser.add_argument("--bootstrap", type=int, default=1000, help="bootstrap resamples")
+    parser.add_argument("--no-noise", action="store_true", help="no movement noise")
+    parser.add_argument("--start-jitter", type=float, default=1.0, help="metres")
+    parser.add_argument("--max-cycles", type=int, default=300)
+    parser.add_argument(
+        "--win-by",
+        choices=WIN_BY,
+        default="fitness",
+        help="who wins a game: the higher fitness (the paper's rule, default) or more goals",
+    )
+    parser.add_argument(
+        "--threads", type=int, default=1, help="torch threads for ppo: participants"
+    )
+    parser.add_argument("--no-plot", action="store_true")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        participants = [parse_participant(p) for p in args.participants]
+        if any(spec.startswith("ppo:") for _, spec in participants):
+            # Small networks: one thread avoids oversubscribing a shared machine.
+            import torch
+
+            torch.set_num_threads(args.threads)
+        league = run_league(
+            participants,
+            seeds=args.seeds,
+            first_seed=args.first_seed,
+            batch_size=args.batch_size,
+            bootstrap=args.bootstrap,
+            win_by=args.win_by,
+            noise=not args.no_noise,
+            start_jitter=args.start_jitter,
+            max_cycles=args.max_cycles,
+        )
+    except (ValueError, ImportError) as err:
+        print(f"sos-league: {err}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "league.json").write_text(json.dumps(league, indent=2) + "\n")
+    (out / "league.md").write_text(markdown(league))
+    if not args.no_plot:
+        plot(league, out / "league.png")
+    print(markdown(league), end="")
+    print(f"wrote {out / 'league.md'}, {out / 'league.json'}"
+          + ("" if args.no_plot else f", {out / 'league.png'}"))  # fmt: skip
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,317 @@
+"""Stable-Baselines3 views of the game (needs the ``rl`` extra).
+
+``SharedTeamVecEnv(num_matches, opponent=...)``: parameter sharing over one
+team. Every learner player of every match is one SB3 sub-env (observation
+``(13,)``, action ``(4,)``), so a batch is ``num_matches * players`` rows; the
+matches play together in Rust (``_core.Batch``), the opponent's actions of
+all matches are computed in one go (``PolicyBatch``: one forward of a PPO
+model over every match, one Rust network per match for an evolved team).
+
+``picklable_parallel_env(**options)``: the PettingZoo ParallelEnv in a form
+SuperSuit can copy, for the standard route::
+
+    import supersuit as ss
+    env = picklable_parallel_env(normalize=True)
+    vec = ss.pettingzoo_env_to_vec_env_v1(env)
+    vec = ss.concat_vec_envs_v1(vec, 4, num_cpus=0, base_class="stable_baselines3")
+    vec.venv.reset(seed=0)          # not PPO(seed=...): see supersuit_vec_env
+    PPO("MlpPolicy", vec).learn(10_000)
+
+SuperSuit's ``concat_vec_envs_v1`` copies the env with ``cloudpickle``; the
+plain ``parallel_env()`` holds a Rust ``_core.Batch``, which cannot be
+pickled, so the copy fails with ``TypeError: cannot pickle
+'sos_soccer_env._core.Batch' object``. The env returned here pickles to its
+config and unpickles as a fresh env of the same config (not mid-game), which
+is all SuperSuit needs.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+
+try:
+    from stable_baselines3.common.vec_env import VecEnv
+except ImportError as err:  # pragma: no cover - exercised without the extra
+    raise ImportError(
+        "sos_soccer_env.sb3 needs the 'rl' extra (stable-baselines3, torch): "
+        "pip install 'sos-soccer[rl]'"
+    ) from err
+
+from sos_soccer_env import _core
+from sos_soccer_env import spaces as soccer_spaces
+from sos_soccer_env.config import build_config
+from sos_soccer_env.parallel import SoccerParallelEnv
+from sos_soccer_env.policies import PolicyBatch, load_policy
+
+SIDES = ("home", "away", "both")
+
+
+class OpponentPool:
+    """Opponents to sample from, one per game: the self-play pool of snapshots.
+
+    ``add(policy)`` appends a snapshot; with ``max_size`` the oldest ones are
+    dropped, but the first (the initial policy) stays when ``keep_first``.
+    ``sample(rng)`` draws uniformly.
+    """
+
+    def __init__(self, policies=(), max_size: int | None = None, keep_first: bool = True):
+        self.policies: list = []
+        self.max_size = max_size
+        self.keep_first = keep_first
+        for p in policies:
+            self.add(p)
+
+    def add(self, policy) -> None:
+        self.policies.append(policy)
+        if self.max_size is not None and len(self.policies) > self.max_size:
+            del self.policies[1 if self.keep_first and self.max_size > 1 else 0]
+
+    def sample(self, rng: np.random.Generator):
+        if not self.policies:
+            raise ValueError("the opponent pool is empty: add() a policy first")
+        return self.policies[int(rng.integers(len(self.policies)))]
+
+    def __len__(self) -> int:
+        return len(self.policies)
+
+
+class SharedTeamVecEnv(VecEnv):
+    """One learned team against a fixed opponent (or a pool), players as SB3 sub-envs.
+
+    ``num_matches`` matches of one config; sub-env ``k`` is player ``k % players``
+    of the learner's team in match ``k // players``. Observations ``(num_envs, 13)``,
+    actions ``(num_envs, 4)``, rewards ``(num_envs,)``: each player's reward of the
+    cycle (``reward_mode``, shaped by the ``fitness`` weights you pass), the same for
+    the players of one team. A game ends for all its players at once (``dones``),
+    the match is reset at once and ``infos[k]["terminal_observation"]`` holds the
+    player's last observation; the info of a match's player 0 also has ``game``:
+    ``goals_for, goals_against, fitness_for, fitness_against, cycles``.
+
+    ``opponent``: a bot name, ``evolved:PATH``, ``ppo:PATH``, a policy object (in this
+    env's units) or an ``OpponentPool`` (a new draw for every game). ``learner_side``:
+    ``home``, ``away`` or ``both`` (even matches home, odd away). ``seed``: match i's
+    first game has seed + i, later games follow by the Rust batch's seed sequence.
+    Options go to the MatchConfig; ``normalize`` defaults to True here (for learning).
+    """
+
+    def __init__(
+        self,
+        num_matches: int,
+        opponent: Any = "chase",
+        learner_side: str = "home",
+        seed: int | None = None,
+        **options: Any,
+    ):
+        if not isinstance(num_matches, int) or isinstance(num_matches, bool) or num_matches < 1:
+            raise ValueError(f"num_matches must be an int >= 1, got {num_matches!r}")
+        if learner_side not in SIDES:
+            raise ValueError(f"learner_side must be one of {SIDES}, got {learner_side!r}")
+        options.setdefault("normalize", True)
+        self.config = build_config(**options)
+        n = self.config["players_per_team"]
+        self.players_per_team = n
+        self.num_matches = num_matches
+        self.learner_side = learner_side
+        normalize = self.config["normalize"]
+        self.opponent = self._as_opponent(opponent)
+        obs_space = soccer_spaces.observation_space(normalize, self.config["max_distance"])
+        act_space = soccer_spaces.action_space(normalize)
+        self.render_mode = None
+        super().__init__(num_matches * n, obs_space, act_space)
+        home = np.array(
+            [learner_side == "home" or (learner_side == "both" and i % 2 == 0)
+             for i in range(num_matches)]
+        )  # fmt: skip
+        self.learner_is_home = home
+        own = np.arange(n)
+        self._mine = np.where(home[:, None], own, own + n)  # (M, n) player indices
+        self._theirs = np.where(home[:, None], own + n, own)
+        self._rows = np.arange(num_matches)[:, None]
+        self._batch = _core.Batch(json.dumps(self.config), list(range(num_matches)))
+        self._obs = np.zeros((num_matches, 2 * n, soccer_spaces.OBS_SIZE), np.float32)
+        self._final_obs = np.zeros_like(self._obs)
+        self._rewards = np.zeros((num_matches, 2 * n), np.float32)
+        self._terminated = np.zeros(num_matches, bool)
+        self._reset_flags = np.zeros(num_matches, bool)
+        self._full_actions = np.zeros((num_matches, 2 * n, 4), np.float32)
+        self._opponents = PolicyBatch(num_matches)
+        self._rng = np.random.default_rng(seed)
+        self._seeds = [seed] + [None] * (self.num_envs - 1) if seed is not None else self._seeds
+        self._actions: np.ndarray | None = None
+        self._started = False
+        #: Finished games (learner's view), for callbacks and logging.
+        self.games_played = 0
+
+    # -- opponents ---------------------------------------------------------------------
+
+    def _as_opponent(self, opponent):
+        if isinstance(opponent, str):
+            return load_policy(opponent, self.players_per_team, normalize=self.config["normalize"])
+        if isinstance(opponent, OpponentPool) or callable(getattr(opponent, "act", None)):
+            return opponent
+        raise ValueError(
+            "opponent must be a policy spec (still, random, chase, evolved:PATH, ppo:PATH), "
+            f"an object with act(observations) -> actions, or an OpponentPool; got {opponent!r}"
+        )
+
+    def set_opponent(self, opponent) -> None:
+        """A new opponent (spec, policy or pool) from each match's next game on."""
+        self.opponent = self._as_opponent(opponent)
+
+    def _start_game(self, i: int) -> None:
+        opp = self.opponent
+        if isinstance(opp, OpponentPool):
+            opp = opp.sample(self._rng)
+        self._opponents.assign(i, opp, seed=int(self._rng.integers(0, 2**63)))
+
+    # -- VecEnv ------------------------------------------------------------------------
+
+    def seed(self, seed: int | None = None):
+        """Seeds the next reset: match i's game gets seed + i."""
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        self._seeds = [seed] + [None] * (self.num_envs - 1)
+        return [None if seed is None else seed + i for i in range(self.num_matches)]
+
+    def reset(self):
+        base = self._seeds[0]
+        if base is None:
+            seeds = [int(s) for s in self._rng.integers(0, 2**63, self.num_matches)]
+        else:
+            seeds = [(int(base) + i) & 0xFFFF_FFFF_FFFF_FFFF for i in range(self.num_matches)]
+        self._batch.reset(seeds)
+        self._batch.observations_into(self._obs)
+        for i in range(self.num_matches):
+            self._start_game(i)
+        self._reset_seeds()
+        self._reset_options()
+        self._started = True
+        return self._learner(self._obs)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+
+    def step_wait(self):
+        if not self._started:
+            raise ValueError("step() called before reset(): call reset() first")
+        m, n = self.num_matches, self.players_per_team
+        try:
+            a = np.asarray(self._actions, dtype=np.float32)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"actions are not a numeric array: {err}") from None
+        if a.shape != (self.num_envs, 4):
+            raise ValueError(
+                f"actions have shape {a.shape}, expected ({self.num_envs}, 4): "
+                "one row per learner player (num_matches * players)"
+            )
+        theirs = self._opponents.act(self._obs[self._rows, self._theirs])
+        self._full_actions[self._rows, self._mine] = a.reshape(m, n, 4)
+        self._full_actions[self._rows, self._theirs] = theirs
+        self._batch.step_autoreset(
+            self._full_actions,
+            "same_step",
+            self._obs,
+            self._rewards,
+            self._terminated,
+            self._reset_flags,
+            self._final_obs,
+        )
+        obs = self._learner(self._obs)
+        rewards = self._rewards[self._rows, self._mine].reshape(-1).copy()
+        dones = np.repeat(self._terminated, n)
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        for i in np.flatnonzero(self._terminated):
+            i = int(i)
+            final = self._final_obs[i, self._mine[i]]
+            for j in range(n):
+                infos[i * n + j] = {
+                    "terminal_observation": final[j].copy(),
+                    "TimeLimit.truncated": False,
+                }
+            infos[i * n]["game"] = self._game_info(i)
+            self.games_played += 1
+            self._start_game(i)
+        return obs, rewards, dones, infos
+
+    def _game_info(self, i: int) -> dict[str, Any]:
+        r = json.loads(self._batch.last_result_json(i))
+        me, them = (0, 1) if self.learner_is_home[i] else (1, 0)
+        return {
+            "goals_for": r["score"][me],
+            "goals_against": r["score"][them],
+            "fitness_for": r["fitness"][me],
+            "fitness_against": r["fitness"][them],
+            "cycles": r["cycles"],
+        }
+
+    def _learner(self, obs: np.ndarray) -> np.ndarray:
+        return obs[self._rows, self._mine].reshape(self.num_envs, -1).copy()
+
+    def close(self) -> None:
+        pass
+
+    def _indices(self, indices) -> list[int]:
+        if indices is None:
+            return list(range(self.num_envs))
+        if isinstance(indices, int):
+            return [indices]
+        return list(indices)
+
+    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+        return [getattr(self, attr_name)] * len(self._indices(indices))
+
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs):
+        result = getattr(self, method_name)(*method_args, **method_kwargs)
+        return [result] * len(self._indices(indices))
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return [False] * len(self._indices(indices))
+
+
+def _rebuild_parallel(render_mode, config):
+    return PicklableParallelEnv(render_mode=render_mode, **config)
+
+
+class PicklableParallelEnv(SoccerParallelEnv):
+    """``SoccerParallelEnv`` that pickles to its config (a copy is a fresh, un-reset env)."""
+
+    def __reduce__(self):
+        return (_rebuild_parallel, (self.render_mode, dict(self.config)))
+
+
+def picklable_parallel_env(render_mode: str | None = None, **options: Any) -> PicklableParallelEnv:
+    """The ParallelEnv for SuperSuit's vector wrappers (see the module docstring)."""
+    return PicklableParallelEnv(render_mode=render_mode, **options)
+
+
+def supersuit_vec_env(num_copies: int = 1, seed: int | None = None, **options: Any):
+    """The standard PettingZoo -> SuperSuit -> SB3 route, all 22 agents as sub-envs of
+    one shared policy (``num_copies`` matches, ``22 * num_copies`` sub-envs).
+
+    With ``seed``, copy i's first game has seed + i (later games follow from it). Do not
+    pass ``seed=`` to the SB3 algorithm: it calls ``VecEnv.seed()``, which SuperSuit
+    3.11's ``ConcatVecEnv`` lacks (AttributeError); seed torch and numpy with
+    ``stable_baselines3.common.utils.set_random_seed`` instead."""
+    import supersuit as ss
+
+    options.setdefault("normalize", True)
+    vec = ss.pettingzoo_env_to_vec_env_v1(picklable_parallel_env(**options))
+    vec = ss.concat_vec_envs_v1(vec, num_copies, num_cpus=0, base_class="stable_baselines3")
+    if seed is not None:
+        vec.venv.reset(seed=seed)
+    return vec
+
+
+__all__ = [
+    "OpponentPool",
+    "PicklableParallelEnv",
+    "SharedTeamVecEnv",
+    "picklable_parallel_env",
+    "supersuit_vec_env",
+]

@@ -1,0 +1,342 @@
+"""RL baselines: policies (bots, evolved, PPO), SharedTeamVecEnv, the SuperSuit route, PPO.
+
+Tests that need the ``rl`` extra (stable-baselines3, torch, supersuit) skip when it is
+not installed, except in CI (env CI set), where the extra is part of the test install
+and a missing package is a failure.
+"""
+
+import importlib
+import json
+import os
+import time
+
+import numpy as np
+import pytest
+
+import sos_soccer_env
+from sos_soccer_env import cli
+from sos_soccer_env.policies import (
+    EvolvedTeam,
+    Policy,
+    PolicyBatch,
+    denormalize_action,
+    load_policy,
+    normalize_observation,
+    play_game,
+)
+from sos_soccer_env.spaces import denormalize_observation, normalize_action
+
+
+def need(module: str):
+    """Imports an ``rl``-extra module, or skips (never in CI)."""
+    if os.environ.get("CI"):
+        return importlib.import_module(module)  # CI installs the extra: fail, never skip
+    try:
+        return importlib.import_module(module)
+    except ImportError as err:
+        pytest.skip(f"{module} is not installed (the 'rl' extra: pip install -e '.[rl]'): {err}")
+
+
+@pytest.fixture(scope="module")
+def genome(tmp_path_factory):
+    out = tmp_path_factory.mktemp("evo")
+    args = ["train", "--population", "6", "--generations", "3", "--seed", "5"]
+    assert cli.main(args + ["--out", str(out), "-q", "--force"]) == 0
+    return out / "champion.json"
+
+
+@pytest.fixture(scope="module")
+def ppo_model(tmp_path_factory):
+    """A tiny PPO run through the CLI (a few hundred timesteps)."""
+    need("stable_baselines3")
+    need("torch")
+    from sos_soccer_env import baselines
+
+    out = tmp_path_factory.mktemp("ppo")
+    start = time.perf_counter()
+    code = baselines.main(
+        ["ppo", "--opponent", "chase", "--timesteps", "600", "--seed", "0", "--out", str(out),
+         "--num-matches", "2", "--n-steps", "16", "--batch-size", "88", "--n-epochs", "1",
+         "--checkpoint-every", "300", "--max-cycles", "20", "--no-progress"]
+    )  # fmt: skip
+    assert code == 0
+    assert time.perf_counter() - start < 60
+    return out
+
+
+# -- policies --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("spec", ["still", "random", "chase", "evolved"])
+@pytest.mark.parametrize("normalize", [False, True])
+def test_policy_shapes_and_units(spec, normalize, genome):
+    policy = load_policy(f"evolved:{genome}" if spec == "evolved" else spec, normalize=normalize)
+    assert isinstance(policy, Policy)
+    env = sos_soccer_env.parallel_env(normalize=normalize)
+    obs, _ = env.reset(seed=1)
+    home = np.stack([obs[f"home_{i}"] for i in range(11)])
+    policy.reset(seed=1)
+    acts = policy.act(home)
+    assert acts.shape == (11, 4) and acts.dtype == np.float32
+    assert np.all(np.isfinite(acts))
+    space = env.action_space("home_0")
+    assert all(space.contains(a) for a in np.clip(acts, space.low, space.high))
+    if normalize:
+        assert np.all(np.abs(acts) <= 1.0)
+
+
+def test_reset_replays_the_same_actions(genome):
+    env = sos_soccer_env.parallel_env()
+    obs, _ = env.reset(seed=2)
+    home = np.stack([obs[f"home_{i}"] for i in range(11)])
+    for policy in (EvolvedTeam.load(genome), load_policy("random", seed=4)):
+        policy.reset(seed=7)
+        first = [policy.act(home) for _ in range(3)]
+        policy.reset(seed=7)
+        again = [policy.act(home) for _ in range(3)]
+        assert all(np.array_equal(a, b) for a, b in zip(first, again))
+
+
+def test_unit_conversions_round_trip():
+    rng = np.random.default_rng(0)
+    raw_obs = rng.uniform(0, 140, (5, 13)).astype(np.float32)
+    raw_obs[:, [1, 12]] = rng.uniform(-180, 180, (5, 2))
+    raw_obs[:, 8] = rng.integers(0, 3, 5)
+    back = denormalize_observation(normalize_observation(raw_obs), 140.0)
+    np.testing.assert_allclose(back, raw_obs, rtol=1e-5, atol=1e-4)
+    raw_act = rng.uniform([-100, -180, 0, -180], [100, 180, 100, 180], (5, 4)).astype(np.float32)
+    np.testing.assert_allclose(denormalize_action(normalize_action(raw_act)), raw_act, atol=1e-3)
+
+
+def test_clone_has_its_own_recurrent_state(genome):
+    team = EvolvedTeam.load(genome)
+    env = sos_soccer_env.parallel_env()
+    obs, _ = env.reset(seed=3)
+    home = np.stack([obs[f"home_{i}"] for i in range(11)])
+    twin = team.clone()
+    team.reset()
+    twin.reset()
+    team.act(home)
+    team.act(home)  # advances team's state only
+    fresh = EvolvedTeam.load(genome)
+    fresh.reset()
+    assert np.array_equal(twin.act(home), fresh.act(home))
+
+
+def test_policy_batch_matches_one_policy_per_game(genome):
+    batch = PolicyBatch(3)
+    evolved = EvolvedTeam.load(genome)
+    chase = load_policy("chase")
+    for i, policy in enumerate([evolved, chase, evolved]):
+        batch.assign(i, policy, seed=i)
+    obs = np.random.default_rng(0).uniform(0, 50, (3, 11, 13)).astype(np.float32)
+    obs[2] = obs[0]
+    acts = batch.act(obs)
+    assert acts.shape == (3, 11, 4)
+    single = EvolvedTeam.load(genome)
+    single.reset()
+    np.testing.assert_array_equal(acts[0], single.act(obs[0]))
+    np.testing.assert_array_equal(acts[1], chase.act(obs[1]))
+    np.testing.assert_array_equal(acts[2], acts[0])  # a clone per game: its own fresh state
+    with pytest.raises(ValueError, match="no policy"):
+        PolicyBatch(2).act(obs[:2])
+
+
+def test_load_policy_errors_name_the_spec(tmp_path):
+    with pytest.raises(ValueError, match="ppo:PATH"):
+        load_policy("dribble")
+    with pytest.raises(ValueError, match="does not exist"):
+        load_policy(f"ppo:{tmp_path / 'missing.zip'}")
+
+
+# -- SharedTeamVecEnv ------------------------------------------------------------------
+
+
+def test_shared_team_vec_env_shapes_dones_and_terminal_observation(genome):
+    need("stable_baselines3")
+    from sos_soccer_env.sb3 import SharedTeamVecEnv
+
+    env = SharedTeamVecEnv(
+        3, opponent=f"evolved:{genome}", learner_side="both", seed=11, max_cycles=5
+    )
+    assert env.num_envs == 33
+    assert env.observation_space.shape == (13,) and env.action_space.shape == (4,)
+    obs = env.reset()
+    assert obs.shape == (33, 13) and obs.dtype == np.float32
+    assert np.all(np.abs(obs) <= 1.0)  # normalized by default
+    zero = np.zeros((33, 4), np.float32)
+    for t in range(5):
+        obs, rewards, dones, infos = env.step(zero)
+        assert obs.shape == (33, 13) and rewards.shape == (33,) and dones.shape == (33,)
+        assert dones.all() == (t == 4)
+    assert all(info["terminal_observation"].shape == (13,) for info in infos)
+    assert all(info["TimeLimit.truncated"] is False for info in infos)
+    games = [info["game"] for info in infos if "game" in info]
+    assert len(games) == 3 and all(g["cycles"] == 5 for g in games)
+    assert env.games_played == 3
+    # After the whistle the match is reset at once: the new observation is a kick-off.
+    assert not np.array_equal(obs, np.stack([i["terminal_observation"] for i in infos]))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros((3, 4), np.float32))
+
+
+def test_shared_team_vec_env_is_seeded_and_matches_the_team_env():
+    need("stable_baselines3")
+    from sos_soccer_env.sb3 import SharedTeamVecEnv
+
+    def rollout(seed):
+        env = SharedTeamVecEnv(2, opponent="chase", max_cycles=30, noise=True, start_jitter=1.0)
+        env.seed(seed)
+        out = [env.reset()]
+        rng = np.random.default_rng(0)
+        for _ in range(40):  # past a game's end: autoreset
+            out.append(env.step(rng.uniform(-1, 1, (22, 4)).astype(np.float32))[0])
+        return np.stack(out)
+
+    assert np.array_equal(rollout(5), rollout(5))
+    assert not np.array_equal(rollout(5), rollout(6))
+    # The learner's rows are the home team's observations of a seeded match.
+    env = SharedTeamVecEnv(1, opponent="chase", seed=9, start_jitter=1.0)
+    par = sos_soccer_env.parallel_env(normalize=True, start_jitter=1.0)
+    obs, _ = par.reset(seed=9)
+    np.testing.assert_array_equal(env.reset(), np.stack([obs[f"home_{i}"] for i in range(11)]))
+
+
+def test_shared_team_rewards_use_the_given_fitness_weights():
+    need("stable_baselines3")
+    from sos_soccer_env.baselines import SHAPED_FITNESS
+    from sos_soccer_env.sb3 import SharedTeamVecEnv
+
+    env = SharedTeamVecEnv(2, opponent="still", seed=0, max_cycles=60, fitness=SHAPED_FITNESS)
+    chase = load_policy("chase", normalize=True)
+    obs = env.reset()
+    total = np.zeros(22)
+    for _ in range(60):
+        obs, rewards, dones, infos = env.step(chase.act(obs))
+        total += rewards
+    games = [info["game"] for info in infos if "game" in info]
+    # Every player of a match gets the team's reward; a game's rewards add up to its fitness.
+    assert np.allclose(total[:11], total[0]) and total[0] > 0
+    assert total[0] == pytest.approx(games[0]["fitness_for"], rel=1e-4)
+
+
+def test_opponent_pool_draws_per_game():
+    need("stable_baselines3")
+    from sos_soccer_env.sb3 import OpponentPool, SharedTeamVecEnv
+
+    pool = OpponentPool(max_size=3)
+    for name in ("still", "chase", "random", "still"):
+        pool.add(load_policy(name, normalize=True))
+    assert len(pool) == 3 and type(pool.policies[0]).__name__ == "StillBot"  # first kept
+    env = SharedTeamVecEnv(4, opponent=pool, seed=1, max_cycles=3)
+    env.reset()
+    for _ in range(9):
+        env.step(np.zeros((44, 4), np.float32))
+    assert env.games_played == 12
+    with pytest.raises(ValueError, match="empty"):
+        OpponentPool().sample(np.random.default_rng())
+
+
+# -- PPO -------------------------------------------------------------------------------
+
+
+def test_short_ppo_run_saves_a_model_that_loads_as_a_policy(ppo_model, genome):
+    from sos_soccer_env.policies import PPOTeam
+
+    run = json.loads((ppo_model / "run.json").read_text())
+    assert run["timesteps"] >= 600 and run["env_options"]["normalize"] is True
+    assert run["env_options"]["fitness"]["goal_weight"] == 1.0
+    assert list((ppo_model / "checkpoints").glob("ppo_*_steps.zip"))
+    assert list((ppo_model / "tb").rglob("events.out.tfevents.*"))
+    team = load_policy(f"ppo:{ppo_model / 'model.zip'}")
+    assert isinstance(team, PPOTeam) and isinstance(team, Policy)
+    env = sos_soccer_env.parallel_env()
+    obs, _ = env.reset(seed=0)
+    home = np.stack([obs[f"home_{i}"] for i in range(11)])
+    team.reset(seed=0)
+    acts = team.act(home)
+    assert acts.shape == (11, 4) and acts.dtype == np.float32
+    assert np.all(acts >= env.action_space("home_0").low)
+    assert np.all(acts <= env.action_space("home_0").high)
+    assert np.array_equal(acts, team.act(home))  # deterministic
+    # Raw and normalized units describe the same actions.
+    normalized = PPOTeam.load(ppo_model / "model.zip", normalize=True)
+    np.testing.assert_allclose(
+        denormalize_action(normalized.act(normalize_observation(home))), acts, atol=1e-3
+    )
+    # It plays a whole game as either side, against an evolved team.
+    info = play_game(team, EvolvedTeam.load(genome), seed=1, max_cycles=30)
+    assert info["cycles"] == 30
+    info = play_game(EvolvedTeam.load(genome), team, seed=1, max_cycles=30)
+    assert info["cycles"] == 30
+
+
+def test_self_play_adds_snapshots_to_the_pool(tmp_path):
+    need("stable_baselines3")
+    need("torch")
+    from sos_soccer_env import baselines
+
+    code = baselines.main(
+        ["ppo", "--opponent", "self", "--timesteps", "400", "--out", str(tmp_path),
+         "--num-matches", "1", "--n-steps", "16", "--batch-size", "88", "--n-epochs", "1",
+         "--snapshot-every", "150", "--max-cycles", "10", "--no-progress"]
+    )  # fmt: skip
+    assert code == 0
+    snapshots = sorted((tmp_path / "pool").glob("snapshot-*.zip"))
+    assert len(snapshots) >= 2
+    assert load_policy(f"ppo:{snapshots[0]}").act(np.zeros((11, 13), np.float32)).shape == (11, 4)
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["self_play"]["snapshot_every"] == 150
+
+
+def test_sb3_env_checker_accepts_the_team_env():
+    need("stable_baselines3")
+    from stable_baselines3.common.env_checker import check_env
+
+    check_env(sos_soccer_env.SoccerTeamEnv(opponent="chase", normalize=True), warn=False)
+
+
+# -- the standard PettingZoo route -----------------------------------------------------
+
+
+def test_picklable_parallel_env_round_trips_through_cloudpickle():
+    """SuperSuit's concat_vec_envs_v1 copies the env with cloudpickle; the plain
+    parallel_env() holds a Rust batch that cannot be pickled (see sos_soccer_env.sb3)."""
+    cloudpickle = need("cloudpickle")
+    need("stable_baselines3")
+    from sos_soccer_env.sb3 import picklable_parallel_env
+
+    env = picklable_parallel_env(normalize=True, max_cycles=7)
+    copy = cloudpickle.loads(cloudpickle.dumps(env))
+    assert copy.config == env.config and copy is not env
+    obs, _ = copy.reset(seed=1)
+    ref, _ = sos_soccer_env.parallel_env(normalize=True, max_cycles=7).reset(seed=1)
+    assert all(np.array_equal(obs[a], ref[a]) for a in ref)
+
+
+def test_supersuit_route_trains_ppo_for_a_few_hundred_steps():
+    """pettingzoo_env_to_vec_env_v1 + concat_vec_envs_v1 into SB3 PPO, as documented:
+    seeded through reset and set_random_seed, not PPO(seed=...), which calls
+    VecEnv.seed(), missing on SuperSuit 3.11's ConcatVecEnv."""
+    ss = need("supersuit")
+    need("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.utils import set_random_seed
+
+    from sos_soccer_env.sb3 import picklable_parallel_env, supersuit_vec_env
+
+    vec = ss.pettingzoo_env_to_vec_env_v1(picklable_parallel_env(normalize=True, max_cycles=10))
+    vec = ss.concat_vec_envs_v1(vec, 2, num_cpus=0, base_class="stable_baselines3")
+    assert vec.num_envs == 44
+    assert vec.observation_space.shape == (13,) and vec.action_space.shape == (4,)
+    vec.venv.reset(seed=0)
+    set_random_seed(0)
+    model = PPO("MlpPolicy", vec, n_steps=16, batch_size=176, n_epochs=1, device="cpu")
+    model.learn(total_timesteps=700)  # 16 vector steps: past the end of a 10-cycle game
+    assert model.num_timesteps >= 700
+    actions, _ = model.predict(vec.reset(), deterministic=True)
+    assert actions.shape == (44, 4)
+    # The helper builds the same thing, seeded.
+    first = supersuit_vec_env(2, seed=3, start_jitter=1.0).reset()
+    again = supersuit_vec_env(2, seed=3, start_jitter=1.0).reset()
+    assert first.shape == (44, 13) and np.array_equal(first, again)

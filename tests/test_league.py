@@ -1,0 +1,123 @@
+"""The league: batched games equal play_game, ratings, outputs, and chase above still."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sos_soccer_env import cli, league
+from sos_soccer_env.policies import EvolvedTeam, load_policy, play_game
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("evo")
+    args = ["train", "--population", "6", "--generations", "4", "--seed", "2"]
+    assert cli.main(args + ["--hall-of-fame-interval", "2", "--out", str(out), "-q"]) == 0
+    return out
+
+
+def test_batched_games_are_the_games_play_game_plays(run_dir):
+    champion = EvolvedTeam.load(run_dir / "champion.json")
+    first = EvolvedTeam.load(run_dir / "hall_of_fame" / "gen-000000.json")
+    rnd, chase = load_policy("random", seed=1), load_policy("chase")
+    options = {"noise": True, "start_jitter": 1.0, "max_cycles": 120}
+    games = [(champion, first, 0), (chase, champion, 1), (rnd, first, 2), (champion, rnd, 3),
+             (champion, champion, 4)]  # fmt: skip
+    batched = league.play_games(games, batch_size=3, **options)
+    for (home, away, seed), got in zip(games, batched):
+        want = play_game(home, away, seed=seed, **options)
+        assert got["score"] == [want["score"]["home"], want["score"]["away"]]
+        assert got["fitness"] == [want["fitness"]["home"], want["fitness"]["away"]]
+        assert got["cycles"] == 120
+
+
+def test_seeds_matter_with_noise_and_jitter():
+    chase, still = load_policy("chase"), load_policy("still")
+    results = league.play_games([(chase, still, s) for s in range(4)], max_cycles=150,
+                                **league.LEAGUE_OPTIONS)  # fmt: skip
+    assert len({tuple(r["fitness"]) for r in results}) > 1
+
+
+def test_bradley_terry_recovers_the_order_and_is_finite_for_unbeaten_teams():
+    # 0 beats 1 beats 2, 0 always beats 2.
+    wins = np.array([[0, 7, 10], [3, 0, 8], [0, 2, 0]], float)
+    logp = league.bradley_terry(wins)
+    assert logp[0] > logp[1] > logp[2]
+    assert abs(logp.mean()) < 1e-9 and np.all(np.isfinite(logp))
+    # Equal records, equal strengths.
+    assert np.allclose(league.bradley_terry(np.array([[0, 5.0], [5.0, 0]])), 0)
+
+
+def test_parse_participant_names():
+    assert league.parse_participant("chase") == ("chase", "chase")
+    assert league.parse_participant("me=evolved:a/b/champion.json") == (
+        "me", "evolved:a/b/champion.json",
+    )  # fmt: skip
+    assert league.parse_participant("evolved:runs/evo/champion.json")[0] == "evolved:evo/champion"
+    with pytest.raises(ValueError, match="empty name"):
+        league.parse_participant("=chase")
+
+
+def test_league_ranks_chase_above_still_and_writes_table_json_and_png(run_dir, tmp_path):
+    evolved = f"evo=evolved:{run_dir / 'champion.json'}"
+    code = league.main(
+        ["chase", "still", "random", evolved, "--seeds", "3", "--max-cycles", "150",
+         "--bootstrap", "100", "--out", str(tmp_path)]
+    )  # fmt: skip
+    assert code == 0
+    data = json.loads((tmp_path / "league.json").read_text())
+    table = {row["name"]: row for row in data["table"]}
+    assert data["games_played"] == 6 * 2 * 3  # 6 pairings, both sides, 3 seeds
+    assert all(row["games"] == 18 for row in table.values())
+    assert table["chase"]["rating"] > table["still"]["rating"]
+    assert table["chase"]["won"] > table["still"]["won"]
+    assert table["chase"]["goals_for"] > table["still"]["goals_for"]
+    for row in table.values():
+        assert row["won"] + row["drawn"] + row["lost"] == row["games"]
+        assert row["rating_low"] <= row["rating"] + 1e-9 <= row["rating_high"] + 2e-9
+    assert sum(r["goals_for"] for r in table.values()) == sum(
+        r["goals_against"] for r in table.values()
+    )
+    assert data["seeds"] == [0, 1, 2] and data["options"]["noise"] is True
+    md = (tmp_path / "league.md").read_text()
+    assert md.startswith("| # | team |") and "chase" in md and "rating (95% CI)" in md
+    assert (tmp_path / "league.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_league_by_goals_and_bad_input(tmp_path, capsys):
+    data = league.run_league([("chase", "chase"), ("still", "still")], seeds=2, bootstrap=20,
+                             win_by="goals", max_cycles=200)  # fmt: skip
+    assert data["table"][0]["name"] == "chase" and data["win_by"] == "goals"
+    with pytest.raises(ValueError, match="unique"):
+        league.run_league([("a", "chase"), ("a", "still")])
+    with pytest.raises(ValueError, match="at least 2"):
+        league.run_league([("a", "chase")])
+    assert league.main(["chase", "dribble", "--out", str(tmp_path)]) == 2
+    assert "dribble" in capsys.readouterr().err
+
+
+def test_league_with_a_ppo_participant(tmp_path):
+    """A PPO model (the rl extra) takes part like any other spec."""
+    import os
+
+    try:
+        import stable_baselines3  # noqa: F401
+    except ImportError as err:
+        if os.environ.get("CI"):
+            raise  # CI installs the extra: fail, never skip
+        pytest.skip(f"stable-baselines3 is not installed (the 'rl' extra): {err}")
+    from sos_soccer_env import baselines
+
+    out = tmp_path / "ppo"
+    assert baselines.main(
+        ["ppo", "--opponent", "still", "--timesteps", "300", "--out", str(out),
+         "--num-matches", "1", "--n-steps", "16", "--batch-size", "88", "--n-epochs", "1",
+         "--max-cycles", "20", "--no-progress"]
+    ) == 0  # fmt: skip
+    data = league.run_league(
+        [("ppo", f"ppo:{out / 'model.zip'}"), ("chase", "chase")], seeds=1, bootstrap=10,
+        max_cycles=50,
+    )  # fmt: skip
+    assert {row["name"] for row in data["table"]} == {"ppo", "chase"}
+    assert data["games_played"] == 2
