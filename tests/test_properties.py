@@ -142,3 +142,123 @@ def test_team_env_random_actions_stay_in_space(normalize, actions):
         obs, reward, *_ = env.step(np.array(actions, np.float32))
         assert env.observation_space.contains(obs)
         assert np.isfinite(reward)
+
+
+# --- AEC env, Gymnasium team env and vector env (issue 8, item 1) -----------------
+
+BAD_DTYPE_ACTIONS = [
+    None,
+    "dash",
+    ["a", "b", "c", "d"],
+    np.array([object(), None, 1, 2], dtype=object),
+]
+
+
+@given(seed=st.integers(0, 2**32), n=st.integers(1, 3), data=st.data())
+@settings(max_examples=25, deadline=None)
+def test_aec_random_play_keeps_its_invariants(seed, n, data):
+    env = sos_soccer_env.env(players_per_team=n, max_cycles=4)
+    with pytest.raises(AssertionError, match="reset"):
+        env.step(np.zeros(4, np.float32))
+    env.reset(seed=seed)
+    steps = 0
+    for agent in env.agent_iter(max_iter=8 * n * 4):
+        obs, reward, term, trunc, info = env.last()
+        assert env.observation_space(agent).contains(obs)
+        assert np.isfinite(reward) and not trunc
+        if term:
+            env.step(None)
+            continue
+        a = np.array(data.draw(st.lists(FLOATS, min_size=4, max_size=4)), np.float32)
+        env.step(a)
+        steps += 1
+        assert set(env.agents) <= set(env.possible_agents)
+    assert env.agents == [] and steps == 4 * 2 * n
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="AEC view (parallel_to_aec) buffers a NaN action and raises only when the "
+    "cycle's last agent acts, then every later step re-raises until reset (RELIABILITY.md)",
+)
+def test_aec_invalid_action_is_rejected_at_once_and_the_env_stays_usable():
+    env = sos_soccer_env.env(players_per_team=1, max_cycles=3)
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match="NaN"):
+        env.step(np.array([np.nan, 0, 0, 0], np.float32))
+    env.step(np.zeros(4, np.float32))
+    env.step(np.zeros(4, np.float32))
+
+
+def team_trajectory(opponent, bad=None, steps=4):
+    env = sos_soccer_env.SoccerTeamEnv(players_per_team=2, opponent=opponent, max_cycles=6)
+    env.reset(seed=3)
+    if bad is not None:
+        with pytest.raises(ValueError):
+            env.step(bad)
+    return [env.step(np.full((2, 4), 30.0, np.float32))[0] for _ in range(steps)]
+
+
+@pytest.mark.parametrize("bad", [*BAD_DTYPE_ACTIONS, np.zeros((2, 3)), np.full((2, 4), np.nan)])
+def test_team_env_rejects_bad_actions_without_a_trace(bad):
+    env = sos_soccer_env.SoccerTeamEnv(players_per_team=2, max_cycles=3)
+    with pytest.raises(ValueError, match="before reset"):
+        env.step(np.zeros((2, 4), np.float32))
+    # A deterministic opponent: the game after a rejected step equals one without it.
+    want = team_trajectory("chase")
+    got = team_trajectory("chase", bad)
+    assert all(np.array_equal(a, b) for a, b in zip(want, got))
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="SoccerTeamEnv.step asks the opponent before the step is validated, so a "
+    "rejected step still advances a random opponent's RNG (RELIABILITY.md)",
+)
+def test_team_env_rejected_step_does_not_advance_a_random_opponent():
+    want = team_trajectory("random")
+    got = team_trajectory("random", np.full((2, 4), np.nan, np.float32))
+    assert all(np.array_equal(a, b) for a, b in zip(want, got))
+
+
+def vector_trajectory(bad_calls, steps=5):
+    # No match ends within these steps: on an autoreset step actions are not
+    # used, and (as Gymnasium's NEXT_STEP mode has it) not checked either.
+    env = sos_soccer_env.vector_env(2, players_per_team=2, max_cycles=10)
+    with pytest.raises(ValueError, match="before reset"):
+        env.step(np.zeros((2, 4, 4), np.float32))
+    env.reset(seed=[5, 6])
+    out = []
+    for k in range(steps):
+        for bad in bad_calls.get(k, []):
+            with pytest.raises(ValueError):
+                env.step(bad)
+        obs, rew, term, trunc, infos = env.step(np.full((2, 4, 4), 20.0, np.float32))
+        assert env.observation_space.contains(obs) and np.isfinite(rew).all()
+        out.append((obs, rew, term))
+    return out
+
+
+@given(data=st.data())
+@settings(max_examples=30, deadline=None)
+def test_vector_env_rejected_steps_leave_no_trace(data):
+    """NaN/inf anywhere, wrong shapes and non-numeric input: a ValueError, and
+    the matches go on exactly as if the bad call had never been made."""
+    bad_calls = {}
+    for k in data.draw(st.lists(st.integers(0, 4), max_size=4)):
+        kind = data.draw(st.sampled_from(["nonfinite", "shape", "dtype"]))
+        if kind == "nonfinite":
+            a = np.zeros((2, 4, 4), np.float32)
+            idx = tuple(data.draw(st.integers(0, s - 1)) for s in a.shape)
+            a[idx] = data.draw(BAD_VALUES)
+        elif kind == "shape":
+            a = np.zeros(data.draw(st.sampled_from([(2, 4), (1, 4, 4), (2, 4, 5), (3, 4, 4)])))
+        else:
+            a = data.draw(st.sampled_from(BAD_DTYPE_ACTIONS))
+        bad_calls.setdefault(k, []).append(a)
+    want = vector_trajectory({})
+    got = vector_trajectory(bad_calls)
+    for (o1, r1, t1), (o2, r2, t2) in zip(want, got):
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(r1, r2)
+        np.testing.assert_array_equal(t1, t2)

@@ -60,6 +60,10 @@ enum Command {
     Play(PlayArgs),
     /// Games a run costs with the Swiss system and with a round robin, and the saving.
     Games(GamesArgs),
+    /// The Swiss-claim experiment: the same evolution under several rankings and seeds, then ranking accuracy, cross-tournaments and progress curves.
+    Experiment(crate::experiment::ExperimentArgs),
+    /// Ranking accuracy on a run's saved populations: Swiss and random pairing against the round robin.
+    Accuracy(crate::experiment::AccuracyArgs),
     /// Check a replay file (re-simulate it bit for bit) and write the web viewer.
     Replay(ReplayArgs),
     /// Training plots of a run (PNG, matplotlib): run through the pip-installed `sos-evolve`.
@@ -201,6 +205,16 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
+    run_cli_with(args, None)
+}
+
+/// [`run_cli`] with `train` playing its games on `executor`'s executor (the
+/// Python binding's Ray executor); the other commands play locally.
+pub fn run_cli_with<I, T>(args: I, executor: Option<&trainer::ExecutorFactory>) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
     let cli = match Cli::try_parse_from(args) {
         Ok(c) => c,
         Err(e) => {
@@ -208,7 +222,7 @@ where
             return e.exit_code();
         }
     };
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli))) {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli, executor))) {
         Ok(Ok(code)) => code,
         Ok(Err(message)) => {
             errln!("error: {message}");
@@ -221,12 +235,14 @@ where
     }
 }
 
-fn dispatch(cli: Cli) -> Result<i32, String> {
+fn dispatch(cli: Cli, executor: Option<&trainer::ExecutorFactory>) -> Result<i32, String> {
     match cli.command {
-        Command::Train(a) => train(a),
+        Command::Train(a) => train(a, executor),
         Command::Tournament(a) => tournament(a),
         Command::Play(a) => play(a),
         Command::Games(a) => games(a),
+        Command::Experiment(a) => crate::experiment::experiment_cmd(a),
+        Command::Accuracy(a) => crate::experiment::accuracy_cmd(a),
         Command::Replay(a) => replay(a),
         Command::Plot(_) => Err("`sos-evolve plot` draws with matplotlib in Python: run the sos-evolve \
              that `pip install sos-soccer` puts on PATH, or `python -m sos_soccer_env.plots RUN_DIR`"
@@ -252,7 +268,7 @@ fn replay(a: ReplayArgs) -> Result<i32, String> {
     Ok(0)
 }
 
-fn train(a: TrainArgs) -> Result<i32, String> {
+fn train(a: TrainArgs, executor: Option<&trainer::ExecutorFactory>) -> Result<i32, String> {
     let mut config = match &a.config {
         Some(p) => TrainConfig::from_toml_file(p).map_err(|e| e.to_string())?,
         None => TrainConfig::default(),
@@ -311,9 +327,9 @@ fn train(a: TrainArgs) -> Result<i32, String> {
                 hall_of_fame_interval: a.hall_of_fame_interval,
                 checkpoint_interval: a.checkpoint_interval,
             };
-            trainer::resume(dir, &overrides, fixed.then_some(&config), options)
+            trainer::resume_with(dir, &overrides, fixed.then_some(&config), options, executor)
         }
-        None => trainer::train(config, options),
+        None => trainer::train_with(config, options, executor),
     };
     let outcome = result.map_err(|e| e.to_string())?;
     print_outcome(&outcome);

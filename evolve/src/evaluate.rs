@@ -2,7 +2,8 @@
 //! (team A, team B, seed) to game results.
 //!
 //! [`Executor`] is that call; [`LocalExecutor`] runs it on a rayon pool of the
-//! configured size, and a cluster executor can implement the same trait later.
+//! configured size; a cluster executor (the Python binding's Ray executor)
+//! implements the same trait and plugs in through [`crate::trainer::train_with`].
 //! Every game goes through the simulator's step API (`Match::reset` /
 //! `Match::step`), exactly as the Python env drives it.
 //!
@@ -79,6 +80,9 @@ pub enum EvalError {
     },
     #[error("cannot start {threads} worker threads: {message}")]
     Threads { threads: usize, message: String },
+    /// An executor outside this process (a cluster's) failed.
+    #[error("the executor failed: {0}")]
+    Executor(String),
 }
 
 /// Plays one round: a result (home/away as in [`GameSpec::sides`]) per game, in order.

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::files::atomic_write;
+use crate::files::{atomic_write, bad_field};
 use crate::network::{Shape, ShapeError, TeamController};
 
 /// The `format` tag of a genome file.
@@ -204,9 +204,18 @@ impl Genome {
                 })
             }
         }
-        let file: GenomeFile = serde_json::from_value(value).map_err(|e| GenomeError::Invalid {
-            path: path.clone(),
-            message: e.to_string(),
+        let file: GenomeFile = serde_json::from_value(value.clone()).map_err(|e| {
+            let good = serde_json::to_value(Genome::zeros(Shape::new(0).expect("valid")).file())
+                .expect("a genome always serializes");
+            let ok =
+                |v: &serde_json::Value| serde_json::from_value::<GenomeFile>(v.clone()).is_ok();
+            GenomeError::Invalid {
+                path: path.clone(),
+                message: match bad_field(&good, &value, &ok) {
+                    Some(field) => format!("field `{field}`: {e}"),
+                    None => e.to_string(),
+                },
+            }
         })?;
         let invalid = |message: String| GenomeError::Invalid {
             path: path.clone(),
@@ -231,11 +240,16 @@ impl Genome {
                     row.len()
                 )));
             }
-            for &v in row.iter().chain(std::iter::once(&bias)) {
+            for (c, &v) in row.iter().chain(std::iter::once(&bias)).enumerate() {
                 let g = v as f32;
                 if !g.is_finite() {
+                    let at = if c < n {
+                        format!("weights[{r}][{c}]")
+                    } else {
+                        format!("biases[{r}]")
+                    };
                     return Err(invalid(format!(
-                        "row {r} holds {v}: genes must be finite f32 numbers"
+                        "{at} is {v}: genes must be finite f32 numbers (|x| <= 3.4e38)"
                     )));
                 }
                 genes.push(g);

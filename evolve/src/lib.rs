@@ -1,9 +1,11 @@
 //! sos-evolve: neuroevolution of sos-soccer teams as in "Evolutionary Methods
 //! in Self-organizing System Design": the paper's recurrent networks
 //! ([`network`]), genomes and their files ([`genome`]), the genetic algorithm
-//! ([`ga`]), the Swiss-system and round-robin rankings ([`swiss`],
-//! [`round_robin`]), parallel game evaluation ([`evaluate`]), the generation
-//! loop ([`trainer`]) and the `sos-evolve` command ([`cli`]).
+//! ([`ga`]), the Swiss-system, round-robin and random-pairing rankings
+//! ([`swiss`], [`round_robin`], [`random_pairing`]), parallel game
+//! evaluation ([`evaluate`]), the generation loop ([`trainer`]), the
+//! Swiss-claim experiment and ranking accuracy ([`experiment`],
+//! [`accuracy`]) and the `sos-evolve` command ([`cli`]).
 //!
 //! Games are played only through the simulator's step API, so an evolved team
 //! plays exactly the game an RL agent plays in the Python env.
@@ -20,13 +22,16 @@
 //! assert_eq!(result.cycles, 300);
 //! ```
 
+pub mod accuracy;
 pub mod cli;
 pub mod cost;
 pub mod evaluate;
+pub mod experiment;
 pub mod files;
 pub mod ga;
 pub mod genome;
 pub mod network;
+pub mod random_pairing;
 pub mod round_robin;
 pub mod seeds;
 pub mod swiss;

@@ -9,6 +9,9 @@ pub mod stream {
     pub const GA: u64 = 2;
     pub const GAME: u64 = 3;
     pub const TOURNAMENT: u64 = 4;
+    pub const RANDOM_PAIRING: u64 = 5;
+    /// Seeds of the experiment's analysis tournaments (accuracy, cross-tournament).
+    pub const EXPERIMENT: u64 = 6;
 }
 
 /// SplitMix64's finalizer: a bijective mix of 64 bits.

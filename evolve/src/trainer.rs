@@ -1,12 +1,16 @@
-//! The generation loop: rank the population (Swiss or round robin), log it,
-//! keep the hall of fame, breed the next generation, checkpoint.
+//! The generation loop: rank the population (Swiss, round robin or random
+//! pairing), log it, keep the hall of fame, breed the next generation,
+//! checkpoint.
 //!
 //! Run directory:
 //! - `config.toml`: the resolved config of the run
 //! - `log.jsonl`: one JSON line per generation
 //! - `champion.json`: the champion of the last ranked generation
 //! - `hall_of_fame/gen-NNNNNN.json`: the champion of every k-th generation
-//! - `checkpoint.json`: everything needed to continue bit for bit
+//! - `checkpoint.json`: everything needed to continue bit for bit (written
+//!   before generation 0 too, so a run killed at any moment can `--resume`)
+//! - `checkpoint.prev.json`: the checkpoint before it; `--resume` falls back to
+//!   it when `checkpoint.json` is damaged (moved aside to `checkpoint.damaged.json`)
 //!
 //! Every random stream is derived from the run seed and the generation (see
 //! [`crate::seeds`]), so a checkpoint holds the population and counters but no
@@ -24,13 +28,13 @@ use sos_soccer::{GameResult, GuidelineCounts, MatchConfig};
 use thiserror::Error;
 
 use crate::evaluate::{EvalError, Executor, GameSpec, LocalExecutor};
-use crate::files::atomic_write;
+use crate::files::{atomic_write, bad_field, remove_stale_temps};
 use crate::ga::{GaConfig, GaConfigError};
 use crate::genome::{Genome, GenomeError, Provenance};
 use crate::network::{Shape, DEFAULT_HIDDEN, MAX_HIDDEN};
 use crate::seeds::{self, stream};
 use crate::swiss::Outcome;
-use crate::{round_robin, swiss};
+use crate::{random_pairing, round_robin, swiss};
 
 /// Format tag and version of `checkpoint.json`.
 pub const CHECKPOINT_FORMAT: &str = "sos-evolve-checkpoint";
@@ -47,6 +51,9 @@ pub enum Ranking {
     Swiss,
     /// All n(n-1)/2 games (the paper's baseline).
     RoundRobin,
+    /// The Swiss game count on random pairings, ranked by points (a control;
+    /// see [`crate::random_pairing`]).
+    RandomPairing,
 }
 
 impl Ranking {
@@ -54,6 +61,7 @@ impl Ranking {
         match self {
             Ranking::Swiss => "swiss",
             Ranking::RoundRobin => "round-robin",
+            Ranking::RandomPairing => "random-pairing",
         }
     }
 
@@ -62,6 +70,7 @@ impl Ranking {
         match self {
             Ranking::Swiss => swiss::games(n),
             Ranking::RoundRobin => round_robin::games(n),
+            Ranking::RandomPairing => random_pairing::games(n),
         }
     }
 }
@@ -262,6 +271,8 @@ pub const LOG_FILE: &str = "log.jsonl";
 pub const CHAMPION_FILE: &str = "champion.json";
 pub const HALL_OF_FAME_DIR: &str = "hall_of_fame";
 pub const CHECKPOINT_FILE: &str = "checkpoint.json";
+pub const PREV_CHECKPOINT_FILE: &str = "checkpoint.prev.json";
+pub const DAMAGED_CHECKPOINT_FILE: &str = "checkpoint.damaged.json";
 
 /// The file name of generation g's hall-of-fame champion.
 pub fn hall_of_fame_file(generation: u64) -> String {
@@ -357,6 +368,23 @@ pub fn rank_round_robin(
         order: round_robin::order_by_points(&records),
         games: specs.into_iter().zip(results).collect(),
     })
+}
+
+/// Ranks one generation with `ranking`.
+pub fn rank(
+    ranking: Ranking,
+    executor: &dyn Executor,
+    population: &[Genome],
+    run_seed: u64,
+    generation: u64,
+) -> Result<RankedGeneration, EvalError> {
+    match ranking {
+        Ranking::Swiss => rank_swiss(executor, population, run_seed, generation),
+        Ranking::RoundRobin => rank_round_robin(executor, population, run_seed, generation),
+        Ranking::RandomPairing => {
+            random_pairing::rank(executor, population, run_seed, generation).map(|r| r.0)
+        }
+    }
 }
 
 /// How the champion did in its generation's games.
@@ -473,9 +501,56 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> TrainError + '_ {
     }
 }
 
-/// Reads a run's checkpoint: its config, the population to rank next and the counters.
-fn load_checkpoint(dir: &Path) -> Result<(Checkpoint, Vec<Genome>, Genome), TrainError> {
+/// A checked checkpoint and the file it came from.
+struct Loaded {
+    path: PathBuf,
+    /// Why `checkpoint.json` was not used, when this is `checkpoint.prev.json`.
+    fallback: Option<TrainError>,
+    checkpoint: Checkpoint,
+    population: Vec<Genome>,
+    champion: Genome,
+}
+
+/// Reads a run's checkpoint, or the previous one when it is missing or damaged.
+fn load_checkpoint(dir: &Path) -> Result<Loaded, TrainError> {
     let path = dir.join(CHECKPOINT_FILE);
+    let why = match load_checkpoint_file(&path) {
+        Ok(x) => return Ok(Loaded::new(path, None, x)),
+        Err(e) => e,
+    };
+    let prev = dir.join(PREV_CHECKPOINT_FILE);
+    match load_checkpoint_file(&prev) {
+        Ok(x) => Ok(Loaded::new(prev, Some(why), x)),
+        // Report what is wrong with the newest one.
+        Err(_) => Err(why),
+    }
+}
+
+impl Loaded {
+    fn new(
+        path: PathBuf,
+        fallback: Option<TrainError>,
+        (checkpoint, population, champion): (Checkpoint, Vec<Genome>, Genome),
+    ) -> Self {
+        Self {
+            path,
+            fallback,
+            checkpoint,
+            population,
+            champion,
+        }
+    }
+}
+
+/// The checkpoint `--resume` would continue from and its next generation
+/// (reads and checks it all; changes nothing).
+pub fn checkpoint_generation(dir: &Path) -> Result<(PathBuf, u64), TrainError> {
+    load_checkpoint(dir).map(|l| (l.path, l.checkpoint.next_generation))
+}
+
+/// Reads one checkpoint file: its config, the population to rank next and the counters.
+fn load_checkpoint_file(path: &Path) -> Result<(Checkpoint, Vec<Genome>, Genome), TrainError> {
+    let path = path.to_path_buf();
     let text = std::fs::read_to_string(&path).map_err(|e| TrainError::Checkpoint {
         path: path.clone(),
         message: format!("cannot read the checkpoint ({e}); is this a run directory?"),
@@ -502,18 +577,42 @@ fn load_checkpoint(dir: &Path) -> Result<(Checkpoint, Vec<Genome>, Genome), Trai
             ),
         });
     }
-    let cp: Checkpoint = serde_json::from_value(value).map_err(|e| TrainError::Checkpoint {
-        path: path.clone(),
-        message: format!("damaged checkpoint: {e}"),
+    let cp: Checkpoint = serde_json::from_value(value.clone()).map_err(|e| {
+        let good = serde_json::to_value(Checkpoint {
+            format: CHECKPOINT_FORMAT.into(),
+            version: CHECKPOINT_VERSION,
+            config: TrainConfig::default(),
+            next_generation: 0,
+            population: vec![],
+            champion: serde_json::Value::Null,
+            games_total: 0,
+            round_robin_games_total: 0,
+            wall_s: 0.0,
+        })
+        .expect("a checkpoint always serializes");
+        let ok = |v: &serde_json::Value| serde_json::from_value::<Checkpoint>(v.clone()).is_ok();
+        TrainError::Checkpoint {
+            path: path.clone(),
+            message: match bad_field(&good, &value, &ok) {
+                Some(field) => format!("damaged checkpoint: field `{field}`: {e}"),
+                None => format!("damaged checkpoint: {e}"),
+            },
+        }
     })?;
-    cp.config.validate()?;
+    cp.config.validate().map_err(|e| TrainError::Checkpoint {
+        path: path.clone(),
+        message: format!("damaged checkpoint: its config has {e}"),
+    })?;
     let shape = cp.config.shape();
+    // Errors name the genome inside the file: `checkpoint.json#population[3]`.
+    let inside = |what: String| PathBuf::from(format!("{}#{what}", path.display()));
     let mut population = Vec::with_capacity(cp.population.len());
-    for g in &cp.population {
-        let genome = Genome::from_value(g.clone(), &path)?;
+    for (i, g) in cp.population.iter().enumerate() {
+        let at = inside(format!("population[{i}]"));
+        let genome = Genome::from_value(g.clone(), &at)?;
         if genome.shape != shape {
             return Err(GenomeError::WrongShape {
-                path,
+                path: at,
                 expected: shape,
                 found: genome.shape,
             }
@@ -531,7 +630,7 @@ fn load_checkpoint(dir: &Path) -> Result<(Checkpoint, Vec<Genome>, Genome), Trai
             ),
         });
     }
-    let champion = Genome::from_value(cp.champion.clone(), &path)?;
+    let champion = Genome::from_value(cp.champion.clone(), &inside("champion".into()))?;
     Ok((cp, population, champion))
 }
 
@@ -587,7 +686,33 @@ pub fn resume(
     changed: Option<&TrainConfig>,
     options: RunOptions,
 ) -> Result<TrainOutcome, TrainError> {
-    let (cp, population, champion) = load_checkpoint(dir)?;
+    resume_with(dir, overrides, changed, options, None)
+}
+
+/// Makes the executor of a run from its config (a cluster's, say); without
+/// one a run plays on a [`LocalExecutor`] of `config.threads` threads. Every
+/// executor gives the same results, so the run's files do not depend on it.
+pub type ExecutorFactory<'a> =
+    dyn Fn(&TrainConfig) -> Result<Box<dyn Executor + 'a>, EvalError> + Sync + 'a;
+
+/// [`resume`] with the games played by `executor`'s executor.
+pub fn resume_with(
+    dir: &Path,
+    overrides: &ResumeOverrides,
+    changed: Option<&TrainConfig>,
+    options: RunOptions,
+    executor: Option<&ExecutorFactory>,
+) -> Result<TrainOutcome, TrainError> {
+    let loaded = load_checkpoint(dir)?;
+    if let Some(why) = &loaded.fallback {
+        restore_previous_checkpoint(dir, why, loaded.checkpoint.next_generation)?;
+    }
+    let Loaded {
+        checkpoint: cp,
+        population,
+        champion,
+        ..
+    } = loaded;
     let mut config = cp.config.clone();
     if let Some(now) = changed {
         check_resume(&config, now)?;
@@ -626,18 +751,65 @@ pub fn resume(
         round_robin_games_total: cp.round_robin_games_total,
         wall_before: cp.wall_s,
     };
-    run(config, state, options)
+    run(config, state, options, executor)
+}
+
+/// Puts the previous checkpoint back in place of a missing or damaged
+/// `checkpoint.json` (kept as `checkpoint.damaged.json`), so that the next
+/// checkpoint write cannot rotate a damaged file over the good one.
+fn restore_previous_checkpoint(
+    dir: &Path,
+    why: &TrainError,
+    generation: u64,
+) -> Result<(), TrainError> {
+    let path = dir.join(CHECKPOINT_FILE);
+    let prev = dir.join(PREV_CHECKPOINT_FILE);
+    let damaged = dir.join(DAMAGED_CHECKPOINT_FILE);
+    if path.exists() {
+        std::fs::rename(&path, &damaged).map_err(io_err(&damaged))?;
+    }
+    let bytes = std::fs::read(&prev).map_err(io_err(&prev))?;
+    atomic_write(&path, &bytes).map_err(io_err(&path))?;
+    err_line(format_args!(
+        "warning: {why}\nresuming from the previous checkpoint {} (generation {generation}); {}",
+        prev.display(),
+        if damaged.exists() {
+            format!("the damaged one is kept as {}", damaged.display())
+        } else {
+            "checkpoint.json was missing".to_string()
+        }
+    ));
+    Ok(())
 }
 
 /// Starts a new run in `config.out_dir`.
 pub fn train(config: TrainConfig, options: RunOptions) -> Result<TrainOutcome, TrainError> {
+    train_with(config, options, None)
+}
+
+/// [`train`] with the games played by `executor`'s executor.
+pub fn train_with(
+    config: TrainConfig,
+    options: RunOptions,
+    executor: Option<&ExecutorFactory>,
+) -> Result<TrainOutcome, TrainError> {
     config.validate()?;
     let dir = config.out_dir.clone();
-    if dir.join(CHECKPOINT_FILE).exists() || dir.join(LOG_FILE).exists() {
+    if [CHECKPOINT_FILE, PREV_CHECKPOINT_FILE, LOG_FILE]
+        .iter()
+        .any(|f| dir.join(f).exists())
+    {
         if !options.force {
             return Err(TrainError::RunExists { path: dir });
         }
-        for f in [CHECKPOINT_FILE, LOG_FILE, CHAMPION_FILE, "tournament.json"] {
+        for f in [
+            CHECKPOINT_FILE,
+            PREV_CHECKPOINT_FILE,
+            DAMAGED_CHECKPOINT_FILE,
+            LOG_FILE,
+            CHAMPION_FILE,
+            "tournament.json",
+        ] {
             let _ = std::fs::remove_file(dir.join(f));
         }
         let _ = std::fs::remove_dir_all(dir.join(HALL_OF_FAME_DIR));
@@ -656,7 +828,7 @@ pub fn train(config: TrainConfig, options: RunOptions) -> Result<TrainOutcome, T
         round_robin_games_total: 0,
         wall_before: 0.0,
     };
-    run(config, state, options)
+    run(config, state, options, executor)
 }
 
 struct State {
@@ -682,8 +854,16 @@ fn write_checkpoint(config: &TrainConfig, state: &State, wall_s: f64) -> Result<
     };
     let path = config.out_dir.join(CHECKPOINT_FILE);
     let text = serde_json::to_string(&cp).expect("a checkpoint always serializes");
+    // Keep the one it replaces: resume falls back to it if this one is ever damaged.
+    if let Ok(old) = std::fs::read(&path) {
+        let prev = config.out_dir.join(PREV_CHECKPOINT_FILE);
+        atomic_write(&prev, &old).map_err(io_err(&prev))?;
+    }
     atomic_write(&path, text.as_bytes()).map_err(io_err(&path))?;
-    state.champion.save(&config.out_dir.join(CHAMPION_FILE))?;
+    // Before generation 0 is ranked there is no champion yet.
+    if state.next_generation > 0 {
+        state.champion.save(&config.out_dir.join(CHAMPION_FILE))?;
+    }
     Ok(())
 }
 
@@ -766,13 +946,23 @@ fn run(
     config: TrainConfig,
     mut state: State,
     options: RunOptions,
+    make_executor: Option<&ExecutorFactory>,
 ) -> Result<TrainOutcome, TrainError> {
     let dir = config.out_dir.clone();
     let hof = dir.join(HALL_OF_FAME_DIR);
     std::fs::create_dir_all(&hof).map_err(io_err(&hof))?;
+    remove_stale_temps(&dir);
+    remove_stale_temps(&hof);
     let cfg_path = dir.join(CONFIG_FILE);
     atomic_write(&cfg_path, config.to_toml().as_bytes()).map_err(io_err(&cfg_path))?;
-    let executor = LocalExecutor::new(config.game.clone(), config.threads)?;
+    // Checkpointed before the first generation, a run killed at any moment can resume.
+    if state.next_generation == 0 {
+        write_checkpoint(&config, &state, state.wall_before)?;
+    }
+    let executor: Box<dyn Executor + '_> = match make_executor {
+        Some(make) => make(&config)?,
+        None => Box::new(LocalExecutor::new(config.game.clone(), config.threads)?),
+    };
     let log_path = dir.join(LOG_FILE);
     let mut log = std::fs::OpenOptions::new()
         .create(true)
@@ -784,14 +974,18 @@ fn run(
     let wall = |start: &Instant, before: f64| before + start.elapsed().as_secs_f64();
     let ranking_name = config.ranking.as_str().to_string();
     let mut stopped = false;
+    let first_generation = state.next_generation;
 
     while state.next_generation < config.generations {
         let g = state.next_generation;
         let t = Instant::now();
-        let ranked = match config.ranking {
-            Ranking::Swiss => rank_swiss(&executor, &state.population, config.seed, g)?,
-            Ranking::RoundRobin => rank_round_robin(&executor, &state.population, config.seed, g)?,
-        };
+        let ranked = rank(
+            config.ranking,
+            &*executor,
+            &state.population,
+            config.seed,
+            g,
+        )?;
         let games = ranked.games.len() as u64;
         state.games_total += games;
         state.round_robin_games_total += round_robin::games(config.population) as u64;
@@ -846,8 +1040,9 @@ fn run(
         }
     }
     reporter.finish();
-    if state.next_generation >= config.generations && !stopped {
-        // A finished run (also a resume of a finished one) has its final checkpoint.
+    if state.next_generation >= config.generations && state.next_generation == first_generation {
+        // A resume of a finished run has its final checkpoint too (with the
+        // new config); a run that ranked generations wrote it in the loop.
         write_checkpoint(&config, &state, wall(&start, state.wall_before))?;
     }
     Ok(TrainOutcome {
@@ -1042,8 +1237,31 @@ mod tests {
             },
         )
         .unwrap();
-        // A damaged checkpoint is a clear error.
+        // A damaged checkpoint: resume falls back to the previous one, keeps
+        // the damaged one aside and puts the good one back.
+        let prev = std::fs::read(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
         std::fs::write(c.out_dir.join(CHECKPOINT_FILE), "{ not json").unwrap();
+        assert_eq!(
+            checkpoint_generation(&c.out_dir).unwrap(),
+            (c.out_dir.join(PREV_CHECKPOINT_FILE), 4)
+        );
+        let out = resume(
+            &c.out_dir,
+            &ResumeOverrides::default(),
+            None,
+            RunOptions::default(),
+        )
+        .unwrap();
+        assert!(out.finished);
+        let damaged = c.out_dir.join(DAMAGED_CHECKPOINT_FILE);
+        assert_eq!(std::fs::read(damaged).unwrap(), b"{ not json");
+        assert_eq!(
+            std::fs::read(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap(),
+            prev
+        );
+        // Without a good previous one, a damaged checkpoint is a clear error.
+        std::fs::write(c.out_dir.join(CHECKPOINT_FILE), "{ not json").unwrap();
+        std::fs::remove_file(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
         let e = resume(
             &c.out_dir,
             &ResumeOverrides::default(),

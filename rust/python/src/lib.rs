@@ -8,6 +8,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 mod evolve;
+mod executor;
 mod media;
 
 use numpy::{PyReadonlyArrayDyn, PyReadwriteArrayDyn};
@@ -304,5 +305,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     media::register(m)?;
     evolve::register(m)?;
+    executor::register(m)?;
     Ok(())
 }

@@ -1,0 +1,540 @@
+//! Ranking accuracy: how close a cheap ranking of a population (Swiss, random
+//! pairing) comes to the full round robin of the same population.
+//!
+//! Measures, each against the round-robin ranking of the same population
+//! played with the same tournament seed:
+//! - Kendall tau-b between the two rankings' score keys, ties kept as ties
+//!   (Swiss: points, Buchholz, extended Buchholz; random pairing: points;
+//!   round robin: points, wins). Generation order, the last tie-break of every
+//!   ranking, is left out: it carries no information about play.
+//! - Kendall tau between the final orders the GA sees (every tie broken).
+//! - Champion agreement: both rankings put the same genome first.
+//! - Elite overlap: |top-k ∩ top-k| / k for the GA's elite count k.
+//! - The round-robin place of the cheap ranking's champion (0 = best).
+//!
+//! A second round robin with another seed gives the ceiling: how well the
+//! reference agrees with itself when games are noisy.
+
+use std::cmp::Ordering;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::evaluate::{EvalError, Executor, GameSpec};
+use crate::genome::Genome;
+use crate::seeds::{self, stream};
+use crate::swiss::{self, Outcome};
+use crate::trainer::{Ranking, TrainConfig, TrainError, CHECKPOINT_FILE};
+use crate::{random_pairing, round_robin};
+
+/// Kendall tau-b of two score lists over the same items (higher = better in
+/// both). Pairs tied in both lists count in neither numerator nor either tie
+/// term's complement; `None` when one list ties everything (tau-b undefined).
+pub fn kendall_tau_b<A: PartialOrd, B: PartialOrd>(x: &[A], y: &[B]) -> Option<f64> {
+    assert_eq!(x.len(), y.len(), "tau-b needs two scores per item");
+    let n = x.len();
+    let (mut concordant, mut discordant) = (0i64, 0i64);
+    let (mut untied_x, mut untied_y) = (0i64, 0i64);
+    for i in 0..n {
+        for j in i + 1..n {
+            let dx = x[i].partial_cmp(&x[j]).unwrap_or(Ordering::Equal);
+            let dy = y[i].partial_cmp(&y[j]).unwrap_or(Ordering::Equal);
+            if dx != Ordering::Equal {
+                untied_x += 1;
+            }
+            if dy != Ordering::Equal {
+                untied_y += 1;
+            }
+            if dx != Ordering::Equal && dy != Ordering::Equal {
+                if dx == dy {
+                    concordant += 1;
+                } else {
+                    discordant += 1;
+                }
+            }
+        }
+    }
+    if untied_x == 0 || untied_y == 0 {
+        return None;
+    }
+    Some((concordant - discordant) as f64 / ((untied_x as f64) * (untied_y as f64)).sqrt())
+}
+
+/// Kendall tau of two total orders (lists of item indices, best first).
+pub fn kendall_tau_orders(a: &[usize], b: &[usize]) -> Option<f64> {
+    let score = |order: &[usize]| {
+        let mut s = vec![0i64; order.len()];
+        for (place, &i) in order.iter().enumerate() {
+            s[i] = -(place as i64);
+        }
+        s
+    };
+    kendall_tau_b(&score(a), &score(b))
+}
+
+/// |top-k of a ∩ top-k of b| / k (orders best first; k clamped to the length).
+pub fn top_k_overlap(a: &[usize], b: &[usize], k: usize) -> f64 {
+    let k = k.min(a.len()).min(b.len());
+    if k == 0 {
+        return 1.0;
+    }
+    let common = a[..k].iter().filter(|i| b[..k].contains(i)).count();
+    common as f64 / k as f64
+}
+
+/// One ranking of a population: its final order and score keys (higher = better).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ranked {
+    pub order: Vec<usize>,
+    pub keys: Vec<[i64; 3]>,
+}
+
+fn play(
+    executor: &dyn Executor,
+    population: &[Genome],
+    specs: &[GameSpec],
+) -> Result<Vec<Outcome>, EvalError> {
+    let results = executor.play_round(population, specs)?;
+    Ok(specs
+        .iter()
+        .zip(&results)
+        .map(|(s, r)| s.outcome(r))
+        .collect())
+}
+
+/// Ranks `population` with `ranking`, seeded exactly as the trainer seeds a
+/// generation (`seed` in the place of the run seed), keeping the score keys.
+pub fn rank_with_keys(
+    ranking: Ranking,
+    executor: &dyn Executor,
+    population: &[Genome],
+    seed: u64,
+    generation: u64,
+) -> Result<Ranked, EvalError> {
+    let n = population.len();
+    match ranking {
+        Ranking::Swiss => {
+            let t = swiss::run(n, |round, pairing| {
+                let specs: Vec<GameSpec> = pairing
+                    .games
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &(a, b))| {
+                        GameSpec::new(
+                            a,
+                            b,
+                            seeds::game_seed(seed, generation, round as u64, k as u64),
+                        )
+                    })
+                    .collect();
+                play(executor, population, &specs)
+            })?;
+            Ok(Ranked {
+                order: t.standings(),
+                keys: (0..n)
+                    .map(|i| {
+                        [
+                            t.points(i) as i64,
+                            t.buchholz(i) as i64,
+                            t.extended_buchholz(i) as i64,
+                        ]
+                    })
+                    .collect(),
+            })
+        }
+        Ranking::RoundRobin => {
+            let pairs = round_robin::pairs(n);
+            let specs: Vec<GameSpec> = pairs
+                .iter()
+                .enumerate()
+                .map(|(k, &(a, b))| {
+                    GameSpec::new(a, b, seeds::game_seed(seed, generation, 0, k as u64))
+                })
+                .collect();
+            let outcomes = play(executor, population, &specs)?;
+            let records = round_robin::records(n, &pairs, &outcomes);
+            Ok(Ranked {
+                order: round_robin::order_by_points(&records),
+                keys: records
+                    .iter()
+                    .map(|r| [r.points() as i64, r.wins as i64, 0])
+                    .collect(),
+            })
+        }
+        Ranking::RandomPairing => {
+            let (ranked, points) = random_pairing::rank(executor, population, seed, generation)?;
+            Ok(Ranked {
+                order: ranked.order,
+                keys: points.iter().map(|&p| [p as i64, 0, 0]).collect(),
+            })
+        }
+    }
+}
+
+/// One cheap ranking measured against the reference round robin.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Agreement {
+    /// Tau-b of the score keys (ties kept); None if a ranking ties everyone.
+    pub tau_b: Option<f64>,
+    /// Tau of the final orders (all ties broken, as the GA uses them).
+    pub tau_order: Option<f64>,
+    pub champion_agrees: bool,
+    pub elite_overlap: f64,
+    /// Place of this ranking's champion in the reference (0 = its champion too).
+    pub champion_reference_place: usize,
+}
+
+pub fn agreement(method: &Ranked, reference: &Ranked, elite: usize) -> Agreement {
+    Agreement {
+        tau_b: kendall_tau_b(&method.keys, &reference.keys),
+        tau_order: kendall_tau_orders(&method.order, &reference.order),
+        champion_agrees: method.order[0] == reference.order[0],
+        elite_overlap: top_k_overlap(&method.order, &reference.order, elite),
+        champion_reference_place: reference
+            .order
+            .iter()
+            .position(|&i| i == method.order[0])
+            .unwrap_or(0),
+    }
+}
+
+/// The methods compared with the reference: the cheap ones and a second
+/// round robin (the reference's agreement with itself).
+pub const METHODS: [&str; 3] = ["swiss", "random-pairing", "round-robin-again"];
+
+/// Agreements of every method on one population with one tournament seed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Trial {
+    pub tournament_seed: u64,
+    pub swiss: Agreement,
+    pub random_pairing: Agreement,
+    pub round_robin_again: Agreement,
+}
+
+impl Trial {
+    pub fn get(&self, method: &str) -> &Agreement {
+        match method {
+            "swiss" => &self.swiss,
+            "random-pairing" => &self.random_pairing,
+            _ => &self.round_robin_again,
+        }
+    }
+}
+
+/// Measures one population over `trials` tournament seeds. Seeds derive from
+/// `key` (e.g. run seed and generation), so every population gets its own.
+pub fn measure_population(
+    executor: &dyn Executor,
+    population: &[Genome],
+    elite: usize,
+    key: &[u64],
+    generation: u64,
+    trials: u64,
+) -> Result<Vec<Trial>, EvalError> {
+    (0..trials)
+        .map(|t| {
+            let mut path = vec![stream::EXPERIMENT, 1];
+            path.extend_from_slice(key);
+            path.push(t);
+            let seed = seeds::derive(0, &path);
+            let again = seeds::derive(seed, &[1]);
+            let reference =
+                rank_with_keys(Ranking::RoundRobin, executor, population, seed, generation)?;
+            let s = rank_with_keys(Ranking::Swiss, executor, population, seed, generation)?;
+            let r = rank_with_keys(
+                Ranking::RandomPairing,
+                executor,
+                population,
+                seed,
+                generation,
+            )?;
+            let rr = rank_with_keys(Ranking::RoundRobin, executor, population, again, generation)?;
+            Ok(Trial {
+                tournament_seed: seed,
+                swiss: agreement(&s, &reference, elite),
+                random_pairing: agreement(&r, &reference, elite),
+                round_robin_again: agreement(&rr, &reference, elite),
+            })
+        })
+        .collect()
+}
+
+/// Mean and sample standard deviation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stat {
+    pub mean: f64,
+    pub sd: f64,
+    pub n: usize,
+}
+
+impl Stat {
+    pub fn of(values: &[f64]) -> Stat {
+        let n = values.len();
+        if n == 0 {
+            return Stat {
+                mean: f64::NAN,
+                sd: f64::NAN,
+                n,
+            };
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let sd = if n < 2 {
+            0.0
+        } else {
+            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+        };
+        Stat { mean, sd, n }
+    }
+}
+
+/// A method's agreement with the reference over many trials.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub method: String,
+    pub games_per_ranking: usize,
+    pub tau_b: Stat,
+    pub tau_order: Stat,
+    pub champion_agreement: Stat,
+    pub elite_overlap: Stat,
+    pub champion_reference_place: Stat,
+}
+
+pub fn summarize(trials: &[&Trial], n: usize) -> Vec<Summary> {
+    METHODS
+        .iter()
+        .map(|&m| {
+            let a: Vec<&Agreement> = trials.iter().map(|t| t.get(m)).collect();
+            let f = |g: &dyn Fn(&Agreement) -> Option<f64>| -> Stat {
+                Stat::of(&a.iter().filter_map(|x| g(x)).collect::<Vec<_>>())
+            };
+            Summary {
+                method: m.into(),
+                games_per_ranking: match m {
+                    "swiss" => swiss::games(n),
+                    "random-pairing" => random_pairing::games(n),
+                    _ => round_robin::games(n),
+                },
+                tau_b: f(&|x| x.tau_b),
+                tau_order: f(&|x| x.tau_order),
+                champion_agreement: f(&|x| Some(f64::from(u8::from(x.champion_agrees)))),
+                elite_overlap: f(&|x| Some(x.elite_overlap)),
+                champion_reference_place: f(&|x| Some(x.champion_reference_place as f64)),
+            }
+        })
+        .collect()
+}
+
+/// A population saved from a run: its config and the genomes of `generation`.
+pub struct SavedPopulation {
+    pub path: PathBuf,
+    pub config: TrainConfig,
+    pub generation: u64,
+    pub population: Vec<Genome>,
+}
+
+/// Reads a checkpoint file (a run's `checkpoint.json` or a saved copy of one).
+pub fn load_population(path: &Path) -> Result<SavedPopulation, TrainError> {
+    let bad = |message: String| TrainError::Checkpoint {
+        path: path.to_path_buf(),
+        message,
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("cannot read the checkpoint ({e})")))?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| bad(format!("damaged checkpoint (not valid JSON: {e})")))?;
+    if v.get("format").and_then(|f| f.as_str()) != Some(crate::trainer::CHECKPOINT_FORMAT) {
+        return Err(bad("not a sos-evolve checkpoint".into()));
+    }
+    let config: TrainConfig = serde_json::from_value(v["config"].clone())
+        .map_err(|e| bad(format!("damaged checkpoint config: {e}")))?;
+    let generation = v["next_generation"]
+        .as_u64()
+        .ok_or_else(|| bad("no next_generation".into()))?;
+    let population = v["population"]
+        .as_array()
+        .ok_or_else(|| bad("no population".into()))?
+        .iter()
+        .map(|g| Genome::from_value(g.clone(), path))
+        .collect::<Result<Vec<_>, _>>()?;
+    if population.len() < 2 {
+        return Err(bad(format!(
+            "{} genomes: nothing to rank",
+            population.len()
+        )));
+    }
+    Ok(SavedPopulation {
+        path: path.to_path_buf(),
+        config,
+        generation,
+        population,
+    })
+}
+
+/// The saved populations of a run directory: `populations/gen-*.json` (the
+/// experiment's snapshots) and `checkpoint.json`, by generation, without duplicates.
+pub fn run_populations(dir: &Path) -> Result<Vec<PathBuf>, TrainError> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join(POPULATIONS_DIR))
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "json"))
+                .collect()
+        })
+        .unwrap_or_default();
+    files.sort();
+    let cp = dir.join(CHECKPOINT_FILE);
+    if cp.exists() {
+        files.push(cp);
+    }
+    if files.is_empty() {
+        return Err(TrainError::Checkpoint {
+            path: dir.to_path_buf(),
+            message: "no checkpoint.json or populations/: is this a run directory?".into(),
+        });
+    }
+    Ok(files)
+}
+
+/// Where the experiment keeps the populations it saves from a run.
+pub const POPULATIONS_DIR: &str = "populations";
+
+/// The file of generation g's saved population.
+pub fn population_file(generation: u64) -> String {
+    format!("gen-{generation:06}.json")
+}
+
+/// Accuracy of the cheap rankings on one saved population.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PopulationAccuracy {
+    pub file: String,
+    pub ranking_of_run: String,
+    pub run_seed: u64,
+    pub generation: u64,
+    pub population: usize,
+    pub elite: usize,
+    pub trials: Vec<Trial>,
+}
+
+/// Measures the saved populations in `files` (skipping repeated generations).
+pub fn measure_files(
+    executor: &dyn Executor,
+    files: &[PathBuf],
+    generations: Option<&[u64]>,
+    trials: u64,
+) -> Result<Vec<PopulationAccuracy>, TrainError> {
+    let mut out: Vec<PopulationAccuracy> = Vec::new();
+    for f in files {
+        let saved = load_population(f)?;
+        if generations.is_some_and(|g| !g.contains(&saved.generation))
+            || out.iter().any(|o| o.generation == saved.generation)
+        {
+            continue;
+        }
+        let n = saved.population.len();
+        let elite = saved.config.ga.counts(n).elite;
+        let key = [saved.config.seed, saved.generation];
+        let t = measure_population(
+            executor,
+            &saved.population,
+            elite,
+            &key,
+            saved.generation,
+            trials,
+        )?;
+        out.push(PopulationAccuracy {
+            file: f.display().to_string(),
+            ranking_of_run: saved.config.ranking.as_str().into(),
+            run_seed: saved.config.seed,
+            generation: saved.generation,
+            population: n,
+            elite,
+            trials: t,
+        });
+    }
+    out.sort_by_key(|o| o.generation);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Option<f64>, b: f64) -> bool {
+        a.is_some_and(|a| (a - b).abs() < 1e-12)
+    }
+
+    #[test]
+    fn tau_b_hand_worked() {
+        // Identical and reversed.
+        assert!(close(kendall_tau_b(&[4, 3, 2, 1], &[4, 3, 2, 1]), 1.0));
+        assert!(close(kendall_tau_b(&[4, 3, 2, 1], &[1, 2, 3, 4]), -1.0));
+        // One swapped neighbour of 4: 6 pairs, 5 concordant, 1 discordant: 4/6.
+        assert!(close(
+            kendall_tau_b(&[4, 3, 2, 1], &[4, 2, 3, 1]),
+            4.0 / 6.0
+        ));
+        // Ties: x = [1, 2, 2, 3], y = [1, 2, 3, 4]. Pairs (i<j):
+        // 01 C, 02 C, 03 C, 12 tie in x, 13 C, 23 C: C = 5, D = 0.
+        // untied x = 5, untied y = 6: 5 / sqrt(30).
+        assert!(close(
+            kendall_tau_b(&[1, 2, 2, 3], &[1, 2, 3, 4]),
+            5.0 / 30f64.sqrt()
+        ));
+        // Ties in both, one pair tied in both: x = [1, 1, 2], y = [1, 1, 3].
+        // 01 tie/tie, 02 C, 12 C: C = 2, untied 2 and 2: 2 / 2 = 1.
+        assert!(close(kendall_tau_b(&[1, 1, 2], &[1, 1, 3]), 1.0));
+        // Ties in different places: x = [1, 1, 2, 3], y = [1, 2, 2, 3].
+        // 01 tied in x, 12 tied in y, the other 4 pairs concordant:
+        // C = 4, D = 0, untied x = 5, untied y = 5: 4/5.
+        assert!(close(kendall_tau_b(&[1, 1, 2, 3], &[1, 2, 2, 3]), 0.8));
+        // x = [1, 1, 2, 2], y = [1, 2, 1, 2]: 01 and 23 tied in x, 02 and 13
+        // in y, 03 concordant, 12 discordant: (1 - 1) / sqrt(4 x 4) = 0.
+        assert!(close(kendall_tau_b(&[1, 1, 2, 2], &[1, 2, 1, 2]), 0.0));
+        // All tied: undefined.
+        assert_eq!(kendall_tau_b(&[3, 3, 3], &[1, 2, 3]), None);
+        // Lexicographic keys work as scores: [2,5] > [2,3] > [0,9].
+        assert!(close(
+            kendall_tau_b(&[[2, 5], [2, 3], [0, 9]], &[3, 2, 1]),
+            1.0
+        ));
+    }
+
+    #[test]
+    fn tau_of_orders_and_overlap() {
+        assert!(close(kendall_tau_orders(&[0, 1, 2, 3], &[0, 1, 2, 3]), 1.0));
+        assert!(close(
+            kendall_tau_orders(&[0, 1, 2, 3], &[3, 2, 1, 0]),
+            -1.0
+        ));
+        // Orders 0,1,2,3 and 1,0,2,3: one discordant pair of 6.
+        assert!(close(
+            kendall_tau_orders(&[0, 1, 2, 3], &[1, 0, 2, 3]),
+            4.0 / 6.0
+        ));
+        // Top 3 of 0,1,2,3,4 and 2,4,0,1,3: {0,1,2} ∩ {2,4,0} = {0,2}.
+        assert!((top_k_overlap(&[0, 1, 2, 3, 4], &[2, 4, 0, 1, 3], 3) - 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!(top_k_overlap(&[0, 1, 2], &[2, 1, 0], 1), 0.0);
+        assert_eq!(top_k_overlap(&[0, 1, 2], &[2, 1, 0], 3), 1.0);
+        assert_eq!(top_k_overlap(&[0, 1], &[1, 0], 5), 1.0);
+    }
+
+    #[test]
+    fn agreement_fields() {
+        let reference = Ranked {
+            order: vec![2, 0, 1, 3],
+            keys: vec![[4, 0, 0], [2, 0, 0], [6, 0, 0], [0, 0, 0]],
+        };
+        let method = Ranked {
+            order: vec![0, 2, 1, 3],
+            keys: vec![[4, 0, 0], [2, 0, 0], [4, 0, 0], [0, 0, 0]],
+        };
+        let a = agreement(&method, &reference, 2);
+        assert!(!a.champion_agrees);
+        assert_eq!(a.champion_reference_place, 1);
+        assert_eq!(a.elite_overlap, 1.0);
+        // Keys: method ties 0 and 2, otherwise concordant: C = 5, untied 5 and 6.
+        assert!(close(a.tau_b, 5.0 / 30f64.sqrt()));
+        assert!(close(a.tau_order, 4.0 / 6.0));
+        let s = Stat::of(&[1.0, 2.0, 3.0]);
+        assert_eq!((s.mean, s.sd, s.n), (2.0, 1.0, 3));
+    }
+}
