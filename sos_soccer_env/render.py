@@ -64,6 +64,20 @@ def _require_pygame():
     return pygame
 
 
+def render_env(env: Any) -> np.ndarray | None:
+    """``render()`` of the envs (ParallelEnv and team env): the frame for ``rgb_array``,
+    a pygame window for ``human`` (returns None), None without a render mode."""
+    if env.render_mode is None:
+        return None
+    frame = render_frame(env._batch, 0, env.render_size)
+    if env.render_mode == "rgb_array":
+        return frame
+    if env._window is None:
+        env._window = HumanWindow("sos-soccer", env.metadata["render_fps"])
+    env._window.show(frame)
+    return None
+
+
 class HumanWindow:
     """A pygame window that shows frames at the match's real-time pace (``fps``)."""
 

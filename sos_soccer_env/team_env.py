@@ -134,15 +134,7 @@ class SoccerTeamEnv(gym.Env):
     def render(self):
         """``rgb_array``: the whole field as uint8 (height, width, 3) of ``render_size``.
         ``human``: shows it in a pygame window and returns None. No render mode: None."""
-        if self.render_mode is None:
-            return None
-        frame = soccer_render.render_frame(self._batch, 0, self.render_size)
-        if self.render_mode == "rgb_array":
-            return frame
-        if self._window is None:
-            self._window = soccer_render.HumanWindow("sos-soccer", self.metadata["render_fps"])
-        self._window.show(frame)
-        return None
+        return soccer_render.render_env(self)
 
     def close(self):
         if self._window is not None:

@@ -4,33 +4,16 @@
 //! a panic becomes a `RuntimeError`, never an abort.
 
 use std::collections::BTreeMap;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArrayDyn};
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use sos_soccer::render::{self, DEFAULT_HEIGHT, DEFAULT_WIDTH};
 use sos_soccer::replay::{Recorder, Replay, ReplayError};
 use sos_soccer::{viewer, MatchConfig, MatchState, ACTION_SIZE};
 
-use crate::Batch;
-
-fn guarded<T>(what: &str, f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(result) => result,
-        Err(panic) => {
-            let msg = panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("unknown panic");
-            Err(PyRuntimeError::new_err(format!(
-                "internal error in {what}: {msg} (please report this)"
-            )))
-        }
-    }
-}
+use crate::{guarded, Batch};
 
 fn replay_error(e: ReplayError) -> PyErr {
     match e {
