@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces as gym_spaces
 from pettingzoo import ParallelEnv
-from pettingzoo.utils import OrderEnforcingWrapper, parallel_to_aec
+from pettingzoo.utils import BaseWrapper, OrderEnforcingWrapper, parallel_to_aec
 
 from sos_soccer_env import _core
 from sos_soccer_env import render as soccer_render
@@ -18,6 +18,36 @@ from sos_soccer_env.config import build_config
 
 #: Floats per player in ``state()``: x, y, vx, vy, body direction.
 STATE_PER_PLAYER = 5
+
+
+def check_action(agent: str, action: Any, finite: bool = True) -> np.ndarray:
+    """One agent's action as float32 (4,), or a ValueError naming the agent and what is wrong.
+    (The simulator checks finiteness itself; the AEC view checks it here, at once.)"""
+    try:
+        a = np.asarray(action, dtype=np.float32)
+    except (TypeError, ValueError) as err:
+        raise ValueError(
+            f"action of agent {agent!r} is not 4 numbers "
+            f"[dash, turn, kick_power, kick_direction]: {err}"
+        ) from None
+    if a.shape != (4,):
+        raise ValueError(
+            f"action of agent {agent!r} has shape {a.shape}, expected (4,): "
+            "[dash, turn, kick_power, kick_direction]"
+        )
+    if finite and not np.isfinite(a).all():
+        index = int(np.flatnonzero(~np.isfinite(a))[0])
+        names = ("dash", "turn", "kick_power", "kick_direction")
+        raise ValueError(
+            f"action of agent {agent} index {index} ({names[index]}) is {_number(a[index])}: "
+            "actions must be finite numbers"
+        )
+    return a
+
+
+def _number(v: float) -> str:
+    """A value as the simulator's messages write it (NaN, inf, -inf)."""
+    return "NaN" if np.isnan(v) else str(v)
 
 
 class SoccerParallelEnv(ParallelEnv):
@@ -144,19 +174,7 @@ class SoccerParallelEnv(ParallelEnv):
             i = self._index.get(agent)
             if i is None:
                 self._check_agent(agent)
-            try:
-                a = np.asarray(action, dtype=np.float32)
-            except (TypeError, ValueError) as err:
-                raise ValueError(
-                    f"action of agent {agent!r} is not 4 numbers "
-                    f"[dash, turn, kick_power, kick_direction]: {err}"
-                ) from None
-            if a.shape != (4,):
-                raise ValueError(
-                    f"action of agent {agent!r} has shape {a.shape}, expected (4,): "
-                    "[dash, turn, kick_power, kick_direction]"
-                )
-            buf[i] = a
+            buf[i] = check_action(agent, action, finite=False)
         obs = np.empty((1, len(self.possible_agents), soccer_spaces.OBS_SIZE), dtype=np.float32)
         rewards = np.empty((1, len(self.possible_agents)), dtype=np.float32)
         self._batch.step(self._actions, obs, rewards, self._over)
@@ -238,8 +256,24 @@ def raw_env(render_mode: str | None = None, **options: Any):
     return parallel_to_aec(parallel_env(render_mode=render_mode, **options))
 
 
+class CheckedAECWrapper(BaseWrapper):
+    """Checks each agent's action when it is given, so a bad action is a ValueError at
+    once (not when the cycle's last agent acts) and the game goes on after it."""
+
+    def step(self, action):
+        try:
+            agent = self.agent_selection
+        except AttributeError:  # before reset: PettingZoo's own error
+            return super().step(action)
+        live = not (self.terminations.get(agent) or self.truncations.get(agent))
+        if action is not None and live:
+            action = check_action(agent, action)
+        super().step(action)
+
+
 def env(render_mode: str | None = None, **options: Any):
-    """The AEC env with PettingZoo's order-enforcing wrapper."""
+    """The AEC env: PettingZoo's order-enforcing wrapper plus per-action checks."""
     aec = raw_env(render_mode=render_mode, **options)
     # parallel_to_aec already returns an OrderEnforcingWrapper; do not wrap twice.
-    return aec if isinstance(aec, OrderEnforcingWrapper) else OrderEnforcingWrapper(aec)
+    aec = aec if isinstance(aec, OrderEnforcingWrapper) else OrderEnforcingWrapper(aec)
+    return CheckedAECWrapper(aec)

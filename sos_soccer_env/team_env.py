@@ -107,6 +107,15 @@ class SoccerTeamEnv(gym.Env):
             raise ValueError(f"action is not a ({n}, 4) array of numbers: {err}") from None
         if a.shape != (n, 4):
             raise ValueError(f"action has shape {a.shape}, expected ({n}, 4): one row per player")
+        if not np.isfinite(a).all():
+            # Checked before the opponent acts, so a rejected step changes nothing at all.
+            player, index = (int(v[0]) for v in np.nonzero(~np.isfinite(a)))
+            name = ("dash", "turn", "kick_power", "kick_direction")[index]
+            raise ValueError(
+                f"action of agent {self.team}_{player} index {index} ({name}) is "
+                f"{'NaN' if np.isnan(a[player, index]) else a[player, index]}: "
+                "actions must be finite numbers"
+            )
         theirs = np.asarray(self.opponent.act(self._obs[0, self._theirs]), dtype=np.float32)
         if theirs.shape != (n, 4):
             raise ValueError(

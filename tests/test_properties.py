@@ -176,11 +176,6 @@ def test_aec_random_play_keeps_its_invariants(seed, n, data):
     assert env.agents == [] and steps == 4 * 2 * n
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="AEC view (parallel_to_aec) buffers a NaN action and raises only when the "
-    "cycle's last agent acts, then every later step re-raises until reset (RELIABILITY.md)",
-)
 def test_aec_invalid_action_is_rejected_at_once_and_the_env_stays_usable():
     env = sos_soccer_env.env(players_per_team=1, max_cycles=3)
     env.reset(seed=1)
@@ -210,11 +205,6 @@ def test_team_env_rejects_bad_actions_without_a_trace(bad):
     assert all(np.array_equal(a, b) for a, b in zip(want, got))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="SoccerTeamEnv.step asks the opponent before the step is validated, so a "
-    "rejected step still advances a random opponent's RNG (RELIABILITY.md)",
-)
 def test_team_env_rejected_step_does_not_advance_a_random_opponent():
     want = team_trajectory("random")
     got = team_trajectory("random", np.full((2, 4), np.nan, np.float32))

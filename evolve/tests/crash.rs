@@ -233,7 +233,7 @@ fn sigkill_at_random_moments_then_resume_equals_an_uninterrupted_run() {
     }
     eprintln!(
         "crash: {rounds} round(s) of {GENERATIONS} generations, {starts} starts, {kills} SIGKILLs \
-         ({kills_before_first_checkpoint} before the first checkpoint); uninterrupted run {reference_s:.1} s"
+         ({kills_before_first_checkpoint} during generation 0); uninterrupted run {reference_s:.1} s"
     );
     assert!(kills >= 10 * rounds, "only {kills} kills landed");
     fs::remove_dir_all(&root).unwrap();
@@ -389,6 +389,20 @@ fn full_disk_is_a_clear_error_and_loses_no_checkpoint() {
     uninterrupted(&want, ALL, &root.join("reference.err"));
     let err = root.join("err");
     let mut tried = 0;
+    // The file each failed run could not write.
+    let mut failed_on: Vec<String> = Vec::new();
+    let file_of = |e: &str| {
+        e.split("cannot write ")
+            .nth(1)
+            .and_then(|r| r.split(':').next())
+            .map_or("?".into(), |p| {
+                Path::new(p)
+                    .file_name()
+                    .unwrap()
+                    .to_string_lossy()
+                    .into_owned()
+            })
+    };
 
     // 1. RLIMIT_FSIZE (any user): no file may grow past 32 KiB (`ulimit -f` counts
     // 512-byte blocks in sh); a checkpoint here is ~60 KiB, the log and genomes less.
@@ -410,6 +424,7 @@ fn full_disk_is_a_clear_error_and_loses_no_checkpoint() {
     );
     assert_eq!(checkpoints(&run), before, "a checkpoint changed");
     assert_eq!(checkpoint_generation(&run), Some(FIRST));
+    failed_on.push(format!("{} (fsize)", file_of(&e)));
     let (s, e) = run_to_end(command(&run, ALL), &err);
     assert!(s.success(), "{e}");
     assert_same_run(&run, &want);
@@ -419,7 +434,7 @@ fn full_disk_is_a_clear_error_and_loses_no_checkpoint() {
     // write fails at different points (log, hall of fame, checkpoint, champion).
     let mnt = root.join("mnt");
     if let Some(fs_) = Tmpfs::mount(&mnt, "4m") {
-        for leave in [0u64, 8 << 10, 40 << 10, 120 << 10, 240 << 10, 400 << 10] {
+        for leave in [0u64, 4, 8, 40, 56, 60, 64, 68, 120].map(|k| k << 10) {
             let run = mnt.join("run");
             let _ = fs::remove_dir_all(&run);
             let _ = fs::remove_file(mnt.join("filler"));
@@ -435,6 +450,7 @@ fn full_disk_is_a_clear_error_and_loses_no_checkpoint() {
                     e.contains("No space left on device") && e.contains(&*mnt.to_string_lossy()),
                     "unclear message: {e}"
                 );
+                failed_on.push(format!("{} ({} KiB free)", file_of(&e), leave >> 10));
             }
             fs::remove_file(mnt.join("filler")).unwrap();
             let (s, e) = run_to_end(command(&run, ALL), &err);
@@ -444,7 +460,10 @@ fn full_disk_is_a_clear_error_and_loses_no_checkpoint() {
         }
         drop(fs_);
     }
-    eprintln!("full disk: {tried} runs hit a full disk or a file size limit, all resumed to the same champion");
+    eprintln!(
+        "full disk: {tried} runs, {} failed writing {failed_on:?}; no checkpoint lost, all resumed to the same champion",
+        failed_on.len()
+    );
     fs::remove_dir_all(&root).unwrap();
 }
 

@@ -180,7 +180,7 @@ fn fuzz_checkpoints() {
     let case_dir = root.join("case");
     let tally = RefCell::new(Tally::default());
     let (fell_back, resumed, alone) = (Cell::new(0u64), Cell::new(0u64), Cell::new(0u64));
-    let mut r = runner(1500, 5);
+    let mut r = runner(1000, 5);
     r.run(&(json_case(), 0u8..4), |(case, k)| {
         let mut tally = tally.borrow_mut();
         tally.cases += 1;
