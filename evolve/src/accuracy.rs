@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::evaluate::{EvalError, Executor, GameSpec};
+use crate::evaluate::{round_specs, EvalError, Executor, GameSpec};
 use crate::genome::Genome;
 use crate::seeds::{self, stream};
 use crate::swiss::{self, Outcome};
@@ -115,18 +115,7 @@ pub fn rank_with_keys(
     match ranking {
         Ranking::Swiss => {
             let t = swiss::run(n, |round, pairing| {
-                let specs: Vec<GameSpec> = pairing
-                    .games
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &(a, b))| {
-                        GameSpec::new(
-                            a,
-                            b,
-                            seeds::game_seed(seed, generation, round as u64, k as u64),
-                        )
-                    })
-                    .collect();
+                let specs = round_specs(&pairing.games, seed, generation, round as u64);
                 play(executor, population, &specs)
             })?;
             Ok(Ranked {

@@ -171,6 +171,27 @@ impl Executor for LocalExecutor {
     }
 }
 
+/// The games of one round of a generation: pair k plays with the seed of
+/// (seed, generation, round, k), so every ranking seeds its games alike.
+pub fn round_specs(
+    pairs: &[(usize, usize)],
+    seed: u64,
+    generation: u64,
+    round: u64,
+) -> Vec<GameSpec> {
+    pairs
+        .iter()
+        .enumerate()
+        .map(|(k, &(a, b))| {
+            GameSpec::new(
+                a,
+                b,
+                crate::seeds::game_seed(seed, generation, round, k as u64),
+            )
+        })
+        .collect()
+}
+
 /// Plays whole games on one reusable match.
 pub struct Player {
     game: Match,

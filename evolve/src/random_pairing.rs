@@ -17,7 +17,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::evaluate::{EvalError, Executor, GameSpec};
+use crate::evaluate::{round_specs, EvalError, Executor};
 use crate::genome::Genome;
 use crate::seeds::{self, stream};
 use crate::swiss::{self, Outcome, Pairing, DRAW, WIN};
@@ -88,18 +88,7 @@ pub fn rank(
     let mut record = Vec::with_capacity(rounds(n));
     for round in 0..rounds(n) {
         let pairing = pair_round(n, run_seed, generation, round as u64);
-        let specs: Vec<GameSpec> = pairing
-            .games
-            .iter()
-            .enumerate()
-            .map(|(k, &(a, b))| {
-                GameSpec::new(
-                    a,
-                    b,
-                    seeds::game_seed(run_seed, generation, round as u64, k as u64),
-                )
-            })
-            .collect();
+        let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
         let results = executor.play_round(population, &specs)?;
         let outcomes: Vec<Outcome> = specs
             .iter()

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use sos_soccer::{GameResult, GuidelineCounts, MatchConfig};
 use thiserror::Error;
 
-use crate::evaluate::{EvalError, Executor, GameSpec, LocalExecutor};
+use crate::evaluate::{round_specs, EvalError, Executor, GameSpec, LocalExecutor};
 use crate::files::{atomic_write, bad_field, remove_stale_temps};
 use crate::ga::{GaConfig, GaConfigError};
 use crate::genome::{Genome, GenomeError, Provenance};
@@ -314,18 +314,7 @@ pub fn rank_swiss(
 ) -> Result<RankedGeneration, EvalError> {
     let mut played = Vec::with_capacity(swiss::games(population.len()));
     let tournament = swiss::run(population.len(), |round, pairing| {
-        let specs: Vec<GameSpec> = pairing
-            .games
-            .iter()
-            .enumerate()
-            .map(|(k, &(a, b))| {
-                GameSpec::new(
-                    a,
-                    b,
-                    seeds::game_seed(run_seed, generation, round as u64, k as u64),
-                )
-            })
-            .collect();
+        let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
         let results = executor.play_round(population, &specs)?;
         let outcomes: Vec<Outcome> = specs
             .iter()
