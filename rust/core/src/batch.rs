@@ -32,6 +32,18 @@ pub fn next_seed(seed: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// Checks each output buffer's length: (name, got, expected).
+fn check_buffers(buffers: &[(&'static str, usize, usize)]) -> Result<(), StepError> {
+    match buffers.iter().find(|(_, got, expected)| got != expected) {
+        Some(&(name, got, expected)) => Err(StepError::WrongBuffer {
+            name,
+            got,
+            expected,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Caller-owned output buffers of an autoreset step (see [`MatchBatch::step_autoreset_into`]).
 pub struct AutoresetBuffers<'a> {
     /// matches x players x 13.
@@ -177,19 +189,11 @@ impl MatchBatch {
                 players: players * n,
             });
         }
-        for (name, got, expected) in [
+        check_buffers(&[
             ("observations", observations.len(), n * players * OBS_SIZE),
             ("rewards", rewards.len(), n * players),
             ("over", over.len(), n),
-        ] {
-            if got != expected {
-                return Err(StepError::WrongBuffer {
-                    name,
-                    got,
-                    expected,
-                });
-            }
-        }
+        ])?;
         for (index, (m, a)) in self
             .matches
             .iter()
@@ -237,7 +241,7 @@ impl MatchBatch {
                 players: players * n,
             });
         }
-        for (name, got, expected) in [
+        check_buffers(&[
             ("observations", out.observations.len(), n * obs_len),
             ("rewards", out.rewards.len(), n * players),
             ("terminated", out.terminated.len(), n),
@@ -247,15 +251,7 @@ impl MatchBatch {
                 out.final_observations.len(),
                 n * obs_len,
             ),
-        ] {
-            if got != expected {
-                return Err(StepError::WrongBuffer {
-                    name,
-                    got,
-                    expected,
-                });
-            }
-        }
+        ])?;
         for (index, (m, a)) in self
             .matches
             .iter()
