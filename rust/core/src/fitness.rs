@@ -28,6 +28,18 @@ pub struct GuidelineCounts {
 }
 
 impl GuidelineCounts {
+    /// Adds another game's counts (totals over several games).
+    pub fn add(&mut self, other: &GuidelineCounts) {
+        self.coverage += other.coverage;
+        self.near_ball += other.near_ball;
+        self.kicks += other.kicks;
+        self.counted_kicks += other.counted_kicks;
+        self.counted_out_kicks += other.counted_out_kicks;
+        self.out_kicks += other.out_kicks;
+        self.ball_towards_goal += other.ball_towards_goal;
+        self.goals += other.goals;
+    }
+
     /// The weighted sum of the guidelines: the team's fitness.
     pub fn fitness(&self, w: &FitnessConfig) -> f64 {
         let kick_points =

@@ -18,12 +18,14 @@
 //! ```
 
 pub mod batch;
+pub mod bots;
 pub mod config;
 pub mod fitness;
 pub mod formation;
 pub mod game;
 pub mod geometry;
 pub mod physics;
+pub mod policy;
 pub mod render;
 pub mod replay;
 pub mod rules;
@@ -31,6 +33,7 @@ pub mod sensors;
 pub mod viewer;
 
 pub use batch::{Autoreset, AutoresetBuffers, MatchBatch};
+pub use bots::{Bot, BotKind, UnknownBot};
 pub use config::{ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode};
 pub use fitness::GuidelineCounts;
 pub use game::{
@@ -39,6 +42,7 @@ pub use game::{
 };
 pub use glam::Vec2;
 pub use physics::{Ball, Body};
+pub use policy::{play, play_observed, policy_seeds, Observer, PlayError, PolicyError, TeamPolicy};
 pub use render::{render_rgb, render_rgb_vec, RenderError};
 pub use replay::{Recorder, Replay, ReplayError, VerifyReport};
 pub use sensors::{OBS_NAMES, OBS_SIZE};
