@@ -513,6 +513,22 @@ fn load_match_config(path: &Path) -> Result<MatchConfig, String> {
     MatchConfig::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// Records a game into a replay as [`sos_soccer::play_observed`] plays it.
+struct Recording(Option<sos_soccer::Recorder>);
+
+impl sos_soccer::Observer for Recording {
+    fn started(&mut self, game: &sos_soccer::Match) -> Result<(), String> {
+        self.0 = Some(sos_soccer::Recorder::new(game).map_err(|e| e.to_string())?);
+        Ok(())
+    }
+    fn stepped(&mut self, game: &sos_soccer::Match, actions: &[f32]) -> Result<(), String> {
+        match &mut self.0 {
+            Some(rec) => rec.record(actions, game).map_err(|e| e.to_string()),
+            None => Err("a cycle before the start".into()),
+        }
+    }
+}
+
 fn play(a: PlayArgs) -> Result<i32, String> {
     let home = Genome::load(&a.a).map_err(|e| e.to_string())?;
     let away = Genome::load(&a.b).map_err(|e| e.to_string())?;
@@ -531,23 +547,21 @@ fn play(a: PlayArgs) -> Result<i32, String> {
                 .map_err(|e| e.to_string())?
         }
         Some(path) => {
-            // The same game, recorded: the two controllers act on each cycle's observations.
+            // The same game through the same loop, recorded cycle by cycle.
             let p = config.players_per_team;
             let mut h = home.controller(p).map_err(|e| e.to_string())?;
             let mut w = away.controller(p).map_err(|e| e.to_string())?;
-            let (split_obs, split_act) = (p * sos_soccer::OBS_SIZE, p * sos_soccer::ACTION_SIZE);
-            let mut replay = sos_soccer::Replay::play(config, a.seed, |game, actions| {
-                let obs = game.observations();
-                let (act_home, act_away) = actions.split_at_mut(split_act);
-                h.act(&obs[..split_obs], act_home);
-                w.act(&obs[split_obs..], act_away);
-            })
-            .map_err(|e| e.to_string())?;
+            let mut game = sos_soccer::Match::new(config, a.seed).map_err(|e| e.to_string())?;
+            let mut recording = Recording(None);
+            let result =
+                sos_soccer::play_observed(&mut game, &mut h, &mut w, a.seed, &mut recording)
+                    .map_err(|e| e.to_string())?;
+            let mut replay = recording.0.ok_or("no game was recorded")?.finish();
             replay.meta.insert("home".into(), a.a.display().to_string());
             replay.meta.insert("away".into(), a.b.display().to_string());
             replay.save(path).map_err(|e| e.to_string())?;
             errln!("replay: {}", path.display());
-            replay.result
+            result
         }
     };
     let winner = r.winner().map(|w| if w == 0 { "home" } else { "away" });

@@ -14,7 +14,9 @@
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use sos_soccer::{ConfigError, GameResult, Match, MatchConfig, StepError, ACTION_SIZE, OBS_SIZE};
+use sos_soccer::{
+    Bot, BotKind, ConfigError, GameResult, Match, MatchConfig, PlayError, StepError, TeamPolicy,
+};
 use thiserror::Error;
 
 use crate::genome::Genome;
@@ -85,13 +87,49 @@ pub enum EvalError {
     Executor(String),
 }
 
-/// Plays one round: a result (home/away as in [`GameSpec::sides`]) per game, in order.
+impl From<PlayError> for EvalError {
+    fn from(e: PlayError) -> Self {
+        match e {
+            PlayError::Step(s) => EvalError::Step(s),
+            // Genomes and bots never fail to act; a policy error is an executor bug.
+            PlayError::Policy { .. } | PlayError::Observer(_) => EvalError::Executor(e.to_string()),
+        }
+    }
+}
+
+/// Plays games: a result (home/away as in [`GameSpec::sides`]) per game, in order.
+///
+/// A game's team index `t` names `teams[t]` when `t < teams.len()` and the
+/// scripted team `bots[t - teams.len()]` otherwise, so opponents from the bot
+/// ladder play in the same call as the population.
 pub trait Executor: Sync {
+    fn play_games(
+        &self,
+        teams: &[Genome],
+        bots: &[BotKind],
+        games: &[GameSpec],
+    ) -> Result<Vec<GameResult>, EvalError>;
+
+    /// One round among genomes only.
     fn play_round(
         &self,
         teams: &[Genome],
         games: &[GameSpec],
-    ) -> Result<Vec<GameResult>, EvalError>;
+    ) -> Result<Vec<GameResult>, EvalError> {
+        self.play_games(teams, &[], games)
+    }
+}
+
+/// Checks that every game names a team of the round (genomes, then bots).
+pub fn check_games(games: &[GameSpec], teams: usize) -> Result<(), EvalError> {
+    for (game, g) in games.iter().enumerate() {
+        for team in [g.a, g.b] {
+            if team >= teams {
+                return Err(EvalError::UnknownTeam { game, team, teams });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Plays games in this process on its own rayon pool. Each game is a pure
@@ -136,22 +174,13 @@ impl LocalExecutor {
 }
 
 impl Executor for LocalExecutor {
-    fn play_round(
+    fn play_games(
         &self,
         teams: &[Genome],
+        bots: &[BotKind],
         games: &[GameSpec],
     ) -> Result<Vec<GameResult>, EvalError> {
-        for (game, g) in games.iter().enumerate() {
-            for team in [g.a, g.b] {
-                if team >= teams.len() {
-                    return Err(EvalError::UnknownTeam {
-                        game,
-                        team,
-                        teams: teams.len(),
-                    });
-                }
-            }
-        }
+        check_games(games, teams.len() + bots.len())?;
         let config = &self.config;
         self.pool.install(|| {
             games
@@ -159,16 +188,29 @@ impl Executor for LocalExecutor {
                 .map_init(
                     || Player::new(config.clone()),
                     |player, g| {
+                        let player = player.as_mut().map_err(|e| EvalError::Config(e.clone()))?;
                         let (home, away) = g.sides();
-                        player
-                            .as_mut()
-                            .map_err(|e| EvalError::Config(e.clone()))?
-                            .play(&teams[home], &teams[away], g.seed)
+                        player.play_sides(side(teams, bots, home), side(teams, bots, away), g.seed)
                     },
                 )
                 .collect()
         })
     }
+}
+
+/// Team `t` of a round of `teams` then `bots`.
+fn side<'a>(teams: &'a [Genome], bots: &[BotKind], t: usize) -> Side<'a> {
+    match teams.get(t) {
+        Some(genome) => Side::Evolved(genome),
+        None => Side::Bot(bots[t - teams.len()]),
+    }
+}
+
+/// One side of a game: an evolved genome or a scripted team.
+#[derive(Clone, Copy, Debug)]
+pub enum Side<'a> {
+    Evolved(&'a Genome),
+    Bot(BotKind),
 }
 
 /// The games of one round of a generation: pair k plays with the seed of
@@ -192,17 +234,17 @@ pub fn round_specs(
         .collect()
 }
 
-/// Plays whole games on one reusable match.
+/// Plays whole games on one reusable match, through the simulator's one game
+/// loop ([`sos_soccer::play`]).
 pub struct Player {
     game: Match,
-    actions: Vec<f32>,
 }
 
 impl Player {
     pub fn new(config: MatchConfig) -> Result<Self, ConfigError> {
-        let game = Match::new(config, 0)?;
-        let actions = vec![0.0; game.config().num_players() * ACTION_SIZE];
-        Ok(Self { game, actions })
+        Ok(Self {
+            game: Match::new(config, 0)?,
+        })
     }
 
     /// One game of `home` against `away` from `seed` to the final whistle.
@@ -212,13 +254,35 @@ impl Player {
         away: &Genome,
         seed: u64,
     ) -> Result<GameResult, EvalError> {
-        let p = self.game.config().players_per_team;
-        let mut home = home.controller(p)?;
-        let mut away = away.controller(p)?;
-        self.play_controllers(&mut home, &mut away, seed)
+        self.play_sides(Side::Evolved(home), Side::Evolved(away), seed)
     }
 
-    /// One game between two controllers (reset first), e.g. from Python.
+    /// One game between two sides, each a genome or a bot.
+    pub fn play_sides(
+        &mut self,
+        home: Side<'_>,
+        away: Side<'_>,
+        seed: u64,
+    ) -> Result<GameResult, EvalError> {
+        let mut home = self.policy(home)?;
+        let mut away = self.policy(away)?;
+        Ok(sos_soccer::play(
+            &mut self.game,
+            home.as_mut(),
+            away.as_mut(),
+            seed,
+        )?)
+    }
+
+    fn policy(&self, side: Side<'_>) -> Result<Box<dyn TeamPolicy>, EvalError> {
+        let config = self.game.config();
+        Ok(match side {
+            Side::Evolved(g) => Box::new(g.controller(config.players_per_team)?),
+            Side::Bot(kind) => Box::new(Bot::new(kind, config)),
+        })
+    }
+
+    /// One game between two controllers, e.g. from Python.
     pub fn play_controllers(
         &mut self,
         home: &mut TeamController,
@@ -231,19 +295,7 @@ impl Player {
                 return Err(EvalError::Shape(ShapeError::Players(c.players())));
             }
         }
-        home.reset();
-        away.reset();
-        self.game.reset(seed);
-        let split_obs = p * OBS_SIZE;
-        let split_act = p * ACTION_SIZE;
-        while !self.game.is_over() {
-            let obs = self.game.observations();
-            let (act_home, act_away) = self.actions.split_at_mut(split_act);
-            home.act(&obs[..split_obs], act_home);
-            away.act(&obs[split_obs..], act_away);
-            self.game.step(&self.actions)?;
-        }
-        Ok(self.game.result())
+        Ok(sos_soccer::play(&mut self.game, home, away, seed)?)
     }
 }
 

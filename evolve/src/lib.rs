@@ -23,6 +23,7 @@
 //! ```
 
 pub mod accuracy;
+pub mod benchmark;
 pub mod cli;
 pub mod cost;
 pub mod evaluate;
@@ -31,6 +32,7 @@ pub mod files;
 pub mod ga;
 pub mod genome;
 pub mod network;
+pub mod opponents;
 pub mod random_pairing;
 pub mod round_robin;
 pub mod seeds;

@@ -246,6 +246,33 @@ impl TeamController {
     }
 }
 
+/// An evolved team plays through the simulator's one game loop. The network
+/// has no randomness: `reset` only clears the recurrent state.
+impl sos_soccer::TeamPolicy for TeamController {
+    fn reset(&mut self, _seed: u64) {
+        TeamController::reset(self);
+    }
+
+    fn act(
+        &mut self,
+        observations: &[f32],
+        actions: &mut [f32],
+    ) -> Result<(), sos_soccer::PolicyError> {
+        let (p, i, o) = (self.players, self.shape.inputs, self.shape.outputs);
+        if observations.len() != p * i || actions.len() != p * o {
+            return Err(sos_soccer::PolicyError(format!(
+                "an evolved team of {p} players takes {} inputs and writes {} outputs, got {} and {}",
+                p * i,
+                p * o,
+                observations.len(),
+                actions.len()
+            )));
+        }
+        TeamController::act(self, observations, actions);
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,6 +12,10 @@ pub mod stream {
     pub const RANDOM_PAIRING: u64 = 5;
     /// Seeds of the experiment's analysis tournaments (accuracy, cross-tournament).
     pub const EXPERIMENT: u64 = 6;
+    /// Which hall-of-fame entries a generation plays against.
+    pub const OPPONENTS: u64 = 7;
+    /// Seeds of the games against opponents.
+    pub const OPPONENT_GAME: u64 = 8;
 }
 
 /// SplitMix64's finalizer: a bijective mix of 64 bits.

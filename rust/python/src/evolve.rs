@@ -102,6 +102,17 @@ impl EvolvedNetwork {
 }
 
 impl EvolvedNetwork {
+    pub(crate) fn controller_mut(&mut self) -> &mut TeamController {
+        &mut self.controller
+    }
+
+    /// The same network with its own zero state.
+    pub(crate) fn fresh_controller(&self) -> TeamController {
+        let mut c = self.controller.clone();
+        c.reset();
+        c
+    }
+
     fn build(genome: Genome, players: usize) -> PyResult<Self> {
         if !(1..=sos_soccer::config::MAX_PLAYERS_PER_TEAM).contains(&players) {
             return Err(PyValueError::new_err(format!(

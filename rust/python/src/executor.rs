@@ -11,9 +11,10 @@
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use sos_evolve::evaluate::check_games;
 use sos_evolve::trainer::{ExecutorFactory, TrainConfig};
 use sos_evolve::{EvalError, Executor, GameSpec, Genome, LocalExecutor, Shape};
-use sos_soccer::{GameResult, GuidelineCounts, MatchConfig};
+use sos_soccer::{BotKind, GameResult, GuidelineCounts, MatchConfig};
 
 use crate::{guarded, value_error};
 
@@ -136,12 +137,33 @@ fn specs(games: &PyReadonlyArray2<'_, u64>) -> PyResult<Vec<GameSpec>> {
         .collect())
 }
 
+/// What a round's `config_json` carries: the match config and, when the round
+/// has scripted opponents, their names. A backend passes the string through
+/// untouched, so bots reach the cluster without a change to its code.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RoundConfig {
+    #[serde(rename = "match")]
+    game: MatchConfig,
+    bots: Vec<BotKind>,
+}
+
+/// The match config and bots of a round: a plain MatchConfig JSON (no bots) or a RoundConfig.
+fn round_config(json: &str) -> PyResult<(MatchConfig, Vec<BotKind>)> {
+    if let Ok(round) = serde_json::from_str::<RoundConfig>(json) {
+        round.game.validate().map_err(value_error)?;
+        return Ok((round.game, round.bots));
+    }
+    Ok((MatchConfig::from_json(json).map_err(value_error)?, vec![]))
+}
+
 /// Plays a batch of games and returns one result row per game, in order
 /// (columns: `GAME_RESULT_COLUMNS`). `genes`: (teams, genes) float32 of
 /// networks with `hidden` hidden neurons; `games`: (games, 3) uint64 rows of
 /// (team a, team b, seed), sides as in `sos-evolve` (the seed's top bit);
-/// `config_json`: the MatchConfig. Plays on `threads` threads (0 = one per
-/// core) with the GIL released; any thread count gives the same bits.
+/// `config_json`: the MatchConfig, or `{"match": MatchConfig, "bots": [names]}`
+/// where team index `teams + k` is bot k. Plays on `threads` threads (0 = one
+/// per core) with the GIL released; any thread count gives the same bits.
 #[pyfunction]
 #[pyo3(signature = (hidden, genes, games, config_json, threads = 1))]
 fn play_games<'py>(
@@ -155,9 +177,9 @@ fn play_games<'py>(
     guarded("play_games", || {
         let teams = genomes(hidden, &genes)?;
         let games = specs(&games)?;
-        let config = MatchConfig::from_json(config_json).map_err(value_error)?;
+        let (config, bots) = round_config(config_json)?;
         let results = py.allow_threads(|| {
-            LocalExecutor::new(config, threads).and_then(|ex| ex.play_round(&teams, &games))
+            LocalExecutor::new(config, threads).and_then(|ex| ex.play_games(&teams, &bots, &games))
         });
         let results = results.map_err(value_error)?;
         let out = PyArray2::<u64>::zeros(py, [results.len(), COLS], false);
@@ -176,16 +198,26 @@ fn play_games<'py>(
 /// games) -> results`, taking the GIL only for that call.
 struct PyExecutor {
     backend: Py<PyAny>,
-    config_json: String,
+    config: MatchConfig,
     hidden: usize,
 }
 
 impl Executor for PyExecutor {
-    fn play_round(
+    fn play_games(
         &self,
         teams: &[Genome],
+        bots: &[BotKind],
         games: &[GameSpec],
     ) -> Result<Vec<GameResult>, EvalError> {
+        let config_json = if bots.is_empty() {
+            self.config.to_json()
+        } else {
+            serde_json::to_string(&RoundConfig {
+                game: self.config.clone(),
+                bots: bots.to_vec(),
+            })
+            .expect("a round config always serializes")
+        };
         let n = Shape::new(self.hidden).map_err(EvalError::Shape)?.genes();
         let mut genes = Vec::with_capacity(teams.len() * n);
         for (t, g) in teams.iter().enumerate() {
@@ -197,17 +229,7 @@ impl Executor for PyExecutor {
             }
             genes.extend_from_slice(&g.genes);
         }
-        for (game, g) in games.iter().enumerate() {
-            for team in [g.a, g.b] {
-                if team >= teams.len() {
-                    return Err(EvalError::UnknownTeam {
-                        game,
-                        team,
-                        teams: teams.len(),
-                    });
-                }
-            }
-        }
+        check_games(games, teams.len() + bots.len())?;
         let specs: Vec<u64> = games
             .iter()
             .flat_map(|g| [g.a as u64, g.b as u64, g.seed])
@@ -229,7 +251,7 @@ impl Executor for PyExecutor {
                 .call_method1(
                     py,
                     "play_round",
-                    (self.config_json.as_str(), self.hidden, genes, specs),
+                    (config_json.as_str(), self.hidden, genes, specs),
                 )
                 .map_err(failed)?;
             let rows: PyReadonlyArray2<'_, u64> = rows.extract(py).map_err(|_| {
@@ -268,7 +290,7 @@ fn train_cli(py: Python<'_>, argv: Vec<String>, backend: Py<PyAny>) -> PyResult<
     let make = |config: &TrainConfig| -> Result<Box<dyn Executor>, EvalError> {
         Ok(Box::new(PyExecutor {
             backend: Python::with_gil(|py| backend.clone_ref(py)),
-            config_json: config.game.to_json(),
+            config: config.game.clone(),
             hidden: config.hidden,
         }))
     };

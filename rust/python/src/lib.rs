@@ -10,6 +10,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 mod evolve;
 mod executor;
 mod media;
+mod teams;
 
 use numpy::{PyReadonlyArrayDyn, PyReadwriteArrayDyn};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -306,5 +307,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     media::register(m)?;
     evolve::register(m)?;
     executor::register(m)?;
+    teams::register(m)?;
     Ok(())
 }

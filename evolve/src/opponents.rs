@@ -1,0 +1,387 @@
+//! Opponents during evolution: games against teams outside the population.
+//!
+//! The paper ranks each generation only by games inside it (a closed
+//! population). A population that only ever meets itself can drift into
+//! habits nobody in it punishes (running into the margin to win on coverage),
+//! and never meets the team that mobs the ball. So each generation every
+//! candidate may also play:
+//!
+//! - scripted teams from the bot ladder ([`sos_soccer::BotKind`]),
+//! - `hall_of_fame` past champions of the run, drawn afresh each generation
+//!   (Rosin and Belew's hall of fame: the run must keep beating its past),
+//! - fixed genome files.
+//!
+//! Every candidate meets the same opponents with the same game seeds (common
+//! random numbers), `games` games each, sides alternating. A candidate's
+//! opponent score is its mean fitness margin over those games in goals
+//! (own fitness minus the opponent's, divided by the goal weight): the
+//! paper's lexicographic fitness, so a team that loses to chase on goals but
+//! keeps the ball in chase's half more scores higher than one that does not.
+//!
+//! The generation's order combines both: each candidate's place in the Swiss
+//! standings and its place by opponent score are averaged with
+//! `swiss_weight` (1 = the Swiss order alone, 0 = the opponent order alone),
+//! ties going to the better opponent score, then the better Swiss place.
+
+use std::path::PathBuf;
+
+use rand::seq::index::sample;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use sos_soccer::{BotKind, GameResult};
+
+use crate::evaluate::GameSpec;
+use crate::genome::Genome;
+use crate::seeds::{self, stream};
+
+/// The `[opponents]` table of a training config. Empty: the paper's closed population.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OpponentsConfig {
+    /// Scripted teams every candidate plays each generation.
+    pub bots: Vec<BotKind>,
+    /// Past champions (hall-of-fame entries of this run) drawn each generation.
+    pub hall_of_fame: usize,
+    /// Genome files of fixed opponents (the run's network shape).
+    pub genomes: Vec<PathBuf>,
+    /// Games against each opponent per candidate and generation (sides alternate).
+    pub games: usize,
+    /// Weight of the Swiss place in the combined order, in [0, 1].
+    pub swiss_weight: f64,
+}
+
+impl Default for OpponentsConfig {
+    fn default() -> Self {
+        Self {
+            bots: vec![],
+            hall_of_fame: 0,
+            genomes: vec![],
+            games: 2,
+            swiss_weight: 0.5,
+        }
+    }
+}
+
+/// Most opponents of each kind a generation may have.
+pub const MAX_OPPONENTS: usize = 64;
+
+impl OpponentsConfig {
+    /// No opponents: the population plays only itself.
+    pub fn is_closed(&self) -> bool {
+        self.bots.is_empty() && self.hall_of_fame == 0 && self.genomes.is_empty()
+    }
+
+    /// Why the table is invalid: (option, value, what is allowed).
+    pub fn problem(&self) -> Option<(&'static str, String, &'static str)> {
+        if self.bots.len() > MAX_OPPONENTS {
+            return Some((
+                "opponents.bots",
+                format!("{} bots", self.bots.len()),
+                "at most 64 bots",
+            ));
+        }
+        if self.hall_of_fame > MAX_OPPONENTS {
+            return Some((
+                "opponents.hall_of_fame",
+                self.hall_of_fame.to_string(),
+                "an integer in 0..=64",
+            ));
+        }
+        if self.genomes.len() > MAX_OPPONENTS {
+            return Some((
+                "opponents.genomes",
+                format!("{} files", self.genomes.len()),
+                "at most 64 files",
+            ));
+        }
+        if !(1..=64).contains(&self.games) {
+            return Some((
+                "opponents.games",
+                self.games.to_string(),
+                "an integer in 1..=64",
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.swiss_weight) {
+            return Some((
+                "opponents.swiss_weight",
+                self.swiss_weight.to_string(),
+                "a number in [0, 1]",
+            ));
+        }
+        let mut seen = self.bots.clone();
+        seen.sort_by_key(|b| b.name());
+        seen.dedup();
+        if seen.len() != self.bots.len() {
+            return Some((
+                "opponents.bots",
+                format!("{:?}", self.bots),
+                "each bot at most once",
+            ));
+        }
+        None
+    }
+
+    /// Opponents a candidate meets in a generation once the archive holds `archived` champions.
+    pub fn opponents(&self, archived: usize) -> usize {
+        if self.is_closed() {
+            return 0;
+        }
+        self.bots.len() + self.hall_of_fame.min(archived) + self.genomes.len()
+    }
+}
+
+/// The opponents of one generation, as teams of an executor call: genome
+/// opponents are `population.len() + k`, then the bots.
+#[derive(Clone, Debug)]
+pub struct GenerationOpponents {
+    /// Genome opponents (drawn hall-of-fame entries, then the fixed files).
+    pub genomes: Vec<Genome>,
+    pub bots: Vec<BotKind>,
+    /// A name per opponent, in team-index order after the population (for logs).
+    pub names: Vec<String>,
+}
+
+impl GenerationOpponents {
+    /// The opponents of generation `generation`: `hall_of_fame` entries of the
+    /// archive drawn without replacement (all of them while it is smaller),
+    /// then the fixed genomes, then the bots.
+    pub fn draw(
+        config: &OpponentsConfig,
+        archive: &[Genome],
+        fixed: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Self {
+        let mut genomes = Vec::new();
+        let mut names = Vec::new();
+        let k = config.hall_of_fame.min(archive.len());
+        if k > 0 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seeds::derive(
+                run_seed,
+                &[stream::OPPONENTS, generation],
+            ));
+            let mut picks = sample(&mut rng, archive.len(), k).into_vec();
+            picks.sort_unstable();
+            for i in picks {
+                let g = &archive[i];
+                names.push(format!(
+                    "hall-of-fame:{}",
+                    g.provenance
+                        .generation
+                        .map_or("?".into(), |x| x.to_string())
+                ));
+                genomes.push(g.clone());
+            }
+        }
+        for (g, path) in fixed.iter().zip(&config.genomes) {
+            names.push(format!("genome:{}", path.display()));
+            genomes.push(g.clone());
+        }
+        names.extend(config.bots.iter().map(|b| b.name().to_string()));
+        Self {
+            genomes,
+            bots: config.bots.clone(),
+            names,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.genomes.len() + self.bots.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The games of every candidate against every opponent: candidate `c`,
+    /// opponent `o`, game `k` is seeded by (run seed, generation, o, k) for
+    /// every candidate alike, and A plays home in even games.
+    pub fn games(
+        &self,
+        population: usize,
+        games_each: usize,
+        run_seed: u64,
+        generation: u64,
+    ) -> Vec<GameSpec> {
+        let mut specs = Vec::with_capacity(population * self.len() * games_each);
+        for c in 0..population {
+            for o in 0..self.len() {
+                for k in 0..games_each {
+                    let seed = seeds::derive(
+                        run_seed,
+                        &[stream::OPPONENT_GAME, generation, o as u64, k as u64],
+                    );
+                    // The top bit decides the sides (GameSpec): even games home.
+                    let seed = (seed & !(1 << 63)) | (((k % 2) as u64) << 63);
+                    specs.push(GameSpec::new(c, population + o, seed));
+                }
+            }
+        }
+        specs
+    }
+}
+
+/// Each candidate's opponent score: the mean fitness margin of its opponent
+/// games, in goals (the fitness difference divided by `goal_weight`).
+pub fn scores(population: usize, games: &[(GameSpec, GameResult)], goal_weight: f64) -> Vec<f64> {
+    let mut sum = vec![0.0; population];
+    let mut count = vec![0u32; population];
+    for (spec, result) in games {
+        if spec.a >= population {
+            continue;
+        }
+        let a = spec.side_of_a();
+        sum[spec.a] += (result.fitness[a] - result.fitness[1 - a]) / goal_weight;
+        count[spec.a] += 1;
+    }
+    sum.iter()
+        .zip(&count)
+        .map(|(s, &c)| if c == 0 { 0.0 } else { s / f64::from(c) })
+        .collect()
+}
+
+/// The combined order (best first) of a population from its Swiss order
+/// (`swiss_order[place] = candidate`) and its opponent scores.
+pub fn combine(swiss_order: &[usize], scores: &[f64], swiss_weight: f64) -> Vec<usize> {
+    let n = swiss_order.len();
+    let mut swiss_place = vec![0usize; n];
+    for (place, &c) in swiss_order.iter().enumerate() {
+        swiss_place[c] = place;
+    }
+    let mut by_score: Vec<usize> = (0..n).collect();
+    by_score.sort_by(|&a, &b| {
+        scores[b]
+            .total_cmp(&scores[a])
+            .then(swiss_place[a].cmp(&swiss_place[b]))
+    });
+    let mut score_place = vec![0usize; n];
+    for (place, &c) in by_score.iter().enumerate() {
+        score_place[c] = place;
+    }
+    let key = |c: usize| {
+        swiss_weight * swiss_place[c] as f64 + (1.0 - swiss_weight) * score_place[c] as f64
+    };
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| {
+        key(a)
+            .total_cmp(&key(b))
+            .then(score_place[a].cmp(&score_place[b]))
+            .then(swiss_place[a].cmp(&swiss_place[b]))
+    });
+    order
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sos_soccer::GuidelineCounts;
+
+    fn result(fitness: [f64; 2]) -> GameResult {
+        GameResult {
+            score: [0, 0],
+            fitness,
+            counts: [GuidelineCounts::default(), GuidelineCounts::default()],
+            cycles: 300,
+        }
+    }
+
+    #[test]
+    fn combine_by_hand() {
+        // Swiss order 0 1 2 3; opponent scores put 3 first, then 2, 0, 1.
+        let swiss = [0, 1, 2, 3];
+        let scores = [0.1, -0.5, 0.2, 0.9];
+        // Swiss alone and opponents alone.
+        assert_eq!(combine(&swiss, &scores, 1.0), vec![0, 1, 2, 3]);
+        assert_eq!(combine(&swiss, &scores, 0.0), vec![3, 2, 0, 1]);
+        // Half and half: places (swiss, score): 0 (0,2) 1 (1,3) 2 (2,1) 3 (3,0);
+        // keys 1, 2, 1.5, 1.5; 2 and 3 tie at 1.5 and 3 has the better score.
+        assert_eq!(combine(&swiss, &scores, 0.5), vec![0, 3, 2, 1]);
+    }
+
+    #[test]
+    fn scores_are_mean_margins_in_goals_from_the_candidate_s_side() {
+        // Candidate 0 home (top bit 0) wins by one goal; away (top bit 1) loses by half.
+        let games = vec![
+            (GameSpec::new(0, 2, 4), result([2.0e7, 1.0e7])),
+            (GameSpec::new(0, 2, 1 << 63), result([1.5e7, 1.0e7])),
+            (GameSpec::new(1, 2, 8), result([0.0, 0.0])),
+        ];
+        let s = scores(2, &games, 1.0e7);
+        assert_eq!(s, vec![(1.0 - 0.5) / 2.0, 0.0]);
+    }
+
+    #[test]
+    fn every_candidate_meets_every_opponent_with_the_same_seeds() {
+        let config = OpponentsConfig {
+            bots: vec![BotKind::Chase, BotKind::Still],
+            ..Default::default()
+        };
+        let o = GenerationOpponents::draw(&config, &[], &[], 1, 5);
+        assert_eq!(o.names, vec!["chase", "still"]);
+        let games = o.games(3, 2, 1, 5);
+        assert_eq!(games.len(), 3 * 2 * 2);
+        for c in 0..3 {
+            let mine: Vec<_> = games.iter().filter(|g| g.a == c).collect();
+            assert_eq!(mine.len(), 4);
+            assert_eq!(
+                mine.iter().map(|g| (g.b, g.seed)).collect::<Vec<_>>(),
+                games[..4].iter().map(|g| (g.b, g.seed)).collect::<Vec<_>>()
+            );
+            // Sides alternate: game 0 home, game 1 away.
+            assert!(mine[0].a_is_home() && !mine[1].a_is_home());
+            assert_eq!(mine[0].b, 3);
+            assert_eq!(mine[2].b, 4);
+        }
+    }
+
+    #[test]
+    fn the_hall_of_fame_draw_is_deterministic_and_without_replacement() {
+        let ga = crate::ga::GaConfig::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let archive: Vec<Genome> = (0..10)
+            .map(|g| {
+                let mut x = ga.random_genome(crate::network::Shape::new(2).unwrap(), &mut rng);
+                x.provenance.generation = Some(g * 10);
+                x
+            })
+            .collect();
+        let config = OpponentsConfig {
+            hall_of_fame: 3,
+            ..Default::default()
+        };
+        let a = GenerationOpponents::draw(&config, &archive, &[], 7, 40);
+        let b = GenerationOpponents::draw(&config, &archive, &[], 7, 40);
+        assert_eq!(a.names, b.names);
+        assert_eq!(a.genomes.len(), 3);
+        let mut names = a.names.clone();
+        names.dedup();
+        assert_eq!(names.len(), 3);
+        // A small archive: all of it.
+        let c = GenerationOpponents::draw(&config, &archive[..2], &[], 7, 40);
+        assert_eq!(c.names, vec!["hall-of-fame:0", "hall-of-fame:10"]);
+        assert_eq!(config.opponents(2), 2);
+        assert_eq!(config.opponents(10), 3);
+    }
+
+    #[test]
+    fn bad_tables_name_the_option() {
+        let bad = OpponentsConfig {
+            swiss_weight: 1.5,
+            ..Default::default()
+        };
+        assert_eq!(bad.problem().unwrap().0, "opponents.swiss_weight");
+        let bad = OpponentsConfig {
+            bots: vec![BotKind::Chase, BotKind::Chase],
+            ..Default::default()
+        };
+        assert_eq!(bad.problem().unwrap().0, "opponents.bots");
+        let bad = OpponentsConfig {
+            games: 0,
+            ..Default::default()
+        };
+        assert_eq!(bad.problem().unwrap().0, "opponents.games");
+        assert!(OpponentsConfig::default().is_closed());
+        assert!(toml::from_str::<OpponentsConfig>("bots = [\"chaser\"]").is_err());
+    }
+}
