@@ -230,12 +230,93 @@ mod tests {
             (obs[BALL_DIRECTION] - 90.0).abs() < 1e-4,
             "left of the body is positive"
         );
+        // Corner to far corner beyond the margin: sqrt(109^2 + 72^2) = sqrt(17065), under D_MAX.
         let far = observe(
             &cfg,
             &[body(-52.0, -34.0, 0.0), body(0.0, 0.0, 0.0)],
             Vec2::new(57.0, 38.0),
         );
-        assert!((far[BALL_DISTANCE] - 140.0).abs() > 0.0 && far[BALL_DISTANCE] <= 140.0);
+        assert!((far[BALL_DISTANCE] - 17065f32.sqrt()).abs() < 1e-3);
+    }
+
+    #[test]
+    fn distances_beyond_max_distance_read_the_cap() {
+        // Home observer at the origin facing +x. True distances, by hand:
+        // ball (30, 40): 50; teammate (60, 0) in sector 2: 60; opponent (40, 30) at
+        // atan(30/40) = 36.9 degrees, sector 3: 50; own goal (-52.5, 0) and opponent goal
+        // (52.5, 0): 52.5; the border straight ahead at x = 52.5: 52.5.
+        let players = [
+            body(0.0, 0.0, 0.0),
+            body(60.0, 0.0, 0.0),
+            body(40.0, 30.0, 0.0),
+            body(-40.0, -30.0, 0.0),
+        ];
+        let read = |max_distance: f32, normalize: bool| {
+            let cfg = MatchConfig {
+                max_distance,
+                normalize,
+                ..config(2)
+            };
+            observe(&cfg, &players, Vec2::new(30.0, 40.0))[..OBS_SIZE].to_vec()
+        };
+        let distances = [
+            BALL_DISTANCE,
+            TEAMMATE_SECTOR_2,
+            OPPONENT_SECTOR_3,
+            BORDER_DISTANCE,
+            OWN_GOAL_DISTANCE,
+            OPPONENT_GOAL_DISTANCE,
+        ];
+        let true_values = [50.0, 60.0, 50.0, 52.5, 52.5, 52.5];
+        let empty_sectors = [
+            TEAMMATE_SECTOR_1,
+            TEAMMATE_SECTOR_3,
+            OPPONENT_SECTOR_1,
+            OPPONENT_SECTOR_2,
+        ];
+
+        // Just above every true distance: each reads its true value; empty sectors read the cap.
+        let below = read(60.5, false);
+        for (k, expected) in distances.iter().zip(true_values) {
+            assert!(
+                (below[*k] - expected).abs() < 1e-4,
+                "input {k}: {}",
+                below[*k]
+            );
+        }
+        for k in empty_sectors {
+            assert_eq!(below[k], 60.5, "empty sector {k}");
+        }
+        // Cap 50.25: the two 50 m distances are just below it, the others are cut to it.
+        let tight = read(50.25, false);
+        for (k, true_value) in distances.iter().zip(true_values) {
+            let expected = if true_value < 50.25 {
+                true_value
+            } else {
+                50.25
+            };
+            assert!(
+                (tight[*k] - expected).abs() < 1e-4,
+                "input {k}: {}",
+                tight[*k]
+            );
+        }
+        // Cap 20: everything reads 20, and 1.0 once normalized (20 / 20).
+        let capped = read(20.0, false);
+        for k in distances.iter().chain(&empty_sectors) {
+            assert_eq!(capped[*k], 20.0, "input {k}");
+        }
+        let normalized = read(20.0, true);
+        for k in distances.iter().chain(&empty_sectors) {
+            assert_eq!(normalized[*k], 1.0, "normalized input {k}");
+        }
+        // The default D_MAX of 140 cuts a ball 200 m away (a placement no game reaches).
+        let far = observe(
+            &config(1),
+            &[body(-100.0, 0.0, 0.0), body(0.0, 30.0, 0.0)],
+            Vec2::new(100.0, 0.0),
+        );
+        assert_eq!(far[BALL_DISTANCE], 140.0);
     }
 
     #[test]
