@@ -175,20 +175,30 @@ mod tests {
 
     #[test]
     fn coverage_on_a_constructed_position_set() {
+        // The 8 x 8 cell centres, by hand: x = -52.5 + 13.125 (i + 0.5), i.e.
+        // +-6.5625, +-19.6875, +-32.8125, +-45.9375; y = -34 + 8.5 (j + 0.5), i.e.
+        // +-4.25, +-12.75, +-21.25, +-29.75.
         let c = checkpoints(&FieldConfig::default(), 8);
         // One home player deep in the -x half, one away player deep in the +x half:
         // each controls exactly its half of the grid (32 checkpoints).
         assert_eq!(coverage(&[at(-30.0, 0.0)], &[at(30.0, 0.0)], &c), [32, 32]);
-        // Home alone near the centre, away far in a corner: home controls all but the corner cells.
-        let home = [at(0.0, 0.0)];
-        let away = [at(52.0, 33.0)];
-        let got = coverage(&home, &away, &c);
-        let expected_away = c
-            .iter()
-            .filter(|p| p.distance_squared(away[0].pos) < p.distance_squared(home[0].pos))
-            .count() as u32;
-        assert_eq!(got, [64 - expected_away, expected_away]);
-        assert!(expected_away > 0 && expected_away < 32, "{expected_away}");
+        // Home at the centre, away at (40, 0): the bisector is x = 20, so away holds the
+        // two columns at x = 32.8 and 45.9 (16 cells), home the other six (48).
+        assert_eq!(coverage(&[at(0.0, 0.0)], &[at(40.0, 0.0)], &c), [48, 16]);
+        // Away at (39.375, 0): the bisector is x = 19.6875, exactly the sixth column,
+        // so its 8 cells are ties and count for nobody.
+        assert_eq!(coverage(&[at(0.0, 0.0)], &[at(39.375, 0.0)], &c), [40, 16]);
+        // Home at the centre, away near the corner (52, 33): away holds a cell when
+        // 52 x + 33 y > (52^2 + 33^2) / 2 = 1896.5, i.e. at x = 45.9 when y > -14.9
+        // (6 cells), at x = 32.8 when y > 5.8 (3), at x = 19.7 when y > 26.5 (1): 10 cells.
+        assert_eq!(coverage(&[at(0.0, 0.0)], &[at(52.0, 33.0)], &c), [54, 10]);
+        // The nearest player of a team counts: with a second home player at (46, 0) away
+        // also needs 6 x + 33 y > (52^2 + 33^2 - 46^2) / 2 = 838.5, which of its 10 cells
+        // leaves y > 17.1 at x = 45.9 (2), y > 19.4 at x = 32.8 (2), y > 21.8 at x = 19.7 (1).
+        assert_eq!(
+            coverage(&[at(0.0, 0.0), at(46.0, 0.0)], &[at(52.0, 33.0)], &c),
+            [59, 5]
+        );
         // Mirror positions: every checkpoint is tied with its mirror, so the points are equal.
         let h = [at(-10.0, 5.0), at(-20.0, -12.0)];
         let a = [at(10.0, -5.0), at(20.0, 12.0)];
