@@ -157,49 +157,399 @@ fn final_whistle_after_max_cycles() {
     assert!(!m.is_over());
 }
 
-fn play(cfg: MatchConfig, seed: u64) -> (Vec<f32>, Vec<f32>, sos_soccer::GameResult, MatchState) {
-    let mut m = Match::new(cfg, seed).unwrap();
-    let players = m.config().num_players();
-    let mut all_obs = vec![];
-    let mut all_rew = vec![];
-    let mut t = 0.0f32;
-    while !m.is_over() {
-        let mut a = vec![0.0; players * 4];
-        for (i, v) in a.chunks_mut(4).enumerate() {
-            let o = &m.observations()[i * 13..];
-            v[0] = 100.0;
-            v[1] = o[1] * 0.5 + (t * 0.1).sin() * 10.0;
-            v[2] = 100.0;
-            v[3] = o[12];
-        }
-        t += 1.0;
-        m.step(&a).unwrap();
-        all_obs.extend_from_slice(m.observations());
-        all_rew.extend_from_slice(m.rewards());
+/// A chasing team that kicks towards the goal: it reads the observations, so any
+/// difference between two games shows up in every later cycle.
+fn chase(observations: &[f32], cycle: u32, actions: &mut [f32]) {
+    let wobble = (cycle as f32 * 0.1).sin() * 10.0;
+    for (a, o) in actions
+        .chunks_exact_mut(4)
+        .zip(observations.chunks_exact(13))
+    {
+        a[0] = 100.0;
+        a[1] = o[1] * 0.5 + wobble;
+        a[2] = 100.0;
+        a[3] = o[12];
     }
-    (all_obs, all_rew, m.result(), m.state().clone())
+}
+
+/// Everything a game produced from some cycle on, observations as bits.
+#[derive(Debug, PartialEq)]
+struct Trace {
+    observation_bits: Vec<u32>,
+    rewards: Vec<f32>,
+    result: sos_soccer::GameResult,
+    state: MatchState,
+}
+
+/// Plays `m` to the final whistle with the chasing team on both sides.
+fn play_out(m: &mut Match) -> Trace {
+    let mut actions = idle(m);
+    let (mut observation_bits, mut rewards) = (vec![], vec![]);
+    while !m.is_over() {
+        chase(m.observations(), m.cycle(), &mut actions);
+        m.step(&actions).unwrap();
+        observation_bits.extend(m.observations().iter().map(|x| x.to_bits()));
+        rewards.extend_from_slice(m.rewards());
+    }
+    Trace {
+        observation_bits,
+        rewards,
+        result: m.result(),
+        state: m.state().clone(),
+    }
+}
+
+fn noisy_jittered() -> MatchConfig {
+    MatchConfig {
+        noise: true,
+        start_jitter: 0.5,
+        ..Default::default()
+    }
 }
 
 #[test]
-fn deterministic_and_noise_depends_on_seed() {
-    let cfg = MatchConfig {
+fn same_game_from_every_construction_path() {
+    let cfg = noisy_jittered();
+    let reference = play_out(&mut Match::new(cfg.clone(), 11).unwrap());
+    let r = &reference.result;
+    assert!(
+        r.counts[0].kicks + r.counts[1].kicks > 0,
+        "the chasing game plays"
+    );
+
+    // A match built with another seed, half played, then reset(11): the reset reseeds
+    // the noise, redraws the jitter and clears every count.
+    let mut reused = Match::new(cfg.clone(), 5).unwrap();
+    let mut actions = idle(&reused);
+    for _ in 0..137 {
+        chase(reused.observations(), reused.cycle(), &mut actions);
+        reused.step(&actions).unwrap();
+    }
+    reused.reset(11);
+    assert_eq!(play_out(&mut reused), reference, "reset(11) after a game");
+
+    // Match 6 of a batch of 9 (3 rayon tasks), its neighbours playing other games.
+    let seeds = [3u64, 4, 5, 6, 7, 8, 11, 12, 13];
+    let mut batch = MatchBatch::new(cfg.clone(), &seeds).unwrap();
+    let (per_obs, per_act) = (22 * 13, 22 * 4);
+    let mut actions = vec![0.0; seeds.len() * per_act];
+    let mut bits = vec![];
+    while !batch.matches()[6].is_over() {
+        let cycle = batch.matches()[0].cycle();
+        for (obs, act) in batch
+            .observations()
+            .chunks_exact(per_obs)
+            .zip(actions.chunks_exact_mut(per_act))
+        {
+            chase(obs, cycle, act);
+        }
+        batch.step(&actions).unwrap();
+        bits.extend(
+            batch.observations()[6 * per_obs..7 * per_obs]
+                .iter()
+                .map(|x| x.to_bits()),
+        );
+    }
+    assert_eq!(bits, reference.observation_bits, "in a batch");
+    assert_eq!(batch.matches()[6].result(), reference.result);
+    assert_eq!(batch.matches()[6].state(), &reference.state);
+
+    // A copy taken after 100 cycles and finished on another thread.
+    let mut original = Match::new(cfg, 11).unwrap();
+    let mut actions = idle(&original);
+    for _ in 0..100 {
+        chase(original.observations(), original.cycle(), &mut actions);
+        original.step(&actions).unwrap();
+    }
+    let mut copy = original.clone();
+    let tail = std::thread::spawn(move || play_out(&mut copy))
+        .join()
+        .unwrap();
+    assert_eq!(
+        tail.observation_bits[..],
+        reference.observation_bits[100 * per_obs..]
+    );
+    assert_eq!(tail.rewards[..], reference.rewards[100 * 22..]);
+    assert_eq!(tail.result, reference.result);
+}
+
+#[test]
+fn the_seed_acts_only_through_noise_and_jitter() {
+    let plain = MatchConfig::default();
+    let a = play_out(&mut Match::new(plain.clone(), 11).unwrap());
+    let b = play_out(&mut Match::new(plain, 12).unwrap());
+    assert_eq!(
+        a, b,
+        "the paper's game (no noise, no jitter) ignores the seed"
+    );
+    let noisy = MatchConfig {
         noise: true,
         ..Default::default()
     };
-    let a = play(cfg.clone(), 11);
-    let b = play(cfg.clone(), 11);
+    let a = play_out(&mut Match::new(noisy.clone(), 11).unwrap());
+    let c = play_out(&mut Match::new(noisy, 12).unwrap());
+    assert_ne!(a.state, c.state, "noise is drawn from the seed");
+}
+
+#[test]
+fn whole_game_fitness_of_a_constructed_placement() {
+    // One player each, standing still for 100 cycles: home at the centre, away at
+    // (40, 0), the ball at rest at (10, 0). By hand (SPEC 4 and the 8 x 8 cell centres):
+    // - coverage at cycles 25, 50, 75, 100: the bisector x = 20 gives away the columns
+    //   x = 32.8 and 45.9 (16 cells), home the other 48;
+    // - near the ball at 20, 40, 60, 80, 100: home 10 m, away 30 m: home, 5 times;
+    // - ball towards goal at 10, 20, ..., 100: x = 10 is nearer the +x goal: home, 10 times.
+    let mut m = Match::new(
+        MatchConfig {
+            max_cycles: 100,
+            ..small(1)
+        },
+        1,
+    )
+    .unwrap();
+    let mut s = m.state().clone();
+    s.players[0] = Body {
+        pos: Vec2::new(0.0, 0.0),
+        vel: Vec2::ZERO,
+        dir: 0.0,
+    };
+    s.players[1] = Body {
+        pos: Vec2::new(40.0, 0.0),
+        vel: Vec2::ZERO,
+        dir: -180.0,
+    };
+    s.ball = Ball {
+        pos: Vec2::new(10.0, 0.0),
+        vel: Vec2::ZERO,
+    };
+    m.set_state(s).unwrap();
+    let mut home_rewards = 0.0f64;
+    while !m.is_over() {
+        m.step(&idle(&m)).unwrap();
+        home_rewards += m.rewards()[0] as f64;
+    }
+    let r = m.result();
+    let home = r.counts[0];
+    let away = r.counts[1];
     assert_eq!(
-        a.0.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-        b.0.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        (home.coverage, home.near_ball, home.ball_towards_goal),
+        (4 * 48, 5, 10)
     );
-    assert_eq!(a.1, b.1);
-    assert_eq!(a.2, b.2);
-    let c = play(cfg, 12);
-    assert_ne!(a.3, c.3, "noise is drawn from the seed");
-    // A chasing game actually plays: kicks, coverage, ball samples.
-    let r = &a.2;
-    assert!(r.counts[0].kicks + r.counts[1].kicks > 0);
-    assert!(r.counts[0].coverage + r.counts[1].coverage <= 64 * 12);
+    assert_eq!(
+        (away.coverage, away.near_ball, away.ball_towards_goal),
+        (4 * 16, 0, 0)
+    );
+    assert_eq!(home.kicks + away.kicks + home.goals + away.goals, 0);
+    assert_eq!(r.fitness, [192.0 + 5_000.0 + 2_500_000.0, 64.0]);
+    assert_eq!(r.winner(), Some(sos_soccer::HOME));
+    assert!((home_rewards - 2_505_192.0 / 1e7).abs() < 1e-6);
+}
+
+/// One cycle from a constructed state: `bodies` (pos, vel, dir) for the players, the
+/// ball at `ball`, and one action row per player.
+fn one_cycle(n: usize, bodies: &[Body], ball: Vec2, actions: &[[f32; 4]]) -> Match {
+    let mut m = Match::new(small(n), 1).unwrap();
+    let mut s = m.state().clone();
+    s.players.copy_from_slice(bodies);
+    s.ball = Ball {
+        pos: ball,
+        vel: Vec2::ZERO,
+    };
+    m.set_state(s).unwrap();
+    m.step(&actions.concat()).unwrap();
+    m
+}
+
+fn body(x: f32, y: f32, vx: f32, vy: f32, dir: f32) -> Body {
+    Body {
+        pos: Vec2::new(x, y),
+        vel: Vec2::new(vx, vy),
+        dir,
+    }
+}
+
+fn assert_near(got: Vec2, expected: (f32, f32), what: &str) {
+    assert!(
+        (got.x - expected.0).abs() < 1e-5 && (got.y - expected.1).abs() < 1e-5,
+        "{what}: {got:?}, expected {expected:?}"
+    );
+}
+
+#[test]
+fn players_are_held_inside_the_margin() {
+    // |x| <= 52.5 + 5 = 57.5 and |y| <= 34 + 5 = 39 (SPEC 1); a full dash from rest
+    // gives 100 x 0.006 = 0.6 m/cycle along the body, decayed by 0.4 after the move.
+    let m = one_cycle(
+        2,
+        &[
+            // 57.0 + 0.6 = 57.6: stopped at 57.5, x velocity zeroed.
+            body(57.0, 0.0, 0.0, 0.0, 0.0),
+            // (-57.3, -38.9) + (-0.4243, -0.4243) is beyond both walls: held in the corner.
+            body(-57.3, -38.9, 0.0, 0.0, -135.0),
+            // At 60 degrees: (0.3, 0.5196); y 38.8 + 0.5196 is beyond 39, x moves on.
+            body(10.0, 38.8, 0.0, 0.0, 60.0),
+            // Half a dash: 57.0 + 0.3 = 57.3 stays inside, nothing held.
+            body(57.0, 0.0, 0.0, 0.0, 0.0),
+        ],
+        Vec2::new(0.0, -20.0),
+        &[
+            [100.0, 0.0, 0.0, 0.0],
+            [100.0, 0.0, 0.0, 0.0],
+            [100.0, 0.0, 0.0, 0.0],
+            [50.0, 0.0, 0.0, 0.0],
+        ],
+    );
+    let p = &m.state().players;
+    assert_near(p[0].pos, (57.5, 0.0), "x wall: position");
+    assert_near(p[0].vel, (0.0, 0.0), "x wall: velocity");
+    assert_near(p[1].pos, (-57.5, -39.0), "corner: position");
+    assert_near(p[1].vel, (0.0, 0.0), "corner: velocity");
+    assert_near(p[2].pos, (10.3, 39.0), "y wall: position");
+    assert_near(p[2].vel, (0.3 * 0.4, 0.0), "y wall: only vy zeroed");
+    assert_near(p[3].pos, (57.3, 0.0), "inside: position");
+    assert_near(p[3].vel, (0.3 * 0.4, 0.0), "inside: velocity decays");
+}
+
+#[test]
+fn turn_then_dash_then_kick_within_one_cycle() {
+    let away_far = body(-40.0, 20.0, 0.0, 0.0, -180.0);
+    // Moving at 0.2 m/cycle, turn 90 and dash 100. Turn first, with the speed before the
+    // dash: 90 / (1 + 5 x 0.2) = 45 degrees; then the dash along 45: 0.6 (0.7071, 0.7071)
+    // added to (0.2, 0) gives (0.6243, 0.4243); the move takes that, the decay leaves 0.4 of it.
+    // (Dash first would turn only 90 / (1 + 5 x 0.8) = 18 degrees and move along +x.)
+    let m = one_cycle(
+        1,
+        &[body(0.0, 0.0, 0.2, 0.0, 0.0), away_far],
+        Vec2::new(0.0, -20.0),
+        &[[100.0, 90.0, 0.0, 0.0], [0.0; 4]],
+    );
+    let p = m.state().players[0];
+    assert!((p.dir - 45.0).abs() < 1e-4, "{}", p.dir);
+    let c = 0.6 * std::f32::consts::FRAC_1_SQRT_2;
+    assert_near(p.pos, (0.2 + c, c), "moved along the new heading");
+    assert_near(p.vel, (0.4 * (0.2 + c), 0.4 * c), "then decayed");
+
+    // From rest, touching the ball straight ahead (0.3 + 0.085 = 0.385 m): turn 90, dash
+    // 100, kick 100 at 0 relative. The kick sees the new heading: the ball is now 90
+    // degrees to the side, effective power 100 x 0.027 x (1 - 0.25 x 90/180) = 2.3625,
+    // along 90 + 0 = +y; and it sees the start-of-cycle positions (gap 0).
+    let m = one_cycle(
+        1,
+        &[body(0.0, 0.0, 0.0, 0.0, 0.0), away_far],
+        Vec2::new(0.385, 0.0),
+        &[[100.0, 90.0, 100.0, 0.0], [0.0; 4]],
+    );
+    let (p, ball) = (m.state().players[0], m.state().ball);
+    assert!((p.dir - 90.0).abs() < 1e-4, "{}", p.dir);
+    assert_near(p.pos, (0.0, 0.6), "dashed along the new heading");
+    assert_near(ball.pos, (0.385, 2.3625), "kicked along the new heading");
+    assert_near(ball.vel, (0.0, 2.3625 * 0.94), "then decayed");
+    assert_eq!(
+        m.events(),
+        &[Event::Kick {
+            cycle: 1,
+            player: 0
+        }]
+    );
+    assert_eq!(m.result().counts[0].kicks, 1);
+
+    // The kick direction is relative to the turned body: 90 - 90 = 0, along +x.
+    let m = one_cycle(
+        1,
+        &[body(0.0, 0.0, 0.0, 0.0, 0.0), away_far],
+        Vec2::new(0.385, 0.0),
+        &[[0.0, 90.0, 100.0, -90.0], [0.0; 4]],
+    );
+    assert_near(m.state().ball.pos, (0.385 + 2.3625, 0.0), "kicked along +x");
+    assert_near(m.state().players[0].pos, (0.0, 0.0), "no dash: no move");
+}
+
+#[test]
+fn noise_is_uniform_within_rand_times_speed() {
+    // Each cycle: every body gets a known velocity, nobody acts, so the move is
+    // velocity + noise, and noise / (rand x speed) should be uniform on [-1, 1] (SPEC 1,
+    // rcssserver: player_rand 0.1, ball_rand 0.05), each component on its own.
+    let cycles = 1000;
+    let cfg = MatchConfig {
+        noise: true,
+        max_cycles: cycles,
+        ..Default::default()
+    };
+    let plain = MatchConfig {
+        noise: false,
+        ..cfg.clone()
+    };
+    let (player_rand, ball_rand) = (cfg.physics.player_rand, cfg.physics.ball_rand);
+    let mut noisy = Match::new(cfg, 7).unwrap();
+    let mut quiet = Match::new(plain, 7).unwrap();
+    let mut state = noisy.state().clone();
+    // Speeds 0.2 .. 1.0 m/cycle in all directions, players near the centre (no margin).
+    for (k, b) in state.players.iter_mut().enumerate() {
+        let speed = 0.2 + 0.8 * k as f32 / 21.0;
+        let heading = (37.0 * k as f32).to_radians();
+        b.pos = Vec2::new(-10.0 + (k % 6) as f32 * 4.0, -8.0 + (k / 6) as f32 * 5.0);
+        b.vel = Vec2::new(heading.cos(), heading.sin()) * speed;
+    }
+    state.ball = Ball {
+        pos: Vec2::ZERO,
+        vel: Vec2::new(1.2, -1.6), // speed 2: ball noise up to 0.05 x 2 = 0.1
+    };
+    let mut scaled = vec![]; // noise / (rand x speed), per component
+    let mut pairs = 0.0f64; // sum of x * y of the scaled components
+    for _ in 0..cycles {
+        noisy.set_state(state.clone()).unwrap();
+        noisy.step(&idle(&noisy)).unwrap();
+        let after = noisy.state();
+        let bodies = state
+            .players
+            .iter()
+            .zip(&after.players)
+            .map(|(b, a)| (b.pos, b.vel, a.pos, player_rand))
+            .chain([(state.ball.pos, state.ball.vel, after.ball.pos, ball_rand)]);
+        for (pos, vel, moved_to, rand) in bodies {
+            let noise = (moved_to - pos) - vel;
+            let u = noise / (rand * vel.length());
+            scaled.extend([u.x as f64, u.y as f64]);
+            pairs += (u.x * u.y) as f64;
+        }
+    }
+    let n = scaled.len() as f64;
+    assert_eq!(n as u32, cycles * 23 * 2);
+    let largest = scaled.iter().fold(0.0f64, |m, u| m.max(u.abs()));
+    assert!(
+        largest <= 1.001,
+        "a component beyond rand x speed: {largest}"
+    );
+    assert!(
+        largest > 0.99,
+        "the noise never comes near rand x speed: {largest}"
+    );
+    // Uniform on [-1, 1]: mean 0, variance 1/3, a tenth in each of 10 equal bins,
+    // x and y independent (mean of x y is 0). Standard errors: 0.003, 0.0014, 0.0014, 0.002.
+    let mean = scaled.iter().sum::<f64>() / n;
+    let variance = scaled.iter().map(|u| u * u).sum::<f64>() / n - mean * mean;
+    assert!(mean.abs() < 0.015, "mean {mean}");
+    assert!((variance - 1.0 / 3.0).abs() < 0.01, "variance {variance}");
+    let mut bins = [0u32; 10];
+    for u in &scaled {
+        bins[(((u + 1.0) * 5.0) as usize).min(9)] += 1;
+    }
+    for (k, count) in bins.iter().enumerate() {
+        let share = *count as f64 / n;
+        assert!((share - 0.1).abs() < 0.008, "bin {k}: {share}");
+    }
+    let correlation = pairs / (n / 2.0) / (1.0 / 3.0);
+    assert!(
+        correlation.abs() < 0.03,
+        "x and y noise correlated: {correlation}"
+    );
+
+    // Without noise the same cycle moves exactly by the velocity.
+    quiet.set_state(state.clone()).unwrap();
+    quiet.step(&idle(&quiet)).unwrap();
+    for (b, a) in state.players.iter().zip(&quiet.state().players) {
+        assert_near(a.pos - b.pos, (b.vel.x, b.vel.y), "no noise");
+    }
 }
 
 #[test]
@@ -317,20 +667,44 @@ fn batch_equals_single_matches_and_rejects_whole_step() {
 fn autoreset_next_step_and_same_step() {
     use sos_soccer::batch::next_seed;
     use sos_soccer::{Autoreset, AutoresetBuffers};
+    // SplitMix64's first output from state 1, computed outside this crate (Python:
+    // z = 1 + 0x9E3779B97F4A7C15, then the two xor-shift-multiply rounds).
+    const SECOND_SEED: u64 = 0x910a_2dec_8902_5cc1;
+    assert_eq!(next_seed(1), SECOND_SEED);
     let cfg = MatchConfig {
         max_cycles: 3,
         noise: true,
         start_jitter: 0.5,
         ..small(2)
     };
+    let actions = vec![40.0; 2 * 4 * 4];
+    let obs_len = 4 * 13;
+    // What match 0 of the batch must show, from single matches: its first game (seed 1,
+    // three cycles), then a second game started with SECOND_SEED.
+    let mut first = Match::new(cfg.clone(), 1).unwrap();
+    let first_start = first.observations().to_vec();
+    let mut first_game = vec![];
+    for _ in 0..3 {
+        first.step(&actions[..16]).unwrap();
+        first_game.push(first.observations().to_vec());
+    }
+    let mut second = Match::new(cfg.clone(), SECOND_SEED).unwrap();
+    let mut second_game = vec![second.observations().to_vec()];
+    for _ in 0..2 {
+        second.step(&actions[..16]).unwrap();
+        second_game.push(second.observations().to_vec());
+    }
+    assert_ne!(second_game[0], first_start, "the jitter of a new seed");
+
     for mode in [Autoreset::NextStep, Autoreset::SameStep] {
         let mut batch = MatchBatch::new(cfg.clone(), &[1, 2]).unwrap();
-        let (mut obs, mut fin) = (vec![0.0; 2 * 4 * 13], vec![0.0; 2 * 4 * 13]);
+        let (mut obs, mut fin) = (vec![0.0; 2 * obs_len], vec![0.0; 2 * obs_len]);
         let mut rew = vec![0.0; 8];
         let (mut term, mut reset) = (vec![false; 2], vec![false; 2]);
-        let actions = vec![40.0; 2 * 4 * 4];
         let mut log = vec![];
+        let mut seen = vec![];
         for _ in 0..5 {
+            fin.fill(f32::NAN);
             batch
                 .step_autoreset_into(
                     &actions,
@@ -345,11 +719,8 @@ fn autoreset_next_step_and_same_step() {
                 )
                 .unwrap();
             log.push((term[0], reset[0], batch.matches()[0].cycle()));
+            seen.push((obs[..obs_len].to_vec(), fin[..obs_len].to_vec(), rew[0]));
         }
-        let expected_first_obs = Match::new(cfg.clone(), next_seed(1))
-            .unwrap()
-            .observations()
-            .to_vec();
         match mode {
             Autoreset::NextStep => {
                 assert_eq!(
@@ -362,6 +733,17 @@ fn autoreset_next_step_and_same_step() {
                         (false, false, 1)
                     ]
                 );
+                let expected = [
+                    &first_game[0],
+                    &first_game[1],
+                    &first_game[2],
+                    &second_game[0],
+                    &second_game[1],
+                ];
+                for (k, (got, want)) in seen.iter().zip(expected).enumerate() {
+                    assert_eq!(&got.0, want, "NextStep call {k}");
+                }
+                assert_eq!(seen[3].2, 0.0, "the reset call has no reward");
             }
             Autoreset::SameStep => {
                 assert_eq!(
@@ -374,16 +756,20 @@ fn autoreset_next_step_and_same_step() {
                         (false, false, 2)
                     ]
                 );
+                let expected = [
+                    &first_game[0],
+                    &first_game[1],
+                    &second_game[0],
+                    &second_game[1],
+                    &second_game[2],
+                ];
+                for (k, (got, want)) in seen.iter().zip(expected).enumerate() {
+                    assert_eq!(&got.0, want, "SameStep call {k}");
+                }
+                assert_eq!(&seen[2].1, &first_game[2], "the final observation");
             }
         }
-        assert_eq!(batch.matches()[0].seed(), next_seed(1));
-        // The reset game is the one a fresh match with the next seed plays.
-        let mut fresh = Match::new(cfg.clone(), next_seed(1)).unwrap();
-        assert_eq!(fresh.observations(), &expected_first_obs[..]);
-        let steps = batch.matches()[0].cycle();
-        for _ in 0..steps {
-            fresh.step(&actions[..16]).unwrap();
-        }
-        assert_eq!(&obs[..4 * 13], fresh.observations());
+        assert_eq!(batch.matches()[0].seed(), SECOND_SEED);
+        assert_eq!(batch.last_result(0), Some(&first.result()));
     }
 }
