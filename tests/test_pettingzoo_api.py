@@ -81,10 +81,107 @@ def test_agents_spaces_and_metadata():
     assert state.shape == env.state_space.shape == (22 * 5 + 7,)
 
 
-@pytest.mark.parametrize("n", [1, 5, 30])
+# Start formations by hand from the README: player 0 keeps goal at (-50, 0) from two
+# players up; the others stand in lines of at most four from the back, between x = -40
+# and x = -8 (a single line at x = -20), each line spread over y in [-28, 28] at the
+# centres of equal slots (a line of k: y = -28 + 56 (j + 0.5) / k).
+HOME_FORMATIONS = {
+    1: [(-20, 0)],
+    2: [(-50, 0), (-20, 0)],
+    3: [(-50, 0), (-20, -14), (-20, 14)],
+    5: [(-50, 0), (-20, -21), (-20, -7), (-20, 7), (-20, 21)],
+    6: [(-50, 0), (-40, -21), (-40, -7), (-40, 7), (-40, 21), (-8, 0)],
+    11: [(-50, 0)] + [(x, y) for x in (-40, -24) for y in (-21, -7, 7, 21)] + [(-8, -14), (-8, 14)],
+}
+
+
+def readme_formation(n):
+    """The README's formation rule written out again, for sizes without a hand table."""
+    spots = [(-50.0, 0.0)] if n >= 2 else []
+    outfield = n - len(spots)
+    lines = [min(4, outfield - 4 * k) for k in range(-(-outfield // 4))]
+    for line, size in enumerate(lines):
+        x = -20.0 if len(lines) == 1 else -40.0 + 32.0 * line / (len(lines) - 1)
+        spots += [(x, -28.0 + 56.0 * (j + 0.5) / size) for j in range(size)]
+    return spots
+
+
+def test_readme_formation_matches_the_hand_tables():
+    for n, table in HOME_FORMATIONS.items():
+        np.testing.assert_allclose(readme_formation(n), table, atol=1e-9)
+
+
+# The first observation of home_0 (away_0 sees the same, mirrored), by hand.
+# Team of 1: home_0 at (-20, 0) facing +x; ball 20 m straight ahead; away_0 at (20, 0)
+# straight ahead in opponent sector 2 at 40 m; the border ahead at x = 52.5 (72.5 m);
+# own goal 32.5 m, opponent goal 72.5 m straight ahead.
+# Team of 2: home_0 in goal at (-50, 0): ball 50 m; home_1 at (-20, 0), 30 m ahead;
+# the nearer opponent away_1 at (20, 0), 70 m; border 102.5 m; goals 2.5 and 102.5 m.
+START_OBSERVATION = {
+    1: [20, 0, 140, 140, 140, 140, 40, 140, 1, 72.5, 32.5, 72.5, 0],
+    2: [50, 0, 140, 30, 140, 140, 70, 140, 1, 102.5, 2.5, 102.5, 0],
+}
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 6, 11, 30])
 def test_team_sizes(n):
-    env = sos_soccer_env.parallel_env(players_per_team=n, max_cycles=10)
-    obs, _ = env.reset(seed=0)
-    assert len(obs) == 2 * n
-    while env.agents:
-        obs, *_ = env.step({a: env.action_space(a).sample() for a in env.agents})
+    # The paper's game, named explicitly: no start jitter, no noise.
+    env = sos_soccer_env.parallel_env(
+        players_per_team=n, max_cycles=3, start_jitter=0.0, noise=False
+    )
+    names = [f"home_{i}" for i in range(n)] + [f"away_{i}" for i in range(n)]
+    assert env.possible_agents == names
+    for agent in names:
+        assert env.observation_space(agent).shape == (13,)
+        assert env.action_space(agent).shape == (4,)
+    obs, infos = env.reset(seed=0)
+    assert env.agents == names and list(obs) == names and list(infos) == names
+    for agent in names:
+        assert obs[agent].shape == (13,) and obs[agent].dtype == np.float32
+        assert infos[agent] == {"team": agent.split("_")[0]}
+
+    # state(): (x, y, vx, vy, dir) per player, ball (x, y, vx, vy), cycle, home and away score.
+    state = env.state()
+    assert state.shape == (2 * n * 5 + 7,)
+    players = state[: 2 * n * 5].reshape(2 * n, 5)
+    home_spots = np.array(HOME_FORMATIONS.get(n) or readme_formation(n), dtype=np.float64)
+    np.testing.assert_allclose(players[:n, :2], home_spots, atol=1e-4)
+    np.testing.assert_allclose(players[n:, :2], -home_spots, atol=1e-4)  # away mirrored
+    np.testing.assert_array_equal(players[:, 2:4], 0.0)
+    np.testing.assert_array_equal(players[:n, 4], 0.0)  # home faces +x
+    np.testing.assert_array_equal(players[n:, 4], -180.0)  # away faces -x
+    np.testing.assert_array_equal(state[2 * n * 5 :], [0, 0, 0, 0, 0, 0, 0])
+
+    # Every player's distances to the ball (at the centre spot) and to both goals.
+    home_goal, away_goal = np.array([-52.5, 0.0]), np.array([52.5, 0.0])
+    for i, agent in enumerate(names):
+        pos = players[i, :2].astype(np.float64)
+        own, other = (home_goal, away_goal) if i < n else (away_goal, home_goal)
+        assert obs[agent][0] == pytest.approx(np.hypot(*pos), abs=1e-3)
+        assert obs[agent][10] == pytest.approx(np.hypot(*(pos - own)), abs=1e-3)
+        assert obs[agent][11] == pytest.approx(np.hypot(*(pos - other)), abs=1e-3)
+    for k in range(n):  # mirrored twins see the same
+        np.testing.assert_allclose(obs[f"home_{k}"], obs[f"away_{k}"], atol=1e-3)
+    if n in START_OBSERVATION:
+        np.testing.assert_allclose(obs["home_0"], START_OBSERVATION[n], atol=1e-3)
+
+    # Everyone dashes at full power for three cycles, along the body (home +x, away -x):
+    # each cycle moves by v = 0.4 v_before + 100 x 0.006, so 0.6, 0.84 and 0.936 m, 2.376 m
+    # in all, and 0.4 x 0.936 m/cycle is left. No guideline is sampled before cycle 10, so
+    # every reward is 0; the final whistle is a termination, not a truncation.
+    dash = np.array([100, 0, 0, 0], dtype=np.float32)
+    for cycle in (1, 2, 3):
+        obs, rewards, terms, truncs, infos = env.step({a: dash for a in env.agents})
+        assert list(obs) == list(rewards) == list(terms) == list(truncs) == names
+        assert all(r == 0.0 for r in rewards.values())
+        assert all(t == (cycle == 3) for t in terms.values())
+        assert not any(truncs.values())
+    assert env.agents == []
+    assert infos["home_0"]["cycles"] == 3 and infos["away_0"]["team"] == "away"
+    moved = env.state()[: 2 * n * 5].reshape(2 * n, 5)
+    np.testing.assert_allclose(moved[:n, 0] - home_spots[:, 0], 2.376, atol=1e-4)
+    np.testing.assert_allclose(moved[n:, 0] + home_spots[:, 0], -2.376, atol=1e-4)
+    np.testing.assert_allclose(moved[:, 1] - players[:, 1], 0.0, atol=1e-4)
+    np.testing.assert_allclose(moved[:n, 2], 0.4 * 0.936, atol=1e-5)
+    np.testing.assert_allclose(moved[n:, 2], -0.4 * 0.936, atol=1e-5)
+    assert env.state()[-3] == 3
