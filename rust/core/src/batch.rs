@@ -6,8 +6,9 @@
 use rayon::prelude::*;
 
 use crate::config::{ConfigError, MatchConfig};
-use crate::game::{GameResult, Match, StepError, ACTION_SIZE};
-use crate::sensors::OBS_SIZE;
+use crate::game::{GameResult, Match, StepError};
+use crate::units::ACTION_SIZE;
+use crate::units::OBS_SIZE;
 
 /// Matches per rayon task: one step of one match is only microseconds.
 const MIN_MATCHES_PER_TASK: usize = 4;

@@ -10,21 +10,8 @@ use crate::config::{ConfigError, MatchConfig, RewardMode};
 use crate::fitness::{self, FitnessTracker, GuidelineCounts};
 use crate::formation::home_formation;
 use crate::physics::{self, Ball, Body};
-use crate::sensors::{self, OBS_SIZE};
-
-/// Outputs per player: dash, turn, kick power, kick direction.
-pub const ACTION_SIZE: usize = 4;
-
-/// Names of the 4 outputs, in order.
-pub const ACTION_NAMES: [&str; ACTION_SIZE] = ["dash", "turn", "kick_power", "kick_direction"];
-
-/// Raw action bounds: (low, high) of dash, turn, kick power, kick direction.
-pub const RAW_ACTION_BOUNDS: [(f32, f32); ACTION_SIZE] = [
-    (-100.0, 100.0),
-    (-180.0, 180.0),
-    (0.0, 100.0),
-    (-180.0, 180.0),
-];
+use crate::sensors;
+use crate::units::{self, ACTION_NAMES, ACTION_SIZE, OBS_SIZE};
 
 /// Team index: 0 = home (attacks +x), 1 = away (attacks -x).
 pub const HOME: usize = 0;
@@ -304,7 +291,11 @@ impl Match {
             .zip(actions.chunks_exact(ACTION_SIZE))
             .enumerate()
         {
-            let [dash, turn, power, direction] = raw_action(a, cfg.normalize);
+            let mut raw = [a[0], a[1], a[2], a[3]];
+            if cfg.normalize {
+                units::denormalize_action(&mut raw);
+            }
+            let [dash, turn, power, direction] = raw;
             physics::turn(body, turn, p);
             physics::dash(body, dash, p);
             if let Some(acc) = physics::kick_accel(body, &ball, power, direction, p) {
@@ -408,22 +399,6 @@ impl Match {
             &self.state.ball,
             &mut self.observations,
         );
-    }
-}
-
-/// Converts one agent's 4 values to raw units (clamping happens in the physics).
-#[inline]
-pub fn raw_action(a: &[f32], normalized: bool) -> [f32; 4] {
-    if normalized {
-        let c = |v: f32| v.clamp(-1.0, 1.0);
-        [
-            c(a[0]) * 100.0,
-            c(a[1]) * 180.0,
-            (c(a[2]) + 1.0) * 50.0,
-            c(a[3]) * 180.0,
-        ]
-    } else {
-        [a[0], a[1], a[2], a[3]]
     }
 }
 

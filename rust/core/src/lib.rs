@@ -28,17 +28,15 @@ pub mod render;
 pub mod replay;
 pub mod rules;
 pub mod sensors;
+pub mod units;
 pub mod viewer;
 
 pub use batch::{Autoreset, AutoresetBuffers, MatchBatch};
 pub use config::{ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode};
 pub use fitness::GuidelineCounts;
-pub use game::{
-    Event, GameResult, Match, MatchState, StepError, ACTION_NAMES, ACTION_SIZE, AWAY, HOME,
-    RAW_ACTION_BOUNDS,
-};
+pub use game::{Event, GameResult, Match, MatchState, StepError, AWAY, HOME};
 pub use glam::Vec2;
 pub use physics::{Ball, Body};
 pub use render::{render_rgb, render_rgb_vec, RenderError};
 pub use replay::{Recorder, Replay, ReplayError, VerifyReport};
-pub use sensors::{OBS_NAMES, OBS_SIZE};
+pub use units::{UnitsError, ACTION_NAMES, ACTION_SIZE, OBS_NAMES, OBS_SIZE, RAW_ACTION_BOUNDS};

@@ -27,8 +27,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::config::MatchConfig;
-use crate::game::{Event, GameResult, Match, MatchState, ACTION_SIZE};
+use crate::game::{Event, GameResult, Match, MatchState};
 use crate::physics::{Ball, Body};
+use crate::units::ACTION_SIZE;
 
 /// The format tag every replay file carries.
 pub const FORMAT: &str = "sos-soccer-replay";
@@ -569,7 +570,7 @@ impl Replay {
             } else {
                 ReplayError::NotAReplay(format!(
                     "neither gzip nor JSON ({e}); a replay is written by Replay::save or \
-                     sos_soccer_env.replay"
+                     sos_soccer_env.media.replay"
                 ))
             }
         })?;

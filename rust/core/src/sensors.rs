@@ -9,76 +9,7 @@ use glam::Vec2;
 use crate::config::MatchConfig;
 use crate::geometry::{border_crossings, degrees_of, wrap_degrees};
 use crate::physics::{Ball, Body};
-
-/// Inputs per player.
-pub const OBS_SIZE: usize = 13;
-
-/// Index of each input in a player's observation row.
-pub mod index {
-    pub const BALL_DISTANCE: usize = 0;
-    pub const BALL_DIRECTION: usize = 1;
-    pub const TEAMMATE_SECTOR_1: usize = 2;
-    pub const TEAMMATE_SECTOR_2: usize = 3;
-    pub const TEAMMATE_SECTOR_3: usize = 4;
-    pub const OPPONENT_SECTOR_1: usize = 5;
-    pub const OPPONENT_SECTOR_2: usize = 6;
-    pub const OPPONENT_SECTOR_3: usize = 7;
-    pub const BORDERS_SEEN: usize = 8;
-    pub const BORDER_DISTANCE: usize = 9;
-    pub const OWN_GOAL_DISTANCE: usize = 10;
-    pub const OPPONENT_GOAL_DISTANCE: usize = 11;
-    pub const OPPONENT_GOAL_DIRECTION: usize = 12;
-}
-
-/// Names of the 13 inputs, in order (for docs, plots and Python).
-pub const OBS_NAMES: [&str; OBS_SIZE] = [
-    "ball_distance",
-    "ball_direction",
-    "teammate_sector_1",
-    "teammate_sector_2",
-    "teammate_sector_3",
-    "opponent_sector_1",
-    "opponent_sector_2",
-    "opponent_sector_3",
-    "borders_seen",
-    "border_distance",
-    "own_goal_distance",
-    "opponent_goal_distance",
-    "opponent_goal_direction",
-];
-
-/// Which inputs are distances, angles or the border count (for normalization and bounds).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum InputKind {
-    Distance,
-    Angle,
-    Borders,
-}
-
-pub const OBS_KINDS: [InputKind; OBS_SIZE] = {
-    use InputKind::*;
-    [
-        Distance, Angle, Distance, Distance, Distance, Distance, Distance, Distance, Borders,
-        Distance, Distance, Distance, Angle,
-    ]
-};
-
-/// Raw-unit bounds of each input: (low, high).
-pub fn raw_bounds(max_distance: f32) -> [(f32, f32); OBS_SIZE] {
-    OBS_KINDS.map(|k| match k {
-        InputKind::Distance => (0.0, max_distance),
-        InputKind::Angle => (-180.0, 180.0),
-        InputKind::Borders => (0.0, 2.0),
-    })
-}
-
-/// Bounds after `normalize`: distances [0,1], angles [-1,1], borders [0,1].
-pub fn normalized_bounds() -> [(f32, f32); OBS_SIZE] {
-    OBS_KINDS.map(|k| match k {
-        InputKind::Angle => (-1.0, 1.0),
-        _ => (0.0, 1.0),
-    })
-}
+use crate::units::{self, index, OBS_SIZE};
 
 /// tan(15 deg): the edge between the side sectors and the centre sector.
 const TAN_15: f32 = 0.267_949_2;
@@ -112,11 +43,12 @@ pub fn observe_all(config: &MatchConfig, players: &[Body], ball: &Ball, out: &mu
         let (s, c) = b.dir.to_radians().sin_cos();
         *axis = (Vec2::new(c, s), Vec2::new(-s, c));
     }
-    for (i, (me, row)) in players
+    for (i, (me, out_row)) in players
         .iter()
         .zip(out.chunks_exact_mut(OBS_SIZE))
         .enumerate()
     {
+        let mut row = [0.0; OBS_SIZE];
         let home = i < n;
         let (fwd, left) = axes[i];
         let to_ball = ball.pos - me.pos;
@@ -157,8 +89,9 @@ pub fn observe_all(config: &MatchConfig, players: &[Body], ball: &Ball, out: &mu
         row[index::OPPONENT_GOAL_DIRECTION] = relative_direction(to_goal, me.dir);
 
         if config.normalize {
-            normalize_row(row, d_max);
+            units::normalize_observation(&mut row, d_max);
         }
+        out_row.copy_from_slice(&row);
     }
 }
 
@@ -168,17 +101,6 @@ fn relative_direction(v: Vec2, body_dir: f32) -> f32 {
         0.0
     } else {
         wrap_degrees(degrees_of(v) - body_dir)
-    }
-}
-
-/// Maps one raw observation row to [0,1] / [-1,1] in place.
-pub fn normalize_row(row: &mut [f32], max_distance: f32) {
-    for (value, kind) in row.iter_mut().zip(OBS_KINDS) {
-        *value = match kind {
-            InputKind::Distance => *value / max_distance,
-            InputKind::Angle => *value / 180.0,
-            InputKind::Borders => *value / 2.0,
-        };
     }
 }
 
@@ -410,7 +332,7 @@ mod tests {
             })
             .collect();
         let obs = observe(&cfg, &players, Vec2::new(52.0, -33.0));
-        let bounds = normalized_bounds();
+        let bounds = units::normalized_bounds();
         for row in obs.chunks(OBS_SIZE) {
             for (v, (lo, hi)) in row.iter().zip(bounds) {
                 assert!(*v >= lo && *v <= hi, "{v} outside [{lo}, {hi}]");

@@ -11,12 +11,14 @@ mod evolve;
 mod executor;
 mod media;
 
-use numpy::{PyReadonlyArrayDyn, PyReadwriteArrayDyn};
+use numpy::{
+    IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn, PyReadwriteArrayDyn, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use sos_soccer::{
-    sensors, Autoreset, AutoresetBuffers, MatchBatch, MatchConfig, ACTION_NAMES, OBS_NAMES,
-    OBS_SIZE,
+    units, Autoreset, AutoresetBuffers, MatchBatch, MatchConfig, UnitsError, ACTION_NAMES,
+    ACTION_SIZE, OBS_NAMES, OBS_SIZE,
 };
 
 pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -287,10 +289,103 @@ fn validate_config_json(config_json: &str) -> PyResult<String> {
 #[pyfunction]
 fn observation_bounds(normalize: bool, max_distance: f32) -> Vec<(f32, f32)> {
     if normalize {
-        sensors::normalized_bounds().to_vec()
+        units::normalized_bounds().to_vec()
     } else {
-        sensors::raw_bounds(max_distance).to_vec()
+        units::raw_bounds(max_distance).to_vec()
     }
+}
+
+/// A converted copy of `values` (any shape (..., `row`)): the input array is never changed.
+fn converted<'py>(
+    py: Python<'py>,
+    what: &str,
+    values: PyReadonlyArrayDyn<'py, f32>,
+    row: usize,
+    convert: impl FnOnce(&mut [f32]) -> Result<(), UnitsError>,
+) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+    let shape = values.shape();
+    if shape.last() != Some(&row) {
+        let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+        let trailing = if dims.len() == 1 { "," } else { "" };
+        return Err(PyValueError::new_err(format!(
+            "{what} have shape ({}{trailing}), expected (..., {row}): one row of {row} per player",
+            dims.join(", ")
+        )));
+    }
+    // A standard-layout copy, whatever the strides of the input.
+    let mut out = values.as_array().as_standard_layout().into_owned();
+    let slice = out
+        .as_slice_mut()
+        .ok_or_else(|| PyRuntimeError::new_err("internal error: a copy is not contiguous"))?;
+    convert(slice).map_err(value_error)?;
+    Ok(out.into_pyarray(py))
+}
+
+/// Raw observations (..., 13) float32 to normalized units (SPEC 2): distances / D_MAX,
+/// angles / 180, borders / 2. Returns a new array.
+#[pyfunction]
+#[pyo3(signature = (observations, max_distance=140.0))]
+fn normalize_observation<'py>(
+    py: Python<'py>,
+    observations: PyReadonlyArrayDyn<'py, f32>,
+    max_distance: f32,
+) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+    guarded("normalize_observation", || {
+        converted(py, "observations", observations, OBS_SIZE, |v| {
+            units::normalize_observations(v, max_distance)
+        })
+    })
+}
+
+/// Normalized observations (..., 13) float32 back to raw units. Returns a new array.
+#[pyfunction]
+#[pyo3(signature = (observations, max_distance=140.0))]
+fn denormalize_observation<'py>(
+    py: Python<'py>,
+    observations: PyReadonlyArrayDyn<'py, f32>,
+    max_distance: f32,
+) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+    guarded("denormalize_observation", || {
+        converted(py, "observations", observations, OBS_SIZE, |v| {
+            units::denormalize_observations(v, max_distance)
+        })
+    })
+}
+
+/// Raw actions (..., 4) float32 (dash, turn, kick power, kick direction) to [-1, 1] each,
+/// clamped. Returns a new array.
+#[pyfunction]
+fn normalize_action<'py>(
+    py: Python<'py>,
+    actions: PyReadonlyArrayDyn<'py, f32>,
+) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+    guarded("normalize_action", || {
+        converted(
+            py,
+            "actions",
+            actions,
+            ACTION_SIZE,
+            units::normalize_actions,
+        )
+    })
+}
+
+/// Normalized actions (..., 4) float32, clamped to [-1, 1], to raw units (SPEC 3): dash*100,
+/// turn*180, kick power (a+1)*50, kick direction*180. Returns a new array.
+#[pyfunction]
+fn denormalize_action<'py>(
+    py: Python<'py>,
+    actions: PyReadonlyArrayDyn<'py, f32>,
+) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+    guarded("denormalize_action", || {
+        converted(
+            py,
+            "actions",
+            actions,
+            ACTION_SIZE,
+            units::denormalize_actions,
+        )
+    })
 }
 
 #[pymodule]
@@ -299,6 +394,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(validate_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(observation_bounds, m)?)?;
+    m.add_function(wrap_pyfunction!(normalize_observation, m)?)?;
+    m.add_function(wrap_pyfunction!(denormalize_observation, m)?)?;
+    m.add_function(wrap_pyfunction!(normalize_action, m)?)?;
+    m.add_function(wrap_pyfunction!(denormalize_action, m)?)?;
+    m.add("OBS_SIZE", OBS_SIZE)?;
+    m.add("ACTION_SIZE", ACTION_SIZE)?;
     m.add("OBS_NAMES", OBS_NAMES.to_vec())?;
     m.add("ACTION_NAMES", ACTION_NAMES.to_vec())?;
     m.add("RAW_ACTION_BOUNDS", sos_soccer::RAW_ACTION_BOUNDS.to_vec())?;
