@@ -29,7 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sos_soccer_env import _core, distributed
+from sos_soccer_env import _core
+from sos_soccer_env.cluster import ray_executor
 
 
 def median_time(f, repeats: int) -> float:
@@ -60,7 +61,7 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
-    ray = distributed.require_ray()
+    ray = ray_executor.require_ray()
 
     cluster = None
     if args.address is None:
@@ -92,8 +93,8 @@ def main(argv=None) -> int:
         ray.get([empty.remote() for _ in range(200)])
         report["empty_tasks_pipelined_ms_per_task"] = 1e3 * (time.perf_counter() - t) / 200
 
-        executor = distributed.RayExecutor(address=args.address)
-        one = distributed.RayExecutor(address=args.address, games_per_task=1)
+        executor = ray_executor.RayExecutor(address=args.address)
+        one = ray_executor.RayExecutor(address=args.address, games_per_task=1)
         executor.play_round(config, args.hidden, genes, round_specs(2 * cpus, teams, 1))
         # The fixed cost of a batch: one game in one task (genes put, task, rows back).
         local_one_game = median_time(
@@ -128,7 +129,7 @@ def main(argv=None) -> int:
             row["ray_default_batch"] = executor.batch_size(n)
             row["ray_default_games_per_s"] = n / rt
             for size in (4, 16, 64):
-                ex = distributed.RayExecutor(address=args.address, games_per_task=size)
+                ex = ray_executor.RayExecutor(address=args.address, games_per_task=size)
                 t = median_time(
                     lambda s=specs, e=ex: e.play_round(config, args.hidden, genes, s), args.repeats
                 )

@@ -11,11 +11,11 @@ import gymnasium
 import pettingzoo
 
 from sos_soccer_env import _core
-from sos_soccer_env.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
-from sos_soccer_env.parallel import SoccerParallelEnv, env, parallel_env, raw_env
-from sos_soccer_env.spaces import ACTION_NAMES, OBS_NAMES
-from sos_soccer_env.team_env import SoccerTeamEnv
-from sos_soccer_env.vector import SoccerVectorEnv, vector_env
+from sos_soccer_env.envs.parallel import SoccerParallelEnv, env, parallel_env, raw_env
+from sos_soccer_env.envs.spaces import ACTION_NAMES, OBS_NAMES
+from sos_soccer_env.envs.team import SoccerTeamEnv
+from sos_soccer_env.envs.vector import SoccerVectorEnv, vector_env
+from sos_soccer_env.teams.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
 
 __version__ = _core.__version__
 
@@ -45,7 +45,7 @@ def _register() -> None:
         pettingzoo.register("parallel", PETTINGZOO_ID, entry_point="sos_soccer_env:parallel_env")
         pettingzoo.register("aec", PETTINGZOO_ID, entry_point="sos_soccer_env:env")
     if GYMNASIUM_ID not in gymnasium.registry:
-        gymnasium.register(GYMNASIUM_ID, entry_point="sos_soccer_env.team_env:SoccerTeamEnv")
+        gymnasium.register(GYMNASIUM_ID, entry_point="sos_soccer_env.envs.team:SoccerTeamEnv")
 
 
 _register()

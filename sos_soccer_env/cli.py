@@ -4,7 +4,7 @@ Every subcommand runs in Rust (the same code as the ``sos-evolve`` binary of
 ``cargo install --path evolve``), except ``plot``, which draws with
 matplotlib; ``train --plot`` draws the plots at the end of a run.
 ``train --executor ray [--address ADDR] [--games-per-task N]`` plays every
-round on a Ray cluster (``sos_soccer_env.distributed``), with the same results.
+round on a Ray cluster (``sos_soccer_env.cluster.ray_executor``), with the same results.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from sos_soccer_env import _core
 
 
 def _plot(run_dir: str, out: str | None) -> int:
-    from sos_soccer_env import plots
+    from sos_soccer_env.media import plots
 
     return plots.main([run_dir] + (["--out", out] if out else []))
 
@@ -87,7 +87,7 @@ def _executor_options(args: list[str]) -> tuple[dict | None, str | None]:
 
 
 def _train_on_ray(args: list[str], options: dict) -> int:
-    from sos_soccer_env import distributed
+    from sos_soccer_env.cluster import ray_executor as distributed
 
     try:
         distributed.require_ray()

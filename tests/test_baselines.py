@@ -15,16 +15,14 @@ import pytest
 
 import sos_soccer_env
 from sos_soccer_env import cli
-from sos_soccer_env.policies import (
-    EvolvedTeam,
-    Policy,
-    PolicyBatch,
+from sos_soccer_env.envs.parallel import play_game
+from sos_soccer_env.envs.spaces import (
     denormalize_action,
-    load_policy,
+    denormalize_observation,
+    normalize_action,
     normalize_observation,
-    play_game,
 )
-from sos_soccer_env.spaces import denormalize_observation, normalize_action
+from sos_soccer_env.teams.policies import EvolvedTeam, Policy, PolicyBatch, load_policy
 
 
 def need(module: str):
@@ -50,7 +48,7 @@ def ppo_model(tmp_path_factory):
     """A tiny PPO run through the CLI (a few hundred timesteps)."""
     need("stable_baselines3")
     need("torch")
-    from sos_soccer_env import baselines
+    from sos_soccer_env.rl import baselines
 
     out = tmp_path_factory.mktemp("ppo")
     start = time.perf_counter()
@@ -154,7 +152,7 @@ def test_load_policy_errors_name_the_spec(tmp_path):
 
 def test_shared_team_vec_env_shapes_dones_and_terminal_observation(genome):
     need("stable_baselines3")
-    from sos_soccer_env.sb3 import SharedTeamVecEnv
+    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
     env = SharedTeamVecEnv(
         3, opponent=f"evolved:{genome}", learner_side="both", seed=11, max_cycles=5
@@ -182,7 +180,7 @@ def test_shared_team_vec_env_shapes_dones_and_terminal_observation(genome):
 
 def test_shared_team_vec_env_is_seeded_and_matches_the_team_env():
     need("stable_baselines3")
-    from sos_soccer_env.sb3 import SharedTeamVecEnv
+    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
     def rollout(seed):
         env = SharedTeamVecEnv(2, opponent="chase", max_cycles=30, noise=True, start_jitter=1.0)
@@ -204,8 +202,8 @@ def test_shared_team_vec_env_is_seeded_and_matches_the_team_env():
 
 def test_shared_team_rewards_use_the_given_fitness_weights():
     need("stable_baselines3")
-    from sos_soccer_env.baselines import SHAPED_FITNESS
-    from sos_soccer_env.sb3 import SharedTeamVecEnv
+    from sos_soccer_env.rl.baselines import SHAPED_FITNESS
+    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
     env = SharedTeamVecEnv(2, opponent="still", seed=0, max_cycles=60, fitness=SHAPED_FITNESS)
     chase = load_policy("chase", normalize=True)
@@ -222,7 +220,7 @@ def test_shared_team_rewards_use_the_given_fitness_weights():
 
 def test_opponent_pool_draws_per_game():
     need("stable_baselines3")
-    from sos_soccer_env.sb3 import OpponentPool, SharedTeamVecEnv
+    from sos_soccer_env.rl.sb3 import OpponentPool, SharedTeamVecEnv
 
     pool = OpponentPool(max_size=3)
     for name in ("still", "chase", "random", "still"):
@@ -241,7 +239,7 @@ def test_opponent_pool_draws_per_game():
 
 
 def test_short_ppo_run_saves_a_model_that_loads_as_a_policy(ppo_model, genome):
-    from sos_soccer_env.policies import PPOTeam
+    from sos_soccer_env.teams.policies import PPOTeam
 
     run = json.loads((ppo_model / "run.json").read_text())
     assert run["timesteps"] >= 600 and run["env_options"]["normalize"] is True
@@ -274,7 +272,7 @@ def test_short_ppo_run_saves_a_model_that_loads_as_a_policy(ppo_model, genome):
 def test_self_play_adds_snapshots_to_the_pool(tmp_path):
     need("stable_baselines3")
     need("torch")
-    from sos_soccer_env import baselines
+    from sos_soccer_env.rl import baselines
 
     code = baselines.main(
         ["ppo", "--opponent", "self", "--timesteps", "400", "--out", str(tmp_path),
@@ -301,10 +299,10 @@ def test_sb3_env_checker_accepts_the_team_env():
 
 def test_picklable_parallel_env_round_trips_through_cloudpickle():
     """SuperSuit's concat_vec_envs_v1 copies the env with cloudpickle; the plain
-    parallel_env() holds a Rust batch that cannot be pickled (see sos_soccer_env.sb3)."""
+    parallel_env() holds a Rust batch that cannot be pickled (see sos_soccer_env.rl.sb3)."""
     cloudpickle = need("cloudpickle")
     need("stable_baselines3")
-    from sos_soccer_env.sb3 import picklable_parallel_env
+    from sos_soccer_env.rl.sb3 import picklable_parallel_env
 
     env = picklable_parallel_env(normalize=True, max_cycles=7)
     copy = cloudpickle.loads(cloudpickle.dumps(env))
@@ -323,7 +321,7 @@ def test_supersuit_route_trains_ppo_for_a_few_hundred_steps():
     from stable_baselines3 import PPO
     from stable_baselines3.common.utils import set_random_seed
 
-    from sos_soccer_env.sb3 import picklable_parallel_env, supersuit_vec_env
+    from sos_soccer_env.rl.sb3 import picklable_parallel_env, supersuit_vec_env
 
     vec = ss.pettingzoo_env_to_vec_env_v1(picklable_parallel_env(normalize=True, max_cycles=10))
     vec = ss.concat_vec_envs_v1(vec, 2, num_cpus=0, base_class="stable_baselines3")

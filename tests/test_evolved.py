@@ -9,7 +9,8 @@ import pytest
 
 import sos_soccer_env
 from sos_soccer_env import cli
-from sos_soccer_env.policies import EvolvedTeam, Policy, load_policy, play_game
+from sos_soccer_env.envs.parallel import play_game
+from sos_soccer_env.teams.policies import EvolvedTeam, Policy, load_policy
 
 
 @pytest.fixture(scope="module")

@@ -5,8 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from sos_soccer_env import cli, league
-from sos_soccer_env.policies import EvolvedTeam, load_policy, play_game
+from sos_soccer_env import cli
+from sos_soccer_env.envs.parallel import play_game
+from sos_soccer_env.study import league
+from sos_soccer_env.teams.policies import EvolvedTeam, load_policy
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +109,7 @@ def test_league_with_a_ppo_participant(tmp_path):
         if os.environ.get("CI"):
             raise  # CI installs the extra: fail, never skip
         pytest.skip(f"stable-baselines3 is not installed (the 'rl' extra): {err}")
-    from sos_soccer_env import baselines
+    from sos_soccer_env.rl import baselines
 
     out = tmp_path / "ppo"
     assert baselines.main(

@@ -23,8 +23,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sos_soccer_env import _core, distributed
+from sos_soccer_env import _core
 from sos_soccer_env.cli import main as sos_evolve
+from sos_soccer_env.cluster import ray_executor
 
 try:
     import ray  # noqa: F401
@@ -50,41 +51,44 @@ def test_play_games_equals_the_trainer(tmp_path):
     # A Python-backed round (the binding's executor bridge) gives the same run.
     args = ["train", "--population", "6", "--generations", "2", "--hidden", "2", "--quiet"]
     assert sos_evolve([*args, "--out", str(tmp_path / "a")]) == 0
-    code = distributed.train_cli([*args, "--out", str(tmp_path / "b")], distributed.LocalBackend(1))
+    backend = ray_executor.LocalBackend(1)
+    code = ray_executor.train_cli([*args, "--out", str(tmp_path / "b")], backend)
     assert code == 0
     same_run(tmp_path / "a", tmp_path / "b")
     # The Python API: flags as keywords.
-    run = distributed.train(
-        distributed.LocalBackend(), out=tmp_path / "c", population=6, generations=2, hidden=2,
+    run = ray_executor.train(
+        ray_executor.LocalBackend(), out=tmp_path / "c", population=6, generations=2, hidden=2,
         quiet=True,
     )  # fmt: skip
     assert run == tmp_path / "c"
     same_run(tmp_path / "a", run)
     with pytest.raises(RuntimeError, match="exit code"):
-        distributed.train(distributed.LocalBackend(), out=tmp_path / "c", quiet=True)  # exists
+        ray_executor.train(ray_executor.LocalBackend(), out=tmp_path / "c", quiet=True)  # exists
 
 
 def test_play_games_rows_and_errors():
     rng = np.random.default_rng(1)
     genes = rng.normal(0, 1, (3, 120)).astype(np.float32)
     games = np.array([[0, 1, 7], [2, 0, 1 << 63], [1, 2, 9]], np.uint64)
-    rows = distributed.play_games(genes, games, 2, DEFAULT_MATCH)
-    assert rows.shape == (3, len(distributed.RESULT_COLUMNS)) and rows.dtype == np.uint64
+    rows = ray_executor.play_games(genes, games, 2, DEFAULT_MATCH)
+    assert rows.shape == (3, len(ray_executor.RESULT_COLUMNS)) and rows.dtype == np.uint64
     # Any split into batches, on any thread count, gives the same bits.
-    parts = [distributed.play_games(genes, games[i : i + 1], 2, DEFAULT_MATCH, 2) for i in range(3)]
+    parts = [
+        ray_executor.play_games(genes, games[i : i + 1], 2, DEFAULT_MATCH, 2) for i in range(3)
+    ]
     assert np.array_equal(np.concatenate(parts), rows)
-    d = distributed.decode_results(rows)
+    d = ray_executor.decode_results(rows)
     assert d["fitness"].dtype == np.float64 and (d["cycles"] == 300).all()
     with pytest.raises(ValueError, match="team 5"):
-        distributed.play_games(genes, [[0, 5, 1]], 2, DEFAULT_MATCH)
+        ray_executor.play_games(genes, [[0, 5, 1]], 2, DEFAULT_MATCH)
     with pytest.raises(ValueError, match="120 columns"):
-        distributed.play_games(genes, games, 3, DEFAULT_MATCH)
+        ray_executor.play_games(genes, games, 3, DEFAULT_MATCH)
     with pytest.raises(ValueError, match="max_cycles"):
-        distributed.play_games(genes, games, 2, {"max_cycles": 0})
+        ray_executor.play_games(genes, games, 2, {"max_cycles": 0})
     bad = genes.copy()
     bad[1, 4] = np.nan
     with pytest.raises(ValueError, match="team 1"):
-        distributed.play_games(bad, games, 2, DEFAULT_MATCH)
+        ray_executor.play_games(bad, games, 2, DEFAULT_MATCH)
 
 
 def test_a_bad_backend_is_a_clear_error(tmp_path, capfd):
@@ -93,10 +97,10 @@ def test_a_bad_backend_is_a_clear_error(tmp_path, capfd):
             return np.zeros((len(games) + 1, 21), np.uint64)
 
     args = ["train", "--population", "4", "--generations", "1", "--quiet"]
-    assert distributed.train_cli([*args, "--out", str(tmp_path / "w")], Wrong()) == 1
+    assert ray_executor.train_cli([*args, "--out", str(tmp_path / "w")], Wrong()) == 1
     assert "play_round returned shape" in capfd.readouterr().err  # Rust writes to fd 2
     with pytest.raises(ValueError, match="play_round"):
-        distributed.train_cli(args, object())
+        ray_executor.train_cli(args, object())
 
 
 def test_without_ray_the_cli_names_the_extra(tmp_path, monkeypatch, capsys):

@@ -11,7 +11,7 @@ from pettingzoo.test import render_test
 
 import sos_soccer_env
 from sos_soccer_env import SoccerTeamEnv, _core
-from sos_soccer_env.render import DEFAULT_SIZE, render_frame
+from sos_soccer_env.envs.render import DEFAULT_SIZE, render_frame
 
 HOME_COLOR = (220, 50, 47)
 AWAY_COLOR = (38, 110, 220)
@@ -159,7 +159,7 @@ def test_human_mode_without_pygame_says_what_to_install(monkeypatch):
         SoccerTeamEnv(render_mode="human")
 
 
-# -- training plots (sos_soccer_env.plots): pictures of a run --------------------------
+# -- training plots (sos_soccer_env.media.plots): pictures of a run --------------------------
 
 
 def _fake_run(tmp_path, generations=40):
@@ -209,7 +209,7 @@ def _png(path):
 
 def test_plots_of_a_run(tmp_path, capsys):
     pytest.importorskip("matplotlib", reason="training plots need matplotlib")
-    from sos_soccer_env import plots
+    from sos_soccer_env.media import plots
 
     run = _fake_run(tmp_path)
     assert len(plots.read_log(run)) == 40  # the cut-short last line is left out
@@ -222,7 +222,7 @@ def test_plots_of_a_run(tmp_path, capsys):
 
 def test_plots_skip_what_is_missing_and_name_bad_lines(tmp_path, capsys):
     pytest.importorskip("matplotlib", reason="training plots need matplotlib")
-    from sos_soccer_env import plots
+    from sos_soccer_env.media import plots
 
     run = _fake_run(tmp_path)
     (run / "tournament.json").unlink()
@@ -243,7 +243,7 @@ def test_plots_skip_what_is_missing_and_name_bad_lines(tmp_path, capsys):
 
 
 def test_figure5_formulas_are_the_spec():
-    from sos_soccer_env import plots
+    from sos_soccer_env.media import plots
 
     assert plots.swiss_games(20) == 50 and plots.swiss_games(50) == 150
     assert plots.round_robin_games(20) == 190 and plots.round_robin_games(50) == 1225

@@ -11,7 +11,7 @@ import pytest
 
 import sos_soccer_env
 from sos_soccer_env import SoccerTeamEnv
-from sos_soccer_env.replay import (
+from sos_soccer_env.media.replay import (
     FORMAT,
     RecordReplay,
     RecordTeamReplay,
@@ -20,7 +20,8 @@ from sos_soccer_env.replay import (
     main,
     record_game,
 )
-from sos_soccer_env.video import save_video
+from sos_soccer_env.media.replay import save_video as save_replay_video
+from sos_soccer_env.media.video import save_video
 
 
 def _play(env, bot_home, bot_away, seed):
@@ -249,7 +250,7 @@ def test_gif_and_mp4_export(tmp_path):
     with pil.open(tmp_path / "live.gif") as im:
         assert im.n_frames == 11 and im.info["duration"] == 100
     pytest.importorskip("imageio_ffmpeg", reason="MP4 export needs imageio-ffmpeg")
-    mp4 = save_video(tmp_path / "g.json", tmp_path / "g.mp4", every=2)
+    mp4 = save_replay_video(tmp_path / "g.json", tmp_path / "g.mp4", every=2)
     assert mp4.stat().st_size > 1000
     import imageio.v2 as imageio
 

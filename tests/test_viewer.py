@@ -18,7 +18,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from sos_soccer_env.replay import record_game
+from sos_soccer_env.media.replay import record_game
 
 BROWSERS = ("chromium", "chromium-browser", "chromium-headless-shell", "google-chrome")
 BROWSER = next((shutil.which(b) for b in BROWSERS if shutil.which(b)), None)

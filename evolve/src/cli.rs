@@ -245,7 +245,7 @@ fn dispatch(cli: Cli, executor: Option<&trainer::ExecutorFactory>) -> Result<i32
         Command::Accuracy(a) => crate::experiment::accuracy_cmd(a),
         Command::Replay(a) => replay(a),
         Command::Plot(_) => Err("`sos-evolve plot` draws with matplotlib in Python: run the sos-evolve \
-             that `pip install sos-soccer` puts on PATH, or `python -m sos_soccer_env.plots RUN_DIR`"
+             that `pip install sos-soccer` puts on PATH, or `python -m sos_soccer_env.media.plots RUN_DIR`"
             .into()),
     }
 }

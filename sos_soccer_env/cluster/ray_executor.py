@@ -18,8 +18,8 @@ From the command line (the pip-installed ``sos-evolve``)::
 
 From Python::
 
-    from sos_soccer_env import distributed
-    distributed.train(distributed.RayExecutor(address="auto"), out="runs/big", population=100)
+    from sos_soccer_env.cluster import ray_executor
+    ray_executor.train(ray_executor.RayExecutor(address="auto"), out="runs/big", population=100)
 
 Every node needs this package installed (the same version) in the Python
 that runs its Ray workers.
@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from sos_soccer_env import _core
-from sos_soccer_env.config import build_config
+from sos_soccer_env.envs.config import build_config
 
 #: Columns of a result row (uint64); the two fitness columns hold float64 bits.
 RESULT_COLUMNS: tuple[str, ...] = tuple(_core.GAME_RESULT_COLUMNS)

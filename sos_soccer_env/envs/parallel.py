@@ -12,9 +12,10 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils import BaseWrapper, OrderEnforcingWrapper, parallel_to_aec
 
 from sos_soccer_env import _core
-from sos_soccer_env import render as soccer_render
-from sos_soccer_env import spaces as soccer_spaces
-from sos_soccer_env.config import build_config
+from sos_soccer_env.envs import render as soccer_render
+from sos_soccer_env.envs import spaces as soccer_spaces
+from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.teams.policies import Policy
 
 #: Floats per player in ``state()``: x, y, vx, vy, body direction.
 STATE_PER_PLAYER = 5
@@ -277,3 +278,23 @@ def env(render_mode: str | None = None, **options: Any):
     # parallel_to_aec already returns an OrderEnforcingWrapper; do not wrap twice.
     aec = aec if isinstance(aec, OrderEnforcingWrapper) else OrderEnforcingWrapper(aec)
     return CheckedAECWrapper(aec)
+
+
+def play_game(home: Policy, away: Policy, seed: int = 0, **options) -> dict:
+    """Plays one game between two policies through the ParallelEnv; returns the final info
+    (score, fitness, guidelines, cycles)."""
+    env = parallel_env(**options)
+    n = env.players_per_team
+    names = {"home": [f"home_{i}" for i in range(n)], "away": [f"away_{i}" for i in range(n)]}
+    policies = {"home": home, "away": away}
+    obs, _ = env.reset(seed=seed)
+    for p in policies.values():
+        p.reset(seed=seed)
+    info = {}
+    while env.agents:
+        actions = {}
+        for team, policy in policies.items():
+            acts = policy.act(np.stack([obs[a] for a in names[team]]))
+            actions.update(zip(names[team], acts))
+        obs, _, _, _, info = env.step(actions)
+    return info["home_0"]

@@ -1,4 +1,8 @@
-"""The observation and action spaces of SPEC sections 2 and 3, and unit conversions."""
+"""The observation and action spaces of SPEC sections 2 and 3, and their unit conversions.
+
+The conversions are the simulator's own (``rust/core/src/units.rs``) through the
+binding: these functions only turn their input into a float32 array first.
+"""
 
 from __future__ import annotations
 
@@ -9,12 +13,10 @@ from sos_soccer_env import _core
 
 OBS_NAMES: tuple[str, ...] = tuple(_core.OBS_NAMES)
 ACTION_NAMES: tuple[str, ...] = tuple(_core.ACTION_NAMES)
-OBS_SIZE = len(OBS_NAMES)
-ACTION_SIZE = len(ACTION_NAMES)
+OBS_SIZE: int = _core.OBS_SIZE
+ACTION_SIZE: int = _core.ACTION_SIZE
 RAW_ACTION_LOW = np.array([lo for lo, _ in _core.RAW_ACTION_BOUNDS], dtype=np.float32)
 RAW_ACTION_HIGH = np.array([hi for _, hi in _core.RAW_ACTION_BOUNDS], dtype=np.float32)
-_ANGLE_INPUTS = np.array([1, 12])
-_BORDER_INPUT = 8
 
 
 def observation_bounds(normalize: bool, max_distance: float) -> tuple[np.ndarray, np.ndarray]:
@@ -39,18 +41,29 @@ def action_space(normalize: bool, shape=()) -> spaces.Box:
     return spaces.Box(low, high, full, np.float32)
 
 
-def denormalize_observation(obs: np.ndarray, max_distance: float) -> np.ndarray:
-    raw = obs * np.float32(max_distance)
-    raw[..., _ANGLE_INPUTS] = obs[..., _ANGLE_INPUTS] * 180.0
-    raw[..., _BORDER_INPUT] = obs[..., _BORDER_INPUT] * 2.0
-    return raw
+def normalize_observation(raw, max_distance: float = 140.0) -> np.ndarray:
+    """Raw observations (..., 13) to normalized units: distances / D_MAX, angles / 180,
+    borders / 2 (SPEC 2). Returns a new float32 array."""
+    return _core.normalize_observation(_float32(raw), float(max_distance))
 
 
-def normalize_action(raw: np.ndarray) -> np.ndarray:
-    """Raw (dash, turn, kick power, kick direction) to [-1, 1] each (inverse of SPEC 3)."""
-    out = np.empty_like(raw, dtype=np.float32)
-    out[..., 0] = raw[..., 0] / 100.0
-    out[..., 1] = raw[..., 1] / 180.0
-    out[..., 2] = raw[..., 2] / 50.0 - 1.0
-    out[..., 3] = raw[..., 3] / 180.0
-    return np.clip(out, -1.0, 1.0)
+def denormalize_observation(obs, max_distance: float = 140.0) -> np.ndarray:
+    """Normalized observations (..., 13) back to raw units (inverse of
+    ``normalize_observation``). Returns a new float32 array."""
+    return _core.denormalize_observation(_float32(obs), float(max_distance))
+
+
+def normalize_action(raw) -> np.ndarray:
+    """Raw (dash, turn, kick power, kick direction) (..., 4) to [-1, 1] each, clamped
+    (inverse of SPEC 3). Returns a new float32 array."""
+    return _core.normalize_action(_float32(raw))
+
+
+def denormalize_action(action) -> np.ndarray:
+    """Normalized actions (..., 4), clamped to [-1, 1], to raw units (SPEC 3): dash*100,
+    turn*180, kick power (a+1)*50, kick direction*180. Returns a new float32 array."""
+    return _core.denormalize_action(_float32(action))
+
+
+def _float32(values) -> np.ndarray:
+    return np.asarray(values, dtype=np.float32)

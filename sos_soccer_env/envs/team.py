@@ -10,10 +10,10 @@ import gymnasium as gym
 import numpy as np
 
 from sos_soccer_env import _core
-from sos_soccer_env import render as soccer_render
-from sos_soccer_env import spaces as soccer_spaces
-from sos_soccer_env.bots import Bot, make_bot
-from sos_soccer_env.config import build_config
+from sos_soccer_env.envs import render as soccer_render
+from sos_soccer_env.envs import spaces as soccer_spaces
+from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.teams.bots import Bot, make_bot
 
 TEAMS = ("home", "away")
 

@@ -16,8 +16,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from sos_soccer_env import _core
-from sos_soccer_env import spaces as soccer_spaces
-from sos_soccer_env.config import build_config
+from sos_soccer_env.envs import spaces as soccer_spaces
+from sos_soccer_env.envs.config import build_config
 
 _MODES = {
     "next_step": AutoresetMode.NEXT_STEP,

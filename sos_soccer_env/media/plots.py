@@ -14,7 +14,7 @@ From a run directory (``sos-evolve train --out RUN_DIR``):
   population marked, and the run's cumulative games against the round-robin
   equivalent.
 
-Command line: ``python -m sos_soccer_env.plots RUN_DIR --out DIR``.
+Command line: ``python -m sos_soccer_env.media.plots RUN_DIR --out DIR``.
 Needs the optional extra ``pip install 'sos-soccer[plots]'``.
 """
 
@@ -304,7 +304,7 @@ def _save(fig, out: str | Path) -> Path:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
-        prog="python -m sos_soccer_env.plots",
+        prog="python -m sos_soccer_env.media.plots",
         description="Training plots (PNG) of an sos-evolve run directory.",
     )
     p.add_argument("run_dir", help="the run directory of `sos-evolve train`")

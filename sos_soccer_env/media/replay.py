@@ -14,9 +14,10 @@ Record any game of the envs with a wrapper; the env itself is unchanged::
     replay = load("game.replay.json.gz")
     replay.verify()                    # raises ValueError naming the first cycle that differs
     replay.write_html("game.html")     # the self-contained web viewer
+    replay.save_video("game.gif")      # or .mp4 (the 'video' extra)
     frame = replay.render(120)         # an RGB frame of cycle 120
 
-Command line: ``python -m sos_soccer_env.replay --help``.
+Command line: ``python -m sos_soccer_env.media.replay --help``.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ import numpy as np
 from pettingzoo.utils.wrappers import BaseParallelWrapper
 
 from sos_soccer_env import _core
+from sos_soccer_env.media import video
 
 #: The format tag and version of the files this build writes.
 FORMAT: str = _core.REPLAY_FORMAT
@@ -156,6 +158,18 @@ class Replay:
         self._core.write_html(path)
         return path
 
+    def save_video(
+        self,
+        path: str | Path,
+        fps: float | None = None,
+        width: int = 640,
+        height: int = 440,
+        every: int = 1,
+    ) -> Path:
+        """Writes the game as a GIF or MP4 (see ``media.video.save_video``); real time
+        by default. Needs the ``video`` extra."""
+        return video.save_video(self, path, fps=fps, width=width, height=height, every=every)
+
     def save(self, path: str | Path) -> Path:
         path = Path(path)
         self._core.save(path)
@@ -185,6 +199,14 @@ def write_html(replay: Replay | str | Path, out: str | Path) -> Path:
     if not isinstance(replay, Replay):
         replay = load(replay)
     return replay.write_html(out)
+
+
+def save_video(replay: Replay | str | Path, out: str | Path, **options: Any) -> Path:
+    """Writes a replay (or replay file) as a GIF or MP4 to ``out``; ``options`` as in
+    ``Replay.save_video`` (fps, width, height, every)."""
+    if not isinstance(replay, Replay):
+        replay = load(replay)
+    return replay.save_video(out, **options)
 
 
 # -- recording ------------------------------------------------------------------
@@ -330,8 +352,8 @@ def record_game(
 ) -> Replay:
     """Plays one whole game between two bots (names or objects with ``act``) and
     records it to ``path``. ``options`` are the env's config options."""
-    from sos_soccer_env.bots import make_bot
-    from sos_soccer_env.parallel import parallel_env
+    from sos_soccer_env.envs.parallel import parallel_env
+    from sos_soccer_env.teams.bots import make_bot
 
     env = parallel_env(**options)
     n = env.players_per_team
@@ -369,7 +391,7 @@ def record_game(
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
-        prog="python -m sos_soccer_env.replay",
+        prog="python -m sos_soccer_env.media.replay",
         description="Record, check, view and export sos-soccer replays.",
     )
     sub = p.add_subparsers(dest="command", required=True)
@@ -417,10 +439,8 @@ def main(argv: list[str] | None = None) -> int:
         elif a.command == "html":
             print(f"wrote {write_html(a.file, a.out)}")
         elif a.command == "video":
-            from sos_soccer_env.video import save_video
-
             out = save_video(
-                load(a.file), a.out, fps=a.fps, width=a.width, height=a.height, every=a.every
+                a.file, a.out, fps=a.fps, width=a.width, height=a.height, every=a.every
             )
             print(f"wrote {out}")
     except (ValueError, OSError, ImportError) as e:

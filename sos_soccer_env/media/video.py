@@ -1,14 +1,16 @@
-"""Export a replay or a live rollout as a GIF (Pillow) or an MP4 (imageio-ffmpeg).
+"""Export frames as a GIF (Pillow) or an MP4 (imageio-ffmpeg): a replay or a live rollout.
 
 ::
 
-    from sos_soccer_env.video import save_video
-    save_video("game.replay.json.gz", "game.gif")          # a replay file, real time
+    from sos_soccer_env.media.video import save_video
+    save_video(replay, "game.gif")                         # a loaded Replay, real time
     env = sos_soccer_env.parallel_env(render_mode="rgb_array")
     frames = [...env.render() after each step...]
     save_video(frames, "rollout.mp4", fps=10)              # any RGB uint8 frames
 
-Needs the optional extra ``pip install 'sos-soccer[video]'``.
+A replay file straight to a video: ``sos_soccer_env.media.replay.save_video(path, out)``
+(this module knows frames, not files of games). Needs the optional extra
+``pip install 'sos-soccer[video]'``.
 """
 
 from __future__ import annotations
@@ -34,15 +36,14 @@ def save_video(
 ) -> Path:
     """Writes ``source`` as a video and returns the path.
 
-    ``source``: a ``Replay``, the path of a replay file, or an iterable of RGB
-    uint8 frames (height, width, 3), e.g. ``env.render()`` results. The format
+    ``source``: a ``Replay`` (anything with ``iter_frames`` and ``config``) or an
+    iterable of RGB uint8 frames (height, width, 3), e.g. ``env.render()`` results;
+    for a replay file use ``media.replay.save_video``. The format
     follows the suffix of ``path``: ``.gif`` or one of ``.mp4 .webm .mkv .avi .mov``.
     ``fps`` defaults to real time for a replay (1000 / cycle_ms, i.e. 5) and to
     5 for frames; with ``every`` > 1 only every n-th cycle is kept (and real
     time divides by n). The file is replaced only once it is complete.
     """
-    from sos_soccer_env.replay import load
-
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in GIF_SUFFIXES + FFMPEG_SUFFIXES:
@@ -50,8 +51,11 @@ def save_video(
             f"cannot tell the video format of {str(path)!r}: use .gif, "
             + ", ".join(FFMPEG_SUFFIXES)
         )
-    if isinstance(source, (str, os.PathLike)):
-        source = load(source)
+    if isinstance(source, (str, bytes, os.PathLike)):
+        raise ValueError(
+            f"save_video takes a Replay or RGB frames, not the file name {str(source)!r}: "
+            "for a replay file use sos_soccer_env.media.replay.save_video(path, out)"
+        )
     if hasattr(source, "iter_frames"):  # a Replay
         if fps is None:
             fps = 1000.0 / source.config["cycle_ms"] / every

@@ -65,7 +65,7 @@ def _require_rl():
 def make_callbacks(out: Path, env, pool, args, n_envs: int):
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 
-    from sos_soccer_env.policies import PPOTeam
+    from sos_soccer_env.teams.policies import PPOTeam
 
     class GameStats(BaseCallback):
         """Logs the learner's games (goals, wins, shaped fitness) over the last 100 games."""
@@ -158,8 +158,8 @@ def train_ppo(args) -> dict:
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecMonitor
 
-    from sos_soccer_env.policies import PPOTeam
-    from sos_soccer_env.sb3 import OpponentPool, SharedTeamVecEnv
+    from sos_soccer_env.rl.sb3 import OpponentPool, SharedTeamVecEnv
+    from sos_soccer_env.teams.policies import PPOTeam
 
     torch.set_num_threads(args.threads)
     out = Path(args.out)

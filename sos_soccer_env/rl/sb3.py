@@ -41,10 +41,10 @@ except ImportError as err:  # pragma: no cover - exercised without the extra
     ) from err
 
 from sos_soccer_env import _core
-from sos_soccer_env import spaces as soccer_spaces
-from sos_soccer_env.config import build_config
-from sos_soccer_env.parallel import SoccerParallelEnv
-from sos_soccer_env.policies import PolicyBatch, load_policy
+from sos_soccer_env.envs import spaces as soccer_spaces
+from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.envs.parallel import SoccerParallelEnv
+from sos_soccer_env.teams.policies import PolicyBatch, load_policy
 
 SIDES = ("home", "away", "both")
 

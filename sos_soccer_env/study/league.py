@@ -36,9 +36,9 @@ from typing import Any
 import numpy as np
 
 from sos_soccer_env import _core
-from sos_soccer_env import spaces as soccer_spaces
-from sos_soccer_env.config import build_config
-from sos_soccer_env.policies import PolicyBatch, load_policy
+from sos_soccer_env.envs import spaces as soccer_spaces
+from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.teams.policies import PolicyBatch, load_policy
 
 #: Match options of the league: noise and jitter make the seeds matter.
 LEAGUE_OPTIONS: dict[str, Any] = {"noise": True, "start_jitter": 1.0}

@@ -10,9 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from sos_soccer_env import spaces
+from sos_soccer_env import _core
 
 BOTS = ("still", "random", "chase")
+
+_RAW_ACTION_LOW = np.array([lo for lo, _ in _core.RAW_ACTION_BOUNDS], dtype=np.float32)
+_RAW_ACTION_HIGH = np.array([hi for _, hi in _core.RAW_ACTION_BOUNDS], dtype=np.float32)
 
 
 class Bot:
@@ -35,9 +38,9 @@ class Bot:
     def act(self, observations: np.ndarray) -> np.ndarray:
         obs = np.asarray(observations, dtype=np.float32)
         if self.normalize:
-            obs = spaces.denormalize_observation(obs, self.max_distance)
+            obs = _core.denormalize_observation(obs, float(self.max_distance))
         raw = self.act_raw(obs).astype(np.float32)
-        return spaces.normalize_action(raw) if self.normalize else raw
+        return _core.normalize_action(raw) if self.normalize else raw
 
     def act_raw(self, obs: np.ndarray) -> np.ndarray:
         raise NotImplementedError
@@ -61,7 +64,7 @@ class RandomBot(Bot):
     name = "random"
 
     def act_raw(self, obs: np.ndarray) -> np.ndarray:
-        return self.rng.uniform(spaces.RAW_ACTION_LOW, spaces.RAW_ACTION_HIGH, (obs.shape[0], 4))
+        return self.rng.uniform(_RAW_ACTION_LOW, _RAW_ACTION_HIGH, (obs.shape[0], 4))
 
 
 class ChaseBot(Bot):

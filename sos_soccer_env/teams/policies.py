@@ -27,8 +27,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from sos_soccer_env import _core
-from sos_soccer_env import spaces as soccer_spaces
-from sos_soccer_env.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
+from sos_soccer_env.teams.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
 
 
 @runtime_checkable
@@ -87,37 +86,12 @@ class EvolvedTeam:
     def act(self, observations: np.ndarray) -> np.ndarray:
         obs = np.ascontiguousarray(observations, dtype=np.float32)
         if self.normalize:
-            obs = np.ascontiguousarray(
-                soccer_spaces.denormalize_observation(obs, self.max_distance)
-            )
+            obs = _core.denormalize_observation(obs, float(self.max_distance))
         actions = self._net.act(obs)
-        return soccer_spaces.normalize_action(actions) if self.normalize else actions
+        return _core.normalize_action(actions) if self.normalize else actions
 
     def __repr__(self) -> str:
         return f"EvolvedTeam({self.name!r}, hidden={self.hidden}, players={self.players})"
-
-
-def normalize_observation(raw: np.ndarray, max_distance: float = 140.0) -> np.ndarray:
-    """Raw observations to the env's normalized units (inverse of ``denormalize_observation``)."""
-    obs = np.asarray(raw, dtype=np.float32) / np.float32(max_distance)
-    obs[..., _ANGLE_INPUTS] = raw[..., _ANGLE_INPUTS] / 180.0
-    obs[..., _BORDER_INPUT] = raw[..., _BORDER_INPUT] / 2.0
-    return obs
-
-
-def denormalize_action(action: np.ndarray) -> np.ndarray:
-    """Normalized actions ([-1, 1] each) to raw (dash, turn, kick power, kick direction)."""
-    a = np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
-    raw = np.empty_like(a)
-    raw[..., 0] = a[..., 0] * 100.0
-    raw[..., 1] = a[..., 1] * 180.0
-    raw[..., 2] = (a[..., 2] + 1.0) * 50.0
-    raw[..., 3] = a[..., 3] * 180.0
-    return raw
-
-
-_ANGLE_INPUTS = np.array([1, 12])
-_BORDER_INPUT = 8
 
 
 class PPOTeam:
@@ -172,10 +146,10 @@ class PPOTeam:
         except Exception as err:  # a damaged or foreign zip
             raise ValueError(f"{str(path)!r} is not a Stable-Baselines3 PPO model: {err}") from None
         shapes = (model.observation_space.shape, model.action_space.shape)
-        if shapes != ((soccer_spaces.OBS_SIZE,), (soccer_spaces.ACTION_SIZE,)):
+        if shapes != ((_core.OBS_SIZE,), (_core.ACTION_SIZE,)):
             raise ValueError(
                 f"{str(path)!r} maps {shapes[0]} to {shapes[1]}; a team policy maps one "
-                f"player's ({soccer_spaces.OBS_SIZE},) inputs to ({soccer_spaces.ACTION_SIZE},)"
+                f"player's ({_core.OBS_SIZE},) inputs to ({_core.ACTION_SIZE},)"
             )
         model.policy.set_training_mode(False)
         return cls(model.policy, normalize, max_distance, deterministic, name=f"ppo:{path}")
@@ -186,10 +160,10 @@ class PPOTeam:
     def act(self, observations: np.ndarray) -> np.ndarray:
         obs = np.asarray(observations, dtype=np.float32)
         if not self.normalize:
-            obs = normalize_observation(obs, self.max_distance)
+            obs = _core.normalize_observation(obs, float(self.max_distance))
         actions, _ = self.policy.predict(obs, deterministic=self.deterministic)
         actions = np.clip(np.asarray(actions, dtype=np.float32), -1.0, 1.0)
-        return actions if self.normalize else denormalize_action(actions)
+        return actions if self.normalize else _core.denormalize_action(actions)
 
     def __repr__(self) -> str:
         return f"PPOTeam({self.name!r})"
@@ -228,7 +202,7 @@ class PolicyBatch:
     it: a policy with ``stateless = True`` (still, chase, PPO) is shared by every match
     it plays and gets one call for all of them; any other policy with ``clone()``
     (evolved teams, the random bot) gets a fresh clone per match, so recurrent state
-    and random streams are per game, the same as in ``play_game``. A policy with
+    and random streams are per game, the same as in ``envs.parallel.play_game``. A policy with
     neither is shared and called once per match (give a stateful policy ``clone()``).
     """
 
@@ -247,7 +221,7 @@ class PolicyBatch:
         m, p, _ = observations.shape
         if m != self.num_matches:
             raise ValueError(f"observations are for {m} matches, the batch has {self.num_matches}")
-        out = np.empty((m, p, soccer_spaces.ACTION_SIZE), dtype=np.float32)
+        out = np.empty((m, p, _core.ACTION_SIZE), dtype=np.float32)
         shared: dict[int, list[int]] = {}
         for i, policy in enumerate(self.slots):
             if policy is None:
@@ -282,25 +256,3 @@ def _checked(policy, actions, shape) -> np.ndarray:
     if a.shape != shape:
         raise ValueError(f"policy {policy!r} returned actions of shape {a.shape}, expected {shape}")
     return a
-
-
-def play_game(home: Policy, away: Policy, seed: int = 0, **options) -> dict:
-    """Plays one game between two policies through the ParallelEnv; returns the final info
-    (score, fitness, guidelines, cycles)."""
-    from sos_soccer_env.parallel import parallel_env
-
-    env = parallel_env(**options)
-    n = env.players_per_team
-    names = {"home": [f"home_{i}" for i in range(n)], "away": [f"away_{i}" for i in range(n)]}
-    policies = {"home": home, "away": away}
-    obs, _ = env.reset(seed=seed)
-    for p in policies.values():
-        p.reset(seed=seed)
-    info = {}
-    while env.agents:
-        actions = {}
-        for team, policy in policies.items():
-            acts = policy.act(np.stack([obs[a] for a in names[team]]))
-            actions.update(zip(names[team], acts))
-        obs, _, _, _, info = env.step(actions)
-    return info["home_0"]

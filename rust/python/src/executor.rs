@@ -1,6 +1,6 @@
 //! Rounds of games for a cluster: `play_games` plays a batch of games (what a
 //! Ray task runs, with the GIL released), and `train_cli` runs `sos-evolve`
-//! with every round handed to a Python backend (`sos_soccer_env.distributed`).
+//! with every round handed to a Python backend (`sos_soccer_env.cluster.ray_executor`).
 //!
 //! Everything crosses as numpy arrays, so nothing is rounded on the way: the
 //! teams as float32 genes (teams, genes), the games as uint64 rows
@@ -256,7 +256,7 @@ impl Executor for PyExecutor {
 
 /// Runs the `sos-evolve` command line with `train` playing every round
 /// through `backend.play_round(config_json, hidden, genes, games)` (see
-/// `sos_soccer_env.distributed`). Returns the exit code; the GIL is released
+/// `sos_soccer_env.cluster.ray_executor`). Returns the exit code; the GIL is released
 /// except inside the backend's calls.
 #[pyfunction]
 fn train_cli(py: Python<'_>, argv: Vec<String>, backend: Py<PyAny>) -> PyResult<i32> {
