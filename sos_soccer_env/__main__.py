@@ -10,29 +10,14 @@ import json
 import sys
 import time
 
-import numpy as np
-
-from sos_soccer_env import BOTS, make_bot, parallel_env
+from sos_soccer_env import BOTS, make_bot
+from sos_soccer_env.envs.parallel import play_game
 
 
 def play_match(home: str, away: str, seed: int, **options) -> dict:
-    """Plays a whole game between two bots through the ParallelEnv; returns the final info."""
-    env = parallel_env(**options)
-    bots = {
-        "home": make_bot(home, normalize=env.config["normalize"], seed=seed),
-        "away": make_bot(away, normalize=env.config["normalize"], seed=seed + 1),
-    }
-    n = env.players_per_team
-    names = {team: [f"{team}_{i}" for i in range(n)] for team in bots}
-    obs, _ = env.reset(seed=seed)
-    info = {}
-    while env.agents:
-        actions = {}
-        for team, bot in bots.items():
-            acts = bot.act(np.stack([obs[a] for a in names[team]]))
-            actions.update(zip(names[team], acts))
-        obs, _, _, _, info = env.step(actions)
-    return info["home_0"]
+    """Plays a whole game between two bots (the one game loop); returns the final info."""
+    config = {k: v for k, v in options.items() if k in ("players_per_team", "field", "physics")}
+    return play_game(make_bot(home, config=config), make_bot(away, config=config), seed, **options)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -225,7 +225,7 @@ def test_opponent_pool_draws_per_game():
     pool = OpponentPool(max_size=3)
     for name in ("still", "chase", "random", "still"):
         pool.add(load_policy(name, normalize=True))
-    assert len(pool) == 3 and type(pool.policies[0]).__name__ == "StillBot"  # first kept
+    assert len(pool) == 3 and pool.policies[0].name == "still"  # first kept
     env = SharedTeamVecEnv(4, opponent=pool, seed=1, max_cycles=3)
     env.reset()
     for _ in range(9):

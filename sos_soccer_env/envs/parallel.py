@@ -281,20 +281,24 @@ def env(render_mode: str | None = None, **options: Any):
 
 
 def play_game(home: Policy, away: Policy, seed: int = 0, **options) -> dict:
-    """Plays one game between two policies through the ParallelEnv; returns the final info
-    (score, fitness, guidelines, cycles)."""
-    env = parallel_env(**options)
-    n = env.players_per_team
-    names = {"home": [f"home_{i}" for i in range(n)], "away": [f"away_{i}" for i in range(n)]}
-    policies = {"home": home, "away": away}
-    obs, _ = env.reset(seed=seed)
-    for p in policies.values():
-        p.reset(seed=seed)
-    info = {}
-    while env.agents:
-        actions = {}
-        for team, policy in policies.items():
-            acts = policy.act(np.stack([obs[a] for a in names[team]]))
-            actions.update(zip(names[team], acts))
-        obs, _, _, _, info = env.step(actions)
-    return info["home_0"]
+    """Plays one game between two policies through the simulator's one game loop (the
+    trainer's and ``sos-evolve play``'s); returns the final info of the ParallelEnv's
+    agents (team, score, fitness, guidelines, cycles). ``options`` are the env options;
+    the policies are reset with the seeds ``_core.policy_seeds(seed)`` (home, away)."""
+    config = build_config(**options)
+    r = json.loads(
+        _core.play_game(_rust_team(home), _rust_team(away), int(seed), json.dumps(config))
+    )
+    return {
+        "team": "home",
+        "score": {"home": r["score"][0], "away": r["score"][1]},
+        "fitness": {"home": r["fitness"][0], "away": r["fitness"][1]},
+        "guidelines": {"home": r["counts"][0], "away": r["counts"][1]},
+        "cycles": r["cycles"],
+    }
+
+
+def _rust_team(policy: Policy):
+    """A built-in team's Rust object, which the loop runs without a Python call a cycle."""
+    rust = getattr(policy, "rust_team", None)
+    return (rust() if callable(rust) else None) or policy

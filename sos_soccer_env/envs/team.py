@@ -13,7 +13,7 @@ from sos_soccer_env import _core
 from sos_soccer_env.envs import render as soccer_render
 from sos_soccer_env.envs import spaces as soccer_spaces
 from sos_soccer_env.envs.config import build_config
-from sos_soccer_env.teams.bots import Bot, make_bot
+from sos_soccer_env.teams.bots import BOTS, Bot, make_bot
 
 TEAMS = ("home", "away")
 
@@ -52,12 +52,15 @@ class SoccerTeamEnv(gym.Env):
         normalize = self.config["normalize"]
         if isinstance(opponent, str):
             opponent = make_bot(
-                opponent, normalize=normalize, max_distance=self.config["max_distance"]
+                opponent,
+                normalize=normalize,
+                max_distance=self.config["max_distance"],
+                config=self.config,
             )
         elif not callable(getattr(opponent, "act", None)):
             raise ValueError(
-                "opponent must be a bot name ('still', 'random', 'chase') or an object with "
-                f"act(observations) -> actions, got {opponent!r}"
+                f"opponent must be a bot name ({', '.join(map(repr, BOTS))}) or an object "
+                f"with act(observations) -> actions, got {opponent!r}"
             )
         self.opponent = opponent
         self.team = team

@@ -9,6 +9,10 @@ From a run directory (``sos-evolve train --out RUN_DIR``):
 - ``guidelines.png``: the champion's guideline counts per game over the
   generations (coverage, near the ball, kicks, ball towards goal, goals): the
   paper's achievements emerging one after another. Reads ``RUN_DIR/log.jsonl``.
+- ``benchmark.png``: the champion's win rate and goals per game against each
+  opponent of the fixed benchmark (the bot ladder, both sides, fixed seeds,
+  noise on) every k generations: progress that does not depend on the run's
+  own population. Reads the ``benchmark`` records of ``RUN_DIR/log.jsonl``.
 - ``games.png``: games per generation of the Swiss system against a round
   robin over population sizes (the paper's Figure 5), with the run's own
   population marked, and the run's cumulative games against the round-robin
@@ -261,6 +265,37 @@ def plot_games(
     return _save(fig, out)
 
 
+def plot_benchmark(log: list[dict[str, Any]] | str | Path, out: str | Path) -> Path:
+    """The champion's record against each benchmark opponent over the generations."""
+    plt = _pyplot()
+    if not isinstance(log, list):
+        log = read_log(log)
+    rows = [line for line in log if isinstance(line.get("benchmark"), dict) and line["benchmark"]]
+    if not rows:
+        raise ValueError("the log has no `benchmark` records (benchmark.every = 0?)")
+    opponents = sorted({name for r in rows for name in r["benchmark"]})
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 6.5), dpi=110, sharex=True)
+    for name in opponents:
+        points = [
+            (r["generation"] + 1, r["benchmark"][name]) for r in rows if name in r["benchmark"]
+        ]
+        gens = [g for g, _ in points]
+        ax.plot(gens, [100 * b["win_rate"] for _, b in points], marker=".", label=name)
+        games = [max(1, b["games"]) for _, b in points]
+        diff = [(b["goals_for"] - b["goals_against"]) / n for (_, b), n in zip(points, games)]
+        ax2.plot(gens, diff, marker=".", label=name)
+    ax.set_ylabel("champion's win rate (%)")
+    ax.set_ylim(-3, 103)
+    ax.set_title("Progress against fixed opponents (both sides, fixed seeds, noise on)")
+    ax.legend(frameon=False, fontsize=8, ncol=len(opponents))
+    ax.grid(alpha=0.3)
+    ax2.axhline(0, color="#999999", lw=0.8)
+    ax2.set_xlabel("generations ranked")
+    ax2.set_ylabel("goal difference per game")
+    ax2.grid(alpha=0.3)
+    return _save(fig, out)
+
+
 def plot_run(
     run_dir: str | Path, out_dir: str | Path | None = None, tournament: str | Path | None = None
 ) -> dict[str, Path | str]:
@@ -285,6 +320,10 @@ def plot_run(
             done["guidelines"] = plot_guidelines(log, out_dir / "guidelines.png")
         except ValueError as e:
             done["guidelines"] = f"skipped: {e}"
+        try:
+            done["benchmark"] = plot_benchmark(log, out_dir / "benchmark.png")
+        except ValueError as e:
+            done["benchmark"] = f"skipped: {e}"
     done["games"] = plot_games(log, out_dir / "games.png")
     return done
 

@@ -73,8 +73,10 @@ def play_games(games: list[tuple[Any, Any, int]], batch_size: int = 256, **optio
         batch = _core.Batch(json.dumps(config), seeds)
         home, away = PolicyBatch(m), PolicyBatch(m)
         for i, (h, a, seed) in enumerate(chunk):
-            home.assign(i, h, seed=seed)
-            away.assign(i, a, seed=seed)
+            # The same policy seeds as play_game (the one Rust loop).
+            home_seed, away_seed = _core.policy_seeds(int(seed) & 0xFFFF_FFFF_FFFF_FFFF)
+            home.assign(i, h, seed=home_seed)
+            away.assign(i, a, seed=away_seed)
         obs = np.zeros((m, 2 * n, soccer_spaces.OBS_SIZE), np.float32)
         rewards = np.zeros((m, 2 * n), np.float32)
         over = np.zeros(m, bool)

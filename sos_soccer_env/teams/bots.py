@@ -1,93 +1,137 @@
-"""Built-in opponents: scripted teams that act on the same 13 inputs.
+"""Built-in opponents: the scripted teams of the bot ladder, run in Rust.
 
-Every bot follows the policy protocol of this package: ``reset()`` before a
-game, ``act(observations)`` maps a (players, 13) array to a (players, 4)
-array, in the units of the env it plays in (raw, or normalized when the env
-was built with ``normalize=True``).
+The bots are the simulator's own (``rust/core/src/bots.rs``), the very code
+``sos-evolve train --opponents`` and the league play against; this module
+only converts units. Weakest first, as measured in the README's league:
+
+- ``still``: stands still and never kicks.
+- ``random``: uniform random actions over the raw bounds (its own seeded stream).
+- ``chase``: every player runs at the ball and kicks it at the opponent goal.
+- ``passing``: two players press; the ball carrier shoots from 30 m, passes
+  to the most advanced teammate with a free lane, or dribbles.
+- ``positional``: a 1-4-4-2 that shifts with the ball; the three nearest
+  outfield players press; a player with the ball aims its kick exactly.
+
+Every bot follows the policy protocol of this package: ``reset(seed)``
+before a game, ``act(observations)`` maps a (players, 13) array to a
+(players, 4) array, in the units of the env it plays in (raw, or normalized
+when the env was built with ``normalize=True``). They read only the 13
+inputs of their own players, as every learner does.
 """
 
 from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
 from sos_soccer_env import _core
 
-BOTS = ("still", "random", "chase")
-
-_RAW_ACTION_LOW = np.array([lo for lo, _ in _core.RAW_ACTION_BOUNDS], dtype=np.float32)
-_RAW_ACTION_HIGH = np.array([hi for _, hi in _core.RAW_ACTION_BOUNDS], dtype=np.float32)
+BOTS: tuple[str, ...] = tuple(_core.BOT_NAMES)
 
 
 class Bot:
-    """Base of the scripted bots: converts units so each bot thinks in raw units."""
-
-    name = "bot"
+    """One scripted team by name (one of ``BOTS``) for the games of ``config``
+    (the env options: field, physics and team size matter to ``positional``
+    and ``passing``)."""
 
     def __init__(
-        self, normalize: bool = False, max_distance: float = 140.0, seed: int | None = None
+        self,
+        name: str,
+        normalize: bool = False,
+        max_distance: float = 140.0,
+        seed: int | None = None,
+        config: Mapping[str, Any] | None = None,
     ):
+        if name not in BOTS:
+            raise ValueError(f"unknown bot {name!r}; built-in bots: {', '.join(BOTS)}")
+        self.name = name
         self.normalize = normalize
         self.max_distance = max_distance
         self.seed = seed
-        self.rng = np.random.default_rng(seed)
+        self.config = dict(config or {})
+        self._team = self._build(self.config.get("players_per_team", 11))
+        self.reset(seed)
+
+    #: Still and chase treat every row alike, so one call may act for many
+    #: matches; the others see their whole team (or keep a random stream).
+    @property
+    def stateless(self) -> bool:
+        return self.name in ("still", "chase")
+
+    def _build(self, players: int):
+        options = {k: v for k, v in self.config.items() if k in _MATCH_KEYS}
+        options["players_per_team"] = int(players)
+        options["normalize"] = False
+        options["max_distance"] = float(self.max_distance)
+        return _core.ScriptedTeam(self.name, json.dumps(options))
 
     def reset(self, seed: int | None = None) -> None:
-        if seed is not None:
-            self.rng = np.random.default_rng(seed)
+        """Seeds the random bot's stream (a fresh random one without a seed)."""
+        if seed is None:
+            seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0])
+        self._team.reset(int(seed) & 0xFFFF_FFFF_FFFF_FFFF)
 
     def act(self, observations: np.ndarray) -> np.ndarray:
-        obs = np.asarray(observations, dtype=np.float32)
+        obs = np.ascontiguousarray(observations, dtype=np.float32)
+        if obs.ndim != 2 or obs.shape[1] != _core.OBS_SIZE:
+            raise ValueError(
+                f"observations have shape {obs.shape}, expected (players, {_core.OBS_SIZE})"
+            )
         if self.normalize:
             obs = _core.denormalize_observation(obs, float(self.max_distance))
-        raw = self.act_raw(obs).astype(np.float32)
+        if obs.shape[0] != self._team.players and not self.stateless:
+            self._team = self._build(obs.shape[0])
+        raw = self._team.act(obs)
         return _core.normalize_action(raw) if self.normalize else raw
 
-    def act_raw(self, obs: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+    def rust_team(self):
+        """The Rust team itself, when it plays in raw units (for ``play_game``)."""
+        return None if self.normalize else self._team
+
+    def clone(self) -> Bot:
+        """The same bot with its own state (one per match of a batch)."""
+        copy = object.__new__(type(self))
+        Bot.__init__(copy, self.name, self.normalize, self.max_distance, self.seed, self.config)
+        return copy
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(normalize={self.normalize})"
+        return f"Bot({self.name!r}, normalize={self.normalize})"
+
+
+# The match options a bot's game shares with it (not rewards or render settings).
+_MATCH_KEYS = ("players_per_team", "field", "physics", "max_distance")
 
 
 class StillBot(Bot):
     """Stands still and never kicks."""
 
-    name = "still"
-
-    def act_raw(self, obs: np.ndarray) -> np.ndarray:
-        return np.zeros((obs.shape[0], 4), dtype=np.float32)
+    def __init__(self, normalize=False, max_distance=140.0, seed=None, config=None):
+        super().__init__("still", normalize, max_distance, seed, config)
 
 
 class RandomBot(Bot):
     """Uniform random raw actions."""
 
-    name = "random"
-
-    def act_raw(self, obs: np.ndarray) -> np.ndarray:
-        return self.rng.uniform(_RAW_ACTION_LOW, _RAW_ACTION_HIGH, (obs.shape[0], 4))
+    def __init__(self, normalize=False, max_distance=140.0, seed=None, config=None):
+        super().__init__("random", normalize, max_distance, seed, config)
 
 
 class ChaseBot(Bot):
     """Every player runs at the ball and kicks it at the opponent goal."""
 
-    name = "chase"
-
-    def act_raw(self, obs: np.ndarray) -> np.ndarray:
-        ball_dir = obs[:, 1]
-        goal_dir = obs[:, 12]
-        act = np.empty((obs.shape[0], 4), dtype=np.float32)
-        # Turn to the ball; dash hard once roughly facing it.
-        act[:, 1] = ball_dir
-        act[:, 0] = np.where(np.abs(ball_dir) < 45.0, 100.0, 20.0)
-        act[:, 2] = 100.0
-        # The kick direction is relative to the body after this cycle's turn.
-        act[:, 3] = (goal_dir - ball_dir + 180.0) % 360.0 - 180.0
-        return act
+    def __init__(self, normalize=False, max_distance=140.0, seed=None, config=None):
+        super().__init__("chase", normalize, max_distance, seed, config)
 
 
-def make_bot(name: str, normalize: bool = False, max_distance: float = 140.0, seed=None) -> Bot:
+def make_bot(
+    name: str,
+    normalize: bool = False,
+    max_distance: float = 140.0,
+    seed: int | None = None,
+    config: Mapping[str, Any] | None = None,
+) -> Bot:
     """A built-in bot by name: one of ``BOTS``."""
-    classes = {"still": StillBot, "random": RandomBot, "chase": ChaseBot}
-    if name not in classes:
-        raise ValueError(f"unknown bot {name!r}; built-in bots: {', '.join(BOTS)}")
-    return classes[name](normalize=normalize, max_distance=max_distance, seed=seed)
+    return Bot(name, normalize=normalize, max_distance=max_distance, seed=seed, config=config)

@@ -27,7 +27,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from sos_soccer_env import _core
-from sos_soccer_env.teams.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
+from sos_soccer_env.teams.bots import BOTS, make_bot
 
 
 @runtime_checkable
@@ -74,6 +74,10 @@ class EvolvedTeam:
 
     def genome_json(self) -> str:
         return self._net.to_json()
+
+    def rust_team(self):
+        """The Rust network itself, when it plays in raw units (for ``play_game``)."""
+        return None if self.normalize else self._net
 
     def clone(self) -> EvolvedTeam:
         """The same genome with its own, fresh recurrent state (one per game of a batch)."""
@@ -239,14 +243,10 @@ class PolicyBatch:
 
 
 def _stateless(policy) -> bool:
-    if isinstance(policy, (StillBot, ChaseBot)):
-        return True
     return bool(getattr(policy, "stateless", False))
 
 
 def _clone(policy):
-    if isinstance(policy, RandomBot):
-        return RandomBot(policy.normalize, policy.max_distance, policy.seed)
     clone = getattr(policy, "clone", None)
     return clone() if callable(clone) else policy
 

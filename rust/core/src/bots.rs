@@ -30,10 +30,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{FieldConfig, MatchConfig, PhysicsConfig};
 use crate::formation::home_formation;
-use crate::game::{ACTION_SIZE, RAW_ACTION_BOUNDS};
+use crate::units::{index, ACTION_SIZE, OBS_SIZE, RAW_ACTION_BOUNDS};
 use crate::geometry::{degrees_of, unit_from_degrees, wrap_degrees};
 use crate::policy::{PolicyError, TeamPolicy};
-use crate::sensors::{index, OBS_SIZE};
 
 /// The built-in scripted teams, weakest first (as calibrated in the README's league).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

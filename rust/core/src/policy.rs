@@ -7,8 +7,8 @@
 //! between two of them: the trainer, the `sos-evolve` command, the league and
 //! Python's `play_game` all call it.
 
-use crate::game::{GameResult, Match, StepError, ACTION_SIZE};
-use crate::sensors::OBS_SIZE;
+use crate::game::{GameResult, Match, StepError};
+use crate::units::{ACTION_SIZE, OBS_SIZE};
 
 /// A team's controller.
 pub trait TeamPolicy {
