@@ -8,7 +8,7 @@
 //! B (bias_range), SIG (mutation_sigma), BSIG (bias_mutation_sigma), RATE
 //! (mutation_rate); NOISY=1 trains on jittered, noisy games too.
 use rand::SeedableRng;
-use sos_evolve::trainer::{self, RunOptions};
+use sos_evolve::train::{self, RunOptions};
 use sos_evolve::{GaConfig, Genome, Player, TrainConfig};
 use sos_soccer::MatchConfig;
 
@@ -74,7 +74,7 @@ fn main() {
         ..Default::default()
     };
     let t = std::time::Instant::now();
-    let out = trainer::train(config, RunOptions::default()).unwrap();
+    let out = train::train(config, RunOptions::default()).unwrap();
     let train_s = t.elapsed().as_secs_f64();
     let gen0 = Genome::load(&dir.join("hall_of_fame/gen-000000.json")).unwrap();
     let random = GaConfig::default().random_genome(

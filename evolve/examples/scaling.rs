@@ -10,7 +10,7 @@
 use std::time::Instant;
 
 use rand::SeedableRng;
-use sos_evolve::{GaConfig, Genome, LocalExecutor, Player, Shape};
+use sos_evolve::{GaConfig, Genome, LocalExecutor, Player, Ranking, RankingMethod, Shape};
 use sos_soccer::MatchConfig;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -55,11 +55,12 @@ fn generation_seconds(population: usize, swiss: bool, threads: usize, repeats: u
     let mut times = vec![];
     for r in 0..repeats {
         let t = Instant::now();
-        if swiss {
-            sos_evolve::trainer::rank_swiss(&executor, &pop, 1, r as u64).unwrap();
+        let ranking = if swiss {
+            Ranking::Swiss
         } else {
-            sos_evolve::trainer::rank_round_robin(&executor, &pop, 1, r as u64).unwrap();
-        }
+            Ranking::RoundRobin
+        };
+        ranking.rank(&executor, &pop, 1, r as u64).unwrap();
         times.push(t.elapsed().as_secs_f64());
     }
     median(times)
@@ -87,7 +88,7 @@ fn main() {
     for n in [20usize, 50, 100] {
         let swiss = generation_seconds(n, true, threads, repeats.min(3));
         let rr = generation_seconds(n, false, threads, if quick { 1 } else { 2 });
-        let (gs, gr) = (sos_evolve::swiss::games(n), n * (n - 1) / 2);
+        let (gs, gr) = (Ranking::Swiss.games(n), n * (n - 1) / 2);
         eprintln!("population {n:>3}: swiss {gs:>5} games {swiss:>7.3} s, round robin {gr:>5} games {rr:>7.3} s");
         population.push(format!(
             "{{\"population\": {n}, \"swiss_games\": {gs}, \"swiss_s\": {swiss:.4}, \"round_robin_games\": {gr}, \"round_robin_s\": {rr:.4}}}"

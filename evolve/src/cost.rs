@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::{round_robin, swiss};
+use crate::ranking::{round_robin, swiss};
 
 /// Game counts of a run of `generations` generations of `population`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]

@@ -3,7 +3,7 @@
 //!
 //! [`Executor`] is that call; [`LocalExecutor`] runs it on a rayon pool of the
 //! configured size; a cluster executor (the Python binding's Ray executor)
-//! implements the same trait and plugs in through [`crate::trainer::train_with`].
+//! implements the same trait and plugs in through [`crate::train::train_with`].
 //! Every game goes through the simulator's step API (`Match::reset` /
 //! `Match::step`), exactly as the Python env drives it.
 //!
@@ -19,7 +19,25 @@ use thiserror::Error;
 
 use crate::genome::Genome;
 use crate::network::{ShapeError, TeamController};
-use crate::swiss::Outcome;
+
+/// The result of one game, seen from its pair (first, second).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Outcome {
+    FirstWins,
+    SecondWins,
+    Draw,
+}
+
+impl Outcome {
+    /// From a game's winner (0 = first, 1 = second, None = draw).
+    pub fn from_winner(winner: Option<usize>) -> Self {
+        match winner {
+            Some(0) => Outcome::FirstWins,
+            Some(_) => Outcome::SecondWins,
+            None => Outcome::Draw,
+        }
+    }
+}
 
 /// A game to play between teams `a` and `b` (indices into the round's team list).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -1,11 +1,16 @@
 //! sos-evolve: neuroevolution of sos-soccer teams as in "Evolutionary Methods
 //! in Self-organizing System Design": the paper's recurrent networks
 //! ([`network`]), genomes and their files ([`genome`]), the genetic algorithm
-//! ([`ga`]), the Swiss-system, round-robin and random-pairing rankings
-//! ([`swiss`], [`round_robin`], [`random_pairing`]), parallel game
-//! evaluation ([`evaluate`]), the generation loop ([`trainer`]), the
-//! Swiss-claim experiment and ranking accuracy ([`experiment`],
-//! [`accuracy`]) and the `sos-evolve` command ([`cli`]).
+//! ([`ga`]), parallel game evaluation ([`evaluate`]), the rankings of a
+//! generation behind one interface ([`ranking`]: Swiss system, round robin,
+//! random pairing), training runs ([`train`]: config, checkpoint, the
+//! generation loop, progress), studies of the method ([`study`]: the
+//! Swiss-claim experiment, ranking accuracy), what a run costs in games
+//! ([`cost`]) and the `sos-evolve` command ([`cli`]).
+//!
+//! Modules depend downwards only: `cli` on everything, `study` on `train`,
+//! `train` on `ranking`, `ranking` on `evaluate`, and those on `genome`,
+//! `network`, `ga`, `seeds` and `files`.
 //!
 //! Games are played only through the simulator's step API, so an evolved team
 //! plays exactly the game an RL agent plays in the Python env.
@@ -22,24 +27,22 @@
 //! assert_eq!(result.cycles, 300);
 //! ```
 
-pub mod accuracy;
 pub mod cli;
 pub mod cost;
 pub mod evaluate;
-pub mod experiment;
 pub mod files;
 pub mod ga;
 pub mod genome;
 pub mod network;
-pub mod random_pairing;
-pub mod round_robin;
+pub mod ranking;
 pub mod seeds;
-pub mod swiss;
-pub mod trainer;
+pub mod study;
+pub mod train;
 
-pub use cli::run_cli;
-pub use evaluate::{play_game, EvalError, Executor, GameSpec, LocalExecutor, Player};
+pub use cli::{run_cli, run_cli_with, CliHooks, ExecutorChoice, StandaloneHooks};
+pub use evaluate::{play_game, EvalError, Executor, GameSpec, LocalExecutor, Outcome, Player};
 pub use ga::{Counts, GaConfig};
 pub use genome::{Genome, GenomeError, Provenance};
 pub use network::{Shape, ShapeError, TeamController};
-pub use trainer::{Ranking, TrainConfig, TrainError, TrainOutcome};
+pub use ranking::{RankedGeneration, Ranking, RankingMethod};
+pub use train::{ExecutorFactory, TrainConfig, TrainError, TrainOutcome};

@@ -10,7 +10,7 @@
 //! seed changes nothing but the sides.)
 
 use rand::SeedableRng;
-use sos_evolve::trainer::{self, RunOptions};
+use sos_evolve::train::{self, RunOptions};
 use sos_evolve::{GaConfig, Genome, Player, TrainConfig};
 use sos_soccer::{GuidelineCounts, MatchConfig};
 
@@ -88,7 +88,7 @@ fn run(seed: u64) -> (bool, bool) {
         game: noisy_game(),
         ..Default::default()
     };
-    let out = trainer::train(config, RunOptions::default()).unwrap();
+    let out = train::train(config, RunOptions::default()).unwrap();
     let gen0 = Genome::load(&dir.join("hall_of_fame/gen-000000.json")).unwrap();
     assert_eq!(gen0.provenance.generation, Some(0));
 
@@ -111,12 +111,12 @@ fn run(seed: u64) -> (bool, bool) {
     // generations the champion held checkpoints and won near-ball samples in
     // its ranking games.
     let log = std::fs::read_to_string(dir.join("log.jsonl")).unwrap();
-    let lines: Vec<trainer::LogLine> = log
+    let lines: Vec<train::LogLine> = log
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert_eq!(lines.len(), 30);
-    let per_game = |l: &trainer::LogLine| {
+    let per_game = |l: &train::LogLine| {
         let g = l.champion.games.max(1) as f64;
         (
             l.champion.counts.coverage as f64 / g,

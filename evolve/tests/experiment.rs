@@ -5,8 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use sos_evolve::experiment::{self, ExperimentConfig, ExperimentOptions, OutcomeReport};
-use sos_evolve::trainer::{self, Ranking, RunOptions};
+use sos_evolve::study::{self, ExperimentConfig, ExperimentOptions, OutcomeReport};
+use sos_evolve::train::{self, RunOptions};
+use sos_evolve::Ranking;
 use sos_soccer::MatchConfig;
 
 fn tmp(name: &str) -> PathBuf {
@@ -49,14 +50,13 @@ fn quiet() -> ExperimentOptions {
 }
 
 fn outcome(dir: &Path) -> OutcomeReport {
-    serde_json::from_str(&std::fs::read_to_string(dir.join(experiment::OUTCOME_FILE)).unwrap())
-        .unwrap()
+    serde_json::from_str(&std::fs::read_to_string(dir.join(study::OUTCOME_FILE)).unwrap()).unwrap()
 }
 
 /// outcome.json without the wall times.
 fn outcome_bits(dir: &Path) -> String {
     let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join(experiment::OUTCOME_FILE)).unwrap())
+        serde_json::from_str(&std::fs::read_to_string(dir.join(study::OUTCOME_FILE)).unwrap())
             .unwrap();
     for c in v["curves"].as_array_mut().unwrap() {
         for p in c["curve"].as_array_mut().unwrap() {
@@ -72,7 +72,7 @@ fn outcome_bits(dir: &Path) -> String {
 #[test]
 fn tiny_experiment_end_to_end() {
     let c = tiny("one", 1);
-    let s = experiment::run(&c, quiet()).unwrap();
+    let s = study::run(&c, quiet()).unwrap();
     assert_eq!(s.runs.len(), 6);
     for r in &s.runs {
         assert!(!r.skipped);
@@ -81,7 +81,7 @@ fn tiny_experiment_end_to_end() {
         let per = if r.ranking == "round-robin" { 10 } else { 6 };
         assert_eq!(r.games_total, 3 * per, "{}", r.ranking);
         let dir = Path::new(&r.dir);
-        assert_eq!(trainer::hall_of_fame(dir).unwrap().len(), 3);
+        assert_eq!(train::hall_of_fame(dir).unwrap().len(), 3);
         // Snapshot 0 is taken at the earliest stop, generation 1.
         for g in [1, 2] {
             assert!(dir.join(format!("populations/gen-{g:06}.json")).exists());
@@ -89,7 +89,7 @@ fn tiny_experiment_end_to_end() {
     }
     // Accuracy: 2 arms x 2 seeds x 2 saved populations, 2 trials each.
     let acc: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(c.out_dir.join(experiment::ACCURACY_FILE)).unwrap(),
+        &std::fs::read_to_string(c.out_dir.join(study::ACCURACY_FILE)).unwrap(),
     )
     .unwrap();
     assert_eq!(acc["populations"].as_array().unwrap().len(), 8);
@@ -129,12 +129,12 @@ fn tiny_experiment_end_to_end() {
         .all(|c| c.curve.len() == 3 && c.log.len() == 3));
 
     // A second call skips everything.
-    let again = experiment::run(&c, quiet()).unwrap();
+    let again = study::run(&c, quiet()).unwrap();
     assert!(again.runs.iter().all(|r| r.skipped));
     // Another run setting in the same OUT is refused, not mixed in.
     let mut changed = c.clone();
     changed.population = 6;
-    let e = experiment::run(&changed, quiet()).unwrap_err();
+    let e = study::run(&changed, quiet()).unwrap_err();
     assert!(e.to_string().contains("population"), "{e}");
 
     // Two threads: the same results; an interrupted run resumes to the same bits.
@@ -143,7 +143,7 @@ fn tiny_experiment_end_to_end() {
     let mut c2 = tiny("two", 2);
     c2.snapshots = vec![2];
     let tc = c2.train_config(Ranking::Swiss, 2);
-    trainer::train(
+    train::train(
         tc,
         RunOptions {
             stop_after: Some(1),
@@ -151,7 +151,7 @@ fn tiny_experiment_end_to_end() {
         },
     )
     .unwrap();
-    let s2 = experiment::run(&c2, quiet()).unwrap();
+    let s2 = study::run(&c2, quiet()).unwrap();
     assert!(s2.runs.iter().all(|r| !r.skipped));
     assert_eq!(outcome_bits(&c.out_dir), outcome_bits(&c2.out_dir));
     for r in ["swiss", "round-robin", "random-pairing"] {
@@ -169,7 +169,7 @@ fn tiny_experiment_end_to_end() {
     }
 
     // The CLI: experiment (skips) and accuracy on one run directory.
-    let cfg = c.out_dir.join(experiment::EXPERIMENT_FILE);
+    let cfg = c.out_dir.join(study::EXPERIMENT_FILE);
     let run = |args: &[&str]| {
         sos_evolve::run_cli(std::iter::once("sos-evolve").chain(args.iter().copied()))
     };
@@ -198,13 +198,16 @@ fn tiny_experiment_end_to_end() {
 #[test]
 fn random_pairing_trains_at_the_swiss_cost() {
     let dir = tmp("rp-train");
-    let config: trainer::TrainConfig = toml::from_str(&format!(
+    let config: train::TrainConfig = toml::from_str(&format!(
         "population = 7\ngenerations = 2\nhidden = 1\nranking = \"random-pairing\"\nout_dir = {:?}\n[match]\nmax_cycles = 20\nplayers_per_team = 2\n",
         dir.display().to_string()
     ))
     .unwrap();
-    let out = trainer::train(config, RunOptions::default()).unwrap();
-    assert_eq!(out.games_total, 2 * sos_evolve::swiss::games(7) as u64);
+    let out = train::train(config, RunOptions::default()).unwrap();
+    assert_eq!(
+        out.games_total,
+        2 * sos_evolve::ranking::swiss::games(7) as u64
+    );
     assert_eq!(
         out.champion.provenance.ranking.as_deref(),
         Some("random-pairing")

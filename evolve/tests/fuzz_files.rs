@@ -1,6 +1,6 @@
 //! Fuzzing of the files the trainer reads (issue 8, item 2): genome JSON
 //! (`Genome::load`), the trainer's TOML config (`TrainConfig::from_toml_file`)
-//! and checkpoints (`trainer::checkpoint_generation`, `trainer::resume`).
+//! and checkpoints (`train::checkpoint_generation`, `train::resume`).
 //! Valid files are damaged (see `rust/core/tests/common/mutate.rs`); every
 //! input gives Ok or an Err whose message names the file, never a panic.
 //! A damaged newest checkpoint never costs the previous one: resume falls
@@ -22,7 +22,7 @@ use mutate::{
 };
 use proptest::prelude::*;
 use rand::SeedableRng;
-use sos_evolve::trainer::{self, ResumeOverrides, RunOptions};
+use sos_evolve::train::{self, ResumeOverrides, RunOptions};
 use sos_evolve::{GaConfig, Genome, Player, Shape, TrainConfig};
 use sos_soccer::MatchConfig;
 
@@ -150,7 +150,7 @@ fn finished_run(dir: &Path) -> TrainConfig {
         game: tiny_game(),
         ..Default::default()
     };
-    trainer::train(config.clone(), RunOptions::default()).unwrap();
+    train::train(config.clone(), RunOptions::default()).unwrap();
     config
 }
 
@@ -192,7 +192,7 @@ fn fuzz_checkpoints() {
             // Without a previous checkpoint: a clear error naming the file.
             alone.set(alone.get() + 1);
             fs::remove_file(case_dir.join("checkpoint.prev.json")).unwrap();
-            match trainer::checkpoint_generation(&case_dir) {
+            match train::checkpoint_generation(&case_dir) {
                 Ok(_) => tally.accepted += 1,
                 Err(e) => {
                     let msg = e.to_string();
@@ -203,7 +203,7 @@ fn fuzz_checkpoints() {
             return Ok(());
         }
         // With the previous one: always resumable, and the previous one untouched.
-        let (from, generation) = trainer::checkpoint_generation(&case_dir)
+        let (from, generation) = train::checkpoint_generation(&case_dir)
             .map_err(|e| TestCaseError::fail(format!("not resumable: {e}")))?;
         prop_assert_eq!(
             fs::read(case_dir.join("checkpoint.prev.json")).unwrap(),
@@ -220,7 +220,7 @@ fn fuzz_checkpoints() {
         // it must reach the uninterrupted run's champion.
         if fell_back.get() % 32 == 1 {
             resumed.set(resumed.get() + 1);
-            let out = trainer::resume(
+            let out = train::resume(
                 &case_dir,
                 &ResumeOverrides::default(),
                 None,
@@ -237,7 +237,7 @@ fn fuzz_checkpoints() {
                 fs::read(case_dir.join("checkpoint.damaged.json")).unwrap(),
                 bytes
             );
-            prop_assert_eq!(trainer::checkpoint_generation(&case_dir).unwrap().1, 3);
+            prop_assert_eq!(train::checkpoint_generation(&case_dir).unwrap().1, 3);
         }
         Ok(())
     })

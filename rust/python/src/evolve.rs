@@ -1,21 +1,165 @@
 //! The trainer in Python: the `sos-evolve` CLI and evolved teams as policies.
+//!
+//! The command line is parsed in Rust (`sos_evolve::cli`); what it leaves to
+//! its host, the plots and the Ray executor, is done here in Python by
+//! [`PyHooks`]: `sos_soccer_env.media.plots.main(argv)` and
+//! `sos_soccer_env.cluster.ray_executor.RayExecutor`.
 
 use std::path::Path;
 
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use sos_evolve::network::TeamController;
-use sos_evolve::Genome;
+use sos_evolve::{CliHooks, ExecutorChoice, ExecutorFactory, Genome};
 use sos_soccer::{ACTION_SIZE, OBS_SIZE};
 
+use crate::executor::backend_factory;
 use crate::{guarded, value_error};
 
+/// The module that draws the training plots.
+const PLOTS_MODULE: &str = "sos_soccer_env.media.plots";
+/// The module of the Ray executor.
+const RAY_MODULE: &str = "sos_soccer_env.cluster.ray_executor";
+
+/// The message of a Python exception (its traceback printed first when
+/// `traceback` is set: what a user needs to fix a failing plot or cluster).
+fn python_error(py: Python<'_>, e: &PyErr, traceback: bool) -> String {
+    if traceback {
+        e.display(py);
+    }
+    e.value(py).to_string()
+}
+
+/// The hooks of the pip-installed `sos-evolve`: plots and the Ray executor in Python.
+struct PyHooks;
+
+impl CliHooks for PyHooks {
+    fn plot(&self, run_dir: &Path, out: Option<&Path>) -> Result<i32, String> {
+        let mut argv = vec![run_dir.display().to_string()];
+        if let Some(out) = out {
+            argv.extend(["--out".to_string(), out.display().to_string()]);
+        }
+        Python::with_gil(|py| {
+            let plots = py.import(PLOTS_MODULE).map_err(|e| {
+                format!(
+                    "cannot load {PLOTS_MODULE}: {}",
+                    python_error(py, &e, false)
+                )
+            })?;
+            let code = plots
+                .call_method1("main", (argv,))
+                .map_err(|e| format!("the plots failed: {}", python_error(py, &e, true)))?;
+            code.extract::<i32>()
+                .map_err(|_| format!("{PLOTS_MODULE}.main returned {code}, not an exit code"))
+        })
+    }
+
+    fn check_plot(&self) -> Result<(), String> {
+        Python::with_gil(|py| {
+            py.import(PLOTS_MODULE).map(|_| ()).map_err(|e| {
+                format!(
+                    "cannot load {PLOTS_MODULE}: {}",
+                    python_error(py, &e, false)
+                )
+            })
+        })
+    }
+
+    fn executor(
+        &self,
+        choice: &ExecutorChoice,
+    ) -> Result<Option<Box<ExecutorFactory<'static>>>, String> {
+        let ExecutorChoice::Ray {
+            address,
+            games_per_task,
+        } = choice
+        else {
+            return Ok(None);
+        };
+        let backend = Python::with_gil(|py| -> Result<Py<PyAny>, String> {
+            let ray = py.import(RAY_MODULE).map_err(|e| {
+                format!("cannot load {RAY_MODULE}: {}", python_error(py, &e, false))
+            })?;
+            // Says how to install Ray when it is missing.
+            ray.call_method0("require_ray")
+                .map_err(|e| python_error(py, &e, false))?;
+            let kwargs = PyDict::new(py);
+            kwargs
+                .set_item("games_per_task", *games_per_task)
+                .map_err(|e| python_error(py, &e, false))?;
+            let executor = ray
+                .getattr("RayExecutor")
+                .and_then(|c| c.call((address.as_deref(),), Some(&kwargs)))
+                // A cluster that cannot be reached: say so, no traceback.
+                .map_err(|e| {
+                    format!(
+                        "cannot start the Ray executor: {}",
+                        python_error(py, &e, false)
+                    )
+                })?;
+            Ok(executor.unbind())
+        })?;
+        Ok(Some(backend_factory(backend)))
+    }
+}
+
+/// The hooks of `train_cli`: every `train` round on the backend it was given.
+struct BackendHooks {
+    backend: Py<PyAny>,
+}
+
+impl CliHooks for BackendHooks {
+    fn plot(&self, run_dir: &Path, out: Option<&Path>) -> Result<i32, String> {
+        PyHooks.plot(run_dir, out)
+    }
+
+    fn check_plot(&self) -> Result<(), String> {
+        PyHooks.check_plot()
+    }
+
+    fn executor(
+        &self,
+        choice: &ExecutorChoice,
+    ) -> Result<Option<Box<ExecutorFactory<'static>>>, String> {
+        match choice {
+            ExecutorChoice::Local => Ok(Some(backend_factory(Python::with_gil(|py| {
+                self.backend.clone_ref(py)
+            })))),
+            ExecutorChoice::Ray { .. } => Err(
+                "train_cli plays every round on the backend it is given: leave out --executor"
+                    .into(),
+            ),
+        }
+    }
+}
+
 /// Runs the `sos-evolve` command line (argv[0] is the program name) and returns
-/// its exit code. Releases the GIL for the whole run.
+/// its exit code. Releases the GIL for the whole run (the plots and the Ray
+/// executor take it when they run).
 #[pyfunction]
 fn evolve_cli(py: Python<'_>, argv: Vec<String>) -> PyResult<i32> {
-    py.allow_threads(|| guarded("sos-evolve", || Ok(sos_evolve::run_cli(argv))))
+    py.allow_threads(|| {
+        guarded("sos-evolve", || {
+            Ok(sos_evolve::run_cli_with(argv, &PyHooks))
+        })
+    })
+}
+
+/// Runs the `sos-evolve` command line with `train` playing every round
+/// through `backend.play_round(config_json, hidden, genes, games)` (see
+/// `sos_soccer_env.cluster.ray_executor`). Returns the exit code; the GIL is
+/// released except inside the backend's calls.
+#[pyfunction]
+fn train_cli(py: Python<'_>, argv: Vec<String>, backend: Py<PyAny>) -> PyResult<i32> {
+    if !backend.bind(py).hasattr("play_round")? {
+        return Err(PyValueError::new_err(
+            "backend must have a play_round(config_json, hidden, genes, games) method",
+        ));
+    }
+    let hooks = BackendHooks { backend };
+    py.allow_threads(|| guarded("sos-evolve", || Ok(sos_evolve::run_cli_with(argv, &hooks))))
 }
 
 /// An evolved team: the genome's recurrent network with one state per player.
@@ -116,5 +260,6 @@ impl EvolvedNetwork {
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<EvolvedNetwork>()?;
     m.add_function(wrap_pyfunction!(evolve_cli, m)?)?;
+    m.add_function(wrap_pyfunction!(train_cli, m)?)?;
     Ok(())
 }

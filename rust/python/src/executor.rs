@@ -1,6 +1,6 @@
 //! Rounds of games for a cluster: `play_games` plays a batch of games (what a
-//! Ray task runs, with the GIL released), and `train_cli` runs `sos-evolve`
-//! with every round handed to a Python backend (`sos_soccer_env.distributed`).
+//! Ray task runs, with the GIL released), and [`backend_factory`] hands every
+//! round of a run to a Python backend (`sos_soccer_env.cluster.ray_executor`).
 //!
 //! Everything crosses as numpy arrays, so nothing is rounded on the way: the
 //! teams as float32 genes (teams, genes), the games as uint64 rows
@@ -11,8 +11,9 @@
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use sos_evolve::trainer::{ExecutorFactory, TrainConfig};
-use sos_evolve::{EvalError, Executor, GameSpec, Genome, LocalExecutor, Shape};
+use sos_evolve::{
+    EvalError, Executor, ExecutorFactory, GameSpec, Genome, LocalExecutor, Shape, TrainConfig,
+};
 use sos_soccer::{GameResult, GuidelineCounts, MatchConfig};
 
 use crate::{guarded, value_error};
@@ -254,35 +255,22 @@ impl Executor for PyExecutor {
     }
 }
 
-/// Runs the `sos-evolve` command line with `train` playing every round
-/// through `backend.play_round(config_json, hidden, genes, games)` (see
-/// `sos_soccer_env.distributed`). Returns the exit code; the GIL is released
-/// except inside the backend's calls.
-#[pyfunction]
-fn train_cli(py: Python<'_>, argv: Vec<String>, backend: Py<PyAny>) -> PyResult<i32> {
-    if !backend.bind(py).hasattr("play_round")? {
-        return Err(PyValueError::new_err(
-            "backend must have a play_round(config_json, hidden, genes, games) method",
-        ));
-    }
-    let make = |config: &TrainConfig| -> Result<Box<dyn Executor>, EvalError> {
-        Ok(Box::new(PyExecutor {
-            backend: Python::with_gil(|py| backend.clone_ref(py)),
-            config_json: config.game.to_json(),
-            hidden: config.hidden,
-        }))
-    };
-    let factory: &ExecutorFactory = &make;
-    py.allow_threads(|| {
-        guarded("sos-evolve", || {
-            Ok(sos_evolve::cli::run_cli_with(argv, Some(factory)))
-        })
-    })
+/// The executor factory of a run whose every round goes to
+/// `backend.play_round(config_json, hidden, genes, games)`.
+pub(crate) fn backend_factory(backend: Py<PyAny>) -> Box<ExecutorFactory<'static>> {
+    Box::new(
+        move |config: &TrainConfig| -> Result<Box<dyn Executor>, EvalError> {
+            Ok(Box::new(PyExecutor {
+                backend: Python::with_gil(|py| backend.clone_ref(py)),
+                config_json: config.game.to_json(),
+                hidden: config.hidden,
+            }))
+        },
+    )
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(play_games, m)?)?;
-    m.add_function(wrap_pyfunction!(train_cli, m)?)?;
     m.add("GAME_RESULT_COLUMNS", RESULT_COLUMNS.to_vec())?;
     Ok(())
 }

@@ -12,17 +12,17 @@
 //! opponents' points), Buchholz plus the points of the opponents beaten, then
 //! generation order.
 //!
-//! This module only pairs and ranks; the games are played by the caller.
+//! [`Swiss`] only pairs and ranks; [`SwissRanking`] plays its rounds on an
+//! executor.
 
 use std::cmp::Ordering;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-/// Points for a win, a draw and a loss.
-pub const WIN: u32 = 2;
-pub const DRAW: u32 = 1;
-pub const LOSS: u32 = 0;
+use super::method::{play_round, RankedGeneration, RankingMethod, DRAW, LOSS, WIN};
+use crate::evaluate::{round_specs, EvalError, Executor, Outcome};
+use crate::genome::Genome;
 
 /// Rounds for n players: ceil(log2 n) (0 for n < 2).
 pub fn rounds(n: usize) -> usize {
@@ -36,25 +36,6 @@ pub fn rounds(n: usize) -> usize {
 /// Games a Swiss ranking of n plays: ceil(log2 n) x floor(n/2).
 pub fn games(n: usize) -> usize {
     rounds(n) * (n / 2)
-}
-
-/// The result of one game, seen from its pair (first, second).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Outcome {
-    FirstWins,
-    SecondWins,
-    Draw,
-}
-
-impl Outcome {
-    /// From a game's winner (0 = first, 1 = second, None = draw).
-    pub fn from_winner(winner: Option<usize>) -> Self {
-        match winner {
-            Some(0) => Outcome::FirstWins,
-            Some(_) => Outcome::SecondWins,
-            None => Outcome::Draw,
-        }
-    }
 }
 
 /// One round's pairing: games (first, second) and the player with the bye.
@@ -137,11 +118,18 @@ impl Swiss {
         self.opponents[a].contains(&b)
     }
 
+    /// What the standings sort by, best highest: points, Buchholz, extended Buchholz.
+    pub fn score_key(&self, i: usize) -> [i64; 3] {
+        [
+            self.points[i].into(),
+            self.buchholz(i).into(),
+            self.extended_buchholz(i).into(),
+        ]
+    }
+
     /// The order of finish (or of the standings so far), best first.
     pub fn standings(&self) -> Vec<usize> {
-        let key: Vec<(u32, u32, u32)> = (0..self.n)
-            .map(|i| (self.points[i], self.buchholz(i), self.extended_buchholz(i)))
-            .collect();
+        let key: Vec<[i64; 3]> = (0..self.n).map(|i| self.score_key(i)).collect();
         let mut order: Vec<usize> = (0..self.n).collect();
         order.sort_by(|&a, &b| key[b].cmp(&key[a]).then(a.cmp(&b)));
         order
@@ -385,6 +373,38 @@ pub fn run<E>(
             .expect("the pairing comes from this tournament and play returns one outcome a game");
     }
     Ok(swiss)
+}
+
+/// The paper's ranking of a generation: a round is one executor call.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SwissRanking;
+
+impl RankingMethod for SwissRanking {
+    fn games(&self, n: usize) -> usize {
+        games(n)
+    }
+
+    fn rank(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<RankedGeneration, EvalError> {
+        let n = population.len();
+        let mut played = Vec::with_capacity(games(n));
+        let tournament = run(n, |round, pairing| {
+            let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
+            let (outcomes, games) = play_round(executor, population, specs)?;
+            played.extend(games);
+            Ok::<_, EvalError>(outcomes)
+        })?;
+        Ok(RankedGeneration {
+            order: tournament.standings(),
+            games: played,
+            keys: (0..n).map(|i| tournament.score_key(i)).collect(),
+        })
+    }
 }
 
 #[cfg(test)]

@@ -4,7 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::swiss::{Outcome, DRAW, WIN};
+use super::method::{play_round, RankedGeneration, RankingMethod, DRAW, WIN};
+use crate::evaluate::{EvalError, Executor, GameSpec, Outcome};
+use crate::genome::Genome;
+use crate::seeds;
 
 /// Games of a round robin among n: n(n-1)/2.
 pub fn games(n: usize) -> usize {
@@ -79,6 +82,45 @@ pub fn order_by_wins(records: &[Record]) -> Vec<usize> {
             .then(a.cmp(&b))
     });
     order
+}
+
+/// The full round robin of a generation, ranked by points then wins: one
+/// executor call. Game k of [`pairs`] plays with the seed of round 0, game k.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RoundRobinRanking;
+
+impl RankingMethod for RoundRobinRanking {
+    fn games(&self, n: usize) -> usize {
+        games(n)
+    }
+
+    fn rank(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<RankedGeneration, EvalError> {
+        let n = population.len();
+        let pairs = pairs(n);
+        let specs: Vec<GameSpec> = pairs
+            .iter()
+            .enumerate()
+            .map(|(k, &(a, b))| {
+                GameSpec::new(a, b, seeds::game_seed(run_seed, generation, 0, k as u64))
+            })
+            .collect();
+        let (outcomes, played) = play_round(executor, population, specs)?;
+        let records = records(n, &pairs, &outcomes);
+        Ok(RankedGeneration {
+            order: order_by_points(&records),
+            games: played,
+            keys: records
+                .iter()
+                .map(|r| [r.points().into(), r.wins.into(), 0])
+                .collect(),
+        })
+    }
 }
 
 #[cfg(test)]

@@ -14,18 +14,23 @@
 //!
 //! A second round robin with another seed gives the ceiling: how well the
 //! reference agrees with itself when games are noisy.
+//!
+//! `sos-evolve accuracy RUN_DIR` measures a run's saved populations; the
+//! experiment's accuracy phase ([`accuracy_phase`]) those of its runs.
 
 use std::cmp::Ordering;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::evaluate::{round_specs, EvalError, Executor, GameSpec};
+use super::config::{
+    write_json, AccuracyConfig, ExperimentConfig, ExperimentError, ExperimentOptions, ACCURACY_FILE,
+};
+use crate::evaluate::{EvalError, Executor};
 use crate::genome::Genome;
+use crate::ranking::{Ranking, RankingMethod};
 use crate::seeds::{self, stream};
-use crate::swiss::{self, Outcome};
-use crate::trainer::{Ranking, TrainConfig, TrainError, CHECKPOINT_FILE};
-use crate::{random_pairing, round_robin};
+use crate::train::{TrainConfig, TrainError, CHECKPOINT_FILE, CHECKPOINT_FORMAT};
 
 /// Kendall tau-b of two score lists over the same items (higher = better in
 /// both). Pairs tied in both lists count in neither numerator nor either tie
@@ -89,19 +94,6 @@ pub struct Ranked {
     pub keys: Vec<[i64; 3]>,
 }
 
-fn play(
-    executor: &dyn Executor,
-    population: &[Genome],
-    specs: &[GameSpec],
-) -> Result<Vec<Outcome>, EvalError> {
-    let results = executor.play_round(population, specs)?;
-    Ok(specs
-        .iter()
-        .zip(&results)
-        .map(|(s, r)| s.outcome(r))
-        .collect())
-}
-
 /// Ranks `population` with `ranking`, seeded exactly as the trainer seeds a
 /// generation (`seed` in the place of the run seed), keeping the score keys.
 pub fn rank_with_keys(
@@ -111,53 +103,11 @@ pub fn rank_with_keys(
     seed: u64,
     generation: u64,
 ) -> Result<Ranked, EvalError> {
-    let n = population.len();
-    match ranking {
-        Ranking::Swiss => {
-            let t = swiss::run(n, |round, pairing| {
-                let specs = round_specs(&pairing.games, seed, generation, round as u64);
-                play(executor, population, &specs)
-            })?;
-            Ok(Ranked {
-                order: t.standings(),
-                keys: (0..n)
-                    .map(|i| {
-                        [
-                            t.points(i) as i64,
-                            t.buchholz(i) as i64,
-                            t.extended_buchholz(i) as i64,
-                        ]
-                    })
-                    .collect(),
-            })
-        }
-        Ranking::RoundRobin => {
-            let pairs = round_robin::pairs(n);
-            let specs: Vec<GameSpec> = pairs
-                .iter()
-                .enumerate()
-                .map(|(k, &(a, b))| {
-                    GameSpec::new(a, b, seeds::game_seed(seed, generation, 0, k as u64))
-                })
-                .collect();
-            let outcomes = play(executor, population, &specs)?;
-            let records = round_robin::records(n, &pairs, &outcomes);
-            Ok(Ranked {
-                order: round_robin::order_by_points(&records),
-                keys: records
-                    .iter()
-                    .map(|r| [r.points() as i64, r.wins as i64, 0])
-                    .collect(),
-            })
-        }
-        Ranking::RandomPairing => {
-            let (ranked, points) = random_pairing::rank(executor, population, seed, generation)?;
-            Ok(Ranked {
-                order: ranked.order,
-                keys: points.iter().map(|&p| [p as i64, 0, 0]).collect(),
-            })
-        }
-    }
+    let ranked = ranking.rank(executor, population, seed, generation)?;
+    Ok(Ranked {
+        order: ranked.order,
+        keys: ranked.keys,
+    })
 }
 
 /// One cheap ranking measured against the reference round robin.
@@ -299,9 +249,9 @@ pub fn summarize(trials: &[&Trial], n: usize) -> Vec<Summary> {
             Summary {
                 method: m.into(),
                 games_per_ranking: match m {
-                    "swiss" => swiss::games(n),
-                    "random-pairing" => random_pairing::games(n),
-                    _ => round_robin::games(n),
+                    "swiss" => Ranking::Swiss.games(n),
+                    "random-pairing" => Ranking::RandomPairing.games(n),
+                    _ => Ranking::RoundRobin.games(n),
                 },
                 tau_b: f(&|x| x.tau_b),
                 tau_order: f(&|x| x.tau_order),
@@ -331,7 +281,7 @@ pub fn load_population(path: &Path) -> Result<SavedPopulation, TrainError> {
         .map_err(|e| bad(format!("cannot read the checkpoint ({e})")))?;
     let v: serde_json::Value = serde_json::from_str(&text)
         .map_err(|e| bad(format!("damaged checkpoint (not valid JSON: {e})")))?;
-    if v.get("format").and_then(|f| f.as_str()) != Some(crate::trainer::CHECKPOINT_FORMAT) {
+    if v.get("format").and_then(|f| f.as_str()) != Some(CHECKPOINT_FORMAT) {
         return Err(bad("not a sos-evolve checkpoint".into()));
     }
     let config: TrainConfig = serde_json::from_value(v["config"].clone())
@@ -441,6 +391,124 @@ pub fn measure_files(
     }
     out.sort_by_key(|o| o.generation);
     Ok(out)
+}
+
+/// The accuracy phase's file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct AccuracyReport {
+    pub config: AccuracyConfig,
+    pub population: usize,
+    pub populations: Vec<PopulationAccuracy>,
+    /// Over every population and trial.
+    pub overall: Vec<Summary>,
+    pub by_generation: Vec<GroupSummary>,
+    pub by_arm: Vec<GroupSummary>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct GroupSummary {
+    pub group: String,
+    pub summaries: Vec<Summary>,
+}
+
+/// Summaries of a set of measured populations, overall and grouped.
+pub fn summarize_accuracy(
+    pops: &[PopulationAccuracy],
+    n: usize,
+) -> (Vec<Summary>, Vec<GroupSummary>, Vec<GroupSummary>) {
+    let all: Vec<&Trial> = pops.iter().flat_map(|p| &p.trials).collect();
+    let group = |key: &dyn Fn(&PopulationAccuracy) -> String| -> Vec<GroupSummary> {
+        let mut keys: Vec<String> = Vec::new();
+        for p in pops {
+            let k = key(p);
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+        keys.into_iter()
+            .map(|k| {
+                let t: Vec<&Trial> = pops
+                    .iter()
+                    .filter(|p| key(p) == k)
+                    .flat_map(|p| &p.trials)
+                    .collect();
+                GroupSummary {
+                    group: k,
+                    summaries: summarize(&t, n),
+                }
+            })
+            .collect()
+    };
+    let mut by_gen = group(&|p| format!("generation {}", p.generation));
+    by_gen.sort_by_key(|g| {
+        g.group
+            .trim_start_matches("generation ")
+            .parse::<u64>()
+            .unwrap_or(0)
+    });
+    (
+        summarize(&all, n),
+        by_gen,
+        group(&|p| p.ranking_of_run.clone()),
+    )
+}
+
+/// Phase 2 of the experiment (`OUT/accuracy.json`): the saved populations of
+/// the `accuracy.arms` runs measured, unless the file is there for this config.
+pub(crate) fn accuracy_phase(
+    config: &ExperimentConfig,
+    executor: &dyn Executor,
+    options: &ExperimentOptions,
+) -> Result<Option<AccuracyReport>, ExperimentError> {
+    let path = config.out_dir.join(ACCURACY_FILE);
+    if config.accuracy.arms.is_empty() {
+        return Ok(None);
+    }
+    if !options.redo_analysis {
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            if let Ok(r) = serde_json::from_str::<AccuracyReport>(&text) {
+                if r.config == config.accuracy {
+                    options.say(format_args!("accuracy: {} is there", path.display()));
+                    return Ok(Some(r));
+                }
+            }
+        }
+    }
+    let mut pops = Vec::new();
+    for &arm in &config.accuracy.arms {
+        for &seed in &config.seeds {
+            let dir = config.run_dir(arm, seed).join(POPULATIONS_DIR);
+            let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+                .map_err(|e| ExperimentError::Io {
+                    path: dir.clone(),
+                    message: e.to_string(),
+                })?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "json"))
+                .collect();
+            files.sort();
+            let t = std::time::Instant::now();
+            let measured = measure_files(executor, &files, None, config.accuracy.trials)?;
+            options.say(format_args!(
+                "accuracy: {} seed {seed}: {} populations, {:.1} s",
+                arm.as_str(),
+                measured.len(),
+                t.elapsed().as_secs_f64()
+            ));
+            pops.extend(measured);
+        }
+    }
+    let (overall, by_generation, by_arm) = summarize_accuracy(&pops, config.population);
+    let report = AccuracyReport {
+        config: config.accuracy.clone(),
+        population: config.population,
+        populations: pops,
+        overall,
+        by_generation,
+        by_arm,
+    };
+    write_json(&path, &report)?;
+    Ok(Some(report))
 }
 
 #[cfg(test)]

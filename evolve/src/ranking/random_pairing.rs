@@ -1,7 +1,7 @@
 //! Random pairing: the control ranking at the Swiss system's cost.
 //!
 //! ceil(log2 n) rounds of floor(n/2) games, exactly the Swiss game count
-//! ([`crate::swiss::games`]), but each round pairs a fresh uniformly random
+//! ([`super::swiss::games`]), but each round pairs a fresh uniformly random
 //! permutation of the population: (p0, p1), (p2, p3), ... For odd n the last
 //! player of the permutation sits the round out and scores as for a win (as a
 //! Swiss bye does). Pairings ignore earlier rounds: rematches are allowed and
@@ -17,11 +17,11 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::evaluate::{round_specs, EvalError, Executor};
+use super::method::{play_round, RankedGeneration, RankingMethod, DRAW, WIN};
+use super::swiss::{self, Pairing};
+use crate::evaluate::{round_specs, EvalError, Executor, Outcome};
 use crate::genome::Genome;
 use crate::seeds::{self, stream};
-use crate::swiss::{self, Outcome, Pairing, DRAW, WIN};
-use crate::trainer::RankedGeneration;
 
 /// Rounds for n players: ceil(log2 n), as in the Swiss system.
 pub fn rounds(n: usize) -> usize {
@@ -75,37 +75,39 @@ pub fn order_by_points(points: &[u32]) -> Vec<usize> {
     order
 }
 
-/// Ranks one generation by random pairing: a round is one executor call.
-/// Returns the ranked generation and every player's points.
-pub fn rank(
-    executor: &dyn Executor,
-    population: &[Genome],
-    run_seed: u64,
-    generation: u64,
-) -> Result<(RankedGeneration, Vec<u32>), EvalError> {
-    let n = population.len();
-    let mut played = Vec::with_capacity(games(n));
-    let mut record = Vec::with_capacity(rounds(n));
-    for round in 0..rounds(n) {
-        let pairing = pair_round(n, run_seed, generation, round as u64);
-        let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
-        let results = executor.play_round(population, &specs)?;
-        let outcomes: Vec<Outcome> = specs
-            .iter()
-            .zip(&results)
-            .map(|(s, r)| s.outcome(r))
-            .collect();
-        played.extend(specs.into_iter().zip(results));
-        record.push((pairing, outcomes));
+/// Random pairing of a generation, ranked by points: a round is one executor call.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RandomPairingRanking;
+
+impl RankingMethod for RandomPairingRanking {
+    fn games(&self, n: usize) -> usize {
+        games(n)
     }
-    let p = points(n, &record);
-    Ok((
-        RankedGeneration {
+
+    fn rank(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<RankedGeneration, EvalError> {
+        let n = population.len();
+        let mut played = Vec::with_capacity(games(n));
+        let mut record = Vec::with_capacity(rounds(n));
+        for round in 0..rounds(n) {
+            let pairing = pair_round(n, run_seed, generation, round as u64);
+            let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
+            let (outcomes, games) = play_round(executor, population, specs)?;
+            played.extend(games);
+            record.push((pairing, outcomes));
+        }
+        let p = points(n, &record);
+        Ok(RankedGeneration {
             order: order_by_points(&p),
             games: played,
-        },
-        p,
-    ))
+            keys: p.iter().map(|&x| [x.into(), 0, 0]).collect(),
+        })
+    }
 }
 
 #[cfg(test)]

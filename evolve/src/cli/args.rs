@@ -1,0 +1,270 @@
+//! The command line of `sos-evolve`, declared once: every subcommand and
+//! flag, with the checks of its numbers. The pip-installed script and the
+//! binary parse with this same definition, so `--help` is the same in both.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use crate::ranking::Ranking;
+use crate::train::MAX_POPULATION;
+
+/// Most worker threads a command accepts.
+pub const MAX_THREADS: u64 = 1024;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "sos-evolve",
+    version,
+    about = "Neuroevolution of sos-soccer teams with the paper's recurrent networks, genetic algorithm and Swiss-system ranking."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Evolve a team: rank every generation, breed the next, keep a hall of fame.
+    ///
+    /// Flags override the --config file; the defaults shown apply where neither sets a value.
+    Train(TrainArgs),
+    /// The paper's progress check: a full round robin among a run's hall-of-fame champions, ranked by wins.
+    Tournament(TournamentArgs),
+    /// One game between two genome files (A home, B away): score, fitness and guideline counts.
+    Play(PlayArgs),
+    /// Games a run costs with the Swiss system and with a round robin, and the saving.
+    Games(GamesArgs),
+    /// The Swiss-claim experiment: the same evolution under several rankings and seeds, then ranking accuracy, cross-tournaments and progress curves.
+    Experiment(ExperimentArgs),
+    /// Ranking accuracy on a run's saved populations: Swiss and random pairing against the round robin.
+    Accuracy(AccuracyArgs),
+    /// Check a replay file (re-simulate it bit for bit) and write the web viewer.
+    Replay(ReplayArgs),
+    /// Training plots of a run (PNG): the hall-of-fame progress, the champion's guideline counts, the games a generation costs.
+    ///
+    /// Writes tournament.png (from RUN_DIR/tournament.json, written by `sos-evolve tournament RUN_DIR`), guidelines.png (from RUN_DIR/log.jsonl) and games.png.
+    /// Drawn with matplotlib by the Python package: pip install 'sos-soccer[plots]'.
+    Plot(PlotArgs),
+}
+
+/// Where `train` plays its games.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ExecutorKind {
+    /// The cores of this machine.
+    Local,
+    /// A Ray cluster (the pip-installed sos-evolve, with pip install 'sos-soccer[ray]').
+    Ray,
+}
+
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// A TOML config (keys as the flags, with `_`; tables [ga] and [match]); flags override it.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Genomes per generation [default: 20].
+    #[arg(long, allow_negative_numbers = true, value_parser = int_in(2, MAX_POPULATION as u64))]
+    pub population: Option<u64>,
+    /// Generations to rank [default: 100].
+    #[arg(long, allow_negative_numbers = true, value_parser = at_least(1))]
+    pub generations: Option<u64>,
+    /// Hidden neurons (paper: 4, 6, 8) [default: 6].
+    #[arg(long, allow_negative_numbers = true, value_parser = int_in(0, 64))]
+    pub hidden: Option<u64>,
+    /// Ranking of each generation [default: swiss].
+    #[arg(long, value_enum)]
+    pub ranking: Option<Ranking>,
+    /// The run seed [default: 1].
+    #[arg(long, allow_negative_numbers = true, value_parser = any_u64())]
+    pub seed: Option<u64>,
+    /// Worker threads (0 = one per core); results do not depend on it [default: 0].
+    #[arg(long, allow_negative_numbers = true, value_parser = threads())]
+    pub threads: Option<u64>,
+    /// The run directory [default: runs/default].
+    #[arg(long = "out", visible_alias = "out-dir", value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Keep every k-th generation's champion in the hall of fame [default: 10].
+    #[arg(long, allow_negative_numbers = true, value_parser = at_least(1))]
+    pub hall_of_fame_interval: Option<u64>,
+    /// Write a checkpoint every k generations [default: 10].
+    #[arg(long, allow_negative_numbers = true, value_parser = at_least(1))]
+    pub checkpoint_interval: Option<u64>,
+    /// Continue the run in DIR from its checkpoint (only --generations, --threads and the intervals may change).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "force"])]
+    pub resume: Option<PathBuf>,
+    /// Start over in a directory that already holds a run (deletes its log, checkpoint and hall of fame).
+    #[arg(long)]
+    pub force: bool,
+    /// No progress output.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// At the end, rank the hall of fame (`sos-evolve tournament`) and draw the plots (`sos-evolve plot`).
+    #[arg(long)]
+    pub plot: bool,
+    /// Where the games are played; every executor gives the same results.
+    #[arg(long, value_enum, default_value_t = ExecutorKind::Local)]
+    pub executor: ExecutorKind,
+    /// The Ray cluster: auto, HOST:PORT or ray://HOST:PORT (default: RAY_ADDRESS, else a new local Ray). Needs --executor ray.
+    #[arg(long, value_name = "ADDR")]
+    pub address: Option<String>,
+    /// Games in one Ray task (default: about 2 tasks per cluster CPU, at least 16). Needs --executor ray.
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = at_least(1))]
+    pub games_per_task: Option<u64>,
+    /// Stop with a checkpoint after this many generations (for tests of --resume).
+    #[arg(long, hide = true, allow_negative_numbers = true, value_parser = any_u64())]
+    pub stop_after: Option<u64>,
+}
+
+#[derive(Args, Debug)]
+pub struct TournamentArgs {
+    /// A run directory (with hall_of_fame/).
+    pub run_dir: PathBuf,
+    /// Print the standings as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Seed of the games.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = any_u64())]
+    pub seed: u64,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = threads())]
+    pub threads: u64,
+}
+
+#[derive(Args, Debug)]
+pub struct PlayArgs {
+    /// Genome of the home team.
+    pub a: PathBuf,
+    /// Genome of the away team.
+    pub b: PathBuf,
+    /// Seed of the game (matters with noise or start jitter).
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = any_u64())]
+    pub seed: u64,
+    /// A JSON MatchConfig (default: the paper's game).
+    #[arg(long, value_name = "FILE")]
+    pub match_config: Option<PathBuf>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Also record the game to this replay file (`.gz` compresses it).
+    #[arg(long, value_name = "FILE")]
+    pub replay: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct GamesArgs {
+    /// Population size.
+    #[arg(long, allow_negative_numbers = true, value_parser = int_in(2, MAX_POPULATION as u64))]
+    pub population: u64,
+    /// Generations.
+    #[arg(long, allow_negative_numbers = true, value_parser = at_least(1))]
+    pub generations: u64,
+    /// Print as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `sos-evolve experiment CONFIG.toml`.
+#[derive(Args, Debug)]
+pub struct ExperimentArgs {
+    /// The experiment config (TOML; see the `study` module docs).
+    pub config: PathBuf,
+    /// Override the config's out_dir.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads (0 = one per core); results do not depend on it.
+    #[arg(long, allow_negative_numbers = true, value_parser = threads())]
+    pub threads: Option<u64>,
+    /// Go on although OUT was started with other run settings (changed runs start over).
+    #[arg(long)]
+    pub force: bool,
+    /// Recompute accuracy.json and outcome.json even when present.
+    #[arg(long)]
+    pub redo_analysis: bool,
+    /// No progress lines.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `sos-evolve accuracy RUN_DIR`.
+#[derive(Args, Debug)]
+pub struct AccuracyArgs {
+    /// A run directory (its populations/ snapshots and checkpoint.json are measured).
+    pub run_dir: PathBuf,
+    /// Only these generations (comma-separated).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = any_u64())]
+    pub generations: Option<Vec<u64>>,
+    /// Tournament seeds per population.
+    #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = at_least(1))]
+    pub trials: u64,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = threads())]
+    pub threads: u64,
+    /// Print the results as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ReplayArgs {
+    /// A replay file (from `sos-evolve play --replay` or the Python RecordReplay wrapper).
+    pub file: PathBuf,
+    /// Write the self-contained HTML viewer here.
+    #[arg(long, value_name = "OUT.html")]
+    pub html: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct PlotArgs {
+    /// The run directory (of `sos-evolve train`).
+    pub run_dir: PathBuf,
+    /// Where to write the PNGs [default: RUN_DIR/plots].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// A value parser of integers in `min..=max` whose error says what is
+/// allowed (`-5`, `1.5`, `abc` and `0` alike), named by `allowed`.
+fn integer(
+    min: u64,
+    max: u64,
+    allowed: String,
+) -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync + 'static {
+    move |text: &str| {
+        text.trim()
+            .parse::<i128>()
+            .ok()
+            .filter(|&v| (i128::from(min)..=i128::from(max)).contains(&v))
+            .map(|v| v as u64)
+            .ok_or_else(|| format!("expected {allowed}"))
+    }
+}
+
+/// An integer >= `min`.
+fn at_least(min: u64) -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync + 'static {
+    integer(min, u64::MAX, format!("an integer >= {min}"))
+}
+
+/// An integer in `min..=max`.
+fn int_in(
+    min: u64,
+    max: u64,
+) -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync + 'static {
+    integer(min, max, format!("an integer in {min}..={max}"))
+}
+
+/// Any 64-bit unsigned integer (a seed).
+fn any_u64() -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync + 'static {
+    integer(0, u64::MAX, format!("an integer in 0..={}", u64::MAX))
+}
+
+/// A thread count: 0 (one per core) or 1..=MAX_THREADS.
+fn threads() -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync + 'static {
+    integer(
+        0,
+        MAX_THREADS,
+        format!("0 (one per core) or an integer in 1..={MAX_THREADS}"),
+    )
+}

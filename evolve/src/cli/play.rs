@@ -1,0 +1,119 @@
+//! `sos-evolve play A B`: one game between two genome files.
+
+use std::path::Path;
+
+use serde::Serialize;
+use sos_soccer::{GameResult, GuidelineCounts, MatchConfig};
+
+use super::args::PlayArgs;
+use super::print::{errln, outln};
+use crate::evaluate::Player;
+use crate::genome::Genome;
+
+#[derive(Serialize)]
+struct PlayReport<'a> {
+    home: String,
+    away: String,
+    seed: u64,
+    winner: Option<&'static str>,
+    result: &'a GameResult,
+}
+
+fn load_match_config(path: &Path) -> Result<MatchConfig, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read match config {}: {e}", path.display()))?;
+    MatchConfig::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+pub(super) fn play(a: PlayArgs) -> Result<i32, String> {
+    let home = Genome::load(&a.a).map_err(|e| e.to_string())?;
+    let away = Genome::load(&a.b).map_err(|e| e.to_string())?;
+    let config = match &a.match_config {
+        Some(p) => load_match_config(p)?,
+        None => MatchConfig::default(),
+    };
+    if config.normalize {
+        return Err("match config `normalize` = true: the paper's networks play in raw units (set it to false)".into());
+    }
+    let r = match &a.replay {
+        None => {
+            let mut player = Player::new(config).map_err(|e| e.to_string())?;
+            player
+                .play(&home, &away, a.seed)
+                .map_err(|e| e.to_string())?
+        }
+        Some(path) => {
+            // The same game, recorded: the two controllers act on each cycle's observations.
+            let p = config.players_per_team;
+            let mut h = home.controller(p).map_err(|e| e.to_string())?;
+            let mut w = away.controller(p).map_err(|e| e.to_string())?;
+            let (split_obs, split_act) = (p * sos_soccer::OBS_SIZE, p * sos_soccer::ACTION_SIZE);
+            let mut replay = sos_soccer::Replay::play(config, a.seed, |game, actions| {
+                let obs = game.observations();
+                let (act_home, act_away) = actions.split_at_mut(split_act);
+                h.act(&obs[..split_obs], act_home);
+                w.act(&obs[split_obs..], act_away);
+            })
+            .map_err(|e| e.to_string())?;
+            replay.meta.insert("home".into(), a.a.display().to_string());
+            replay.meta.insert("away".into(), a.b.display().to_string());
+            replay.save(path).map_err(|e| e.to_string())?;
+            errln!("replay: {}", path.display());
+            replay.result
+        }
+    };
+    let winner = r.winner().map(|w| if w == 0 { "home" } else { "away" });
+    if a.json {
+        let report = PlayReport {
+            home: a.a.display().to_string(),
+            away: a.b.display().to_string(),
+            seed: a.seed,
+            winner,
+            result: &r,
+        };
+        outln!(
+            "{}",
+            serde_json::to_string_pretty(&report).expect("a result always serializes")
+        );
+        return Ok(0);
+    }
+    outln!(
+        "home {}  vs  away {}  (seed {}, {} cycles)",
+        a.a.display(),
+        a.b.display(),
+        a.seed,
+        r.cycles
+    );
+    outln!("score             {:>12} : {:<12}", r.score[0], r.score[1]);
+    outln!(
+        "fitness           {:>12} : {:<12}",
+        r.fitness[0],
+        r.fitness[1]
+    );
+    type Row = (&'static str, fn(&GuidelineCounts) -> u32);
+    let rows: [Row; 7] = [
+        ("coverage", |c| c.coverage),
+        ("near ball", |c| c.near_ball),
+        ("kicks", |c| c.kicks),
+        ("counted kicks", |c| c.counted_kicks),
+        ("out kicks", |c| c.out_kicks),
+        ("ball to goal", |c| c.ball_towards_goal),
+        ("goals", |c| c.goals),
+    ];
+    for (name, f) in rows {
+        outln!(
+            "{name:<17} {:>12} : {:<12}",
+            f(&r.counts[0]),
+            f(&r.counts[1])
+        );
+    }
+    outln!(
+        "winner: {}",
+        match r.winner() {
+            Some(0) => format!("home ({})", a.a.display()),
+            Some(_) => format!("away ({})", a.b.display()),
+            None => "draw (equal fitness)".into(),
+        }
+    );
+    Ok(0)
+}

@@ -1,0 +1,237 @@
+//! `sos-evolve train`: a run from flags and a TOML config, or `--resume`; with
+//! `--plot`, the hall-of-fame tournament and the plots at the end.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Once;
+
+use clap::CommandFactory;
+
+use super::args::{Cli, ExecutorKind, TournamentArgs, TrainArgs};
+use super::failure::Failure;
+use super::hooks::{CliHooks, ExecutorChoice};
+use super::print::{errln, outln};
+use super::tournament::tournament;
+use crate::train::{
+    self, Progress, ResumeOverrides, RunOptions, TrainConfig, TrainOutcome, CHAMPION_FILE,
+    HALL_OF_FAME_DIR, LOG_FILE,
+};
+
+/// Set by Ctrl-C while `train` runs.
+static STOP: AtomicBool = AtomicBool::new(false);
+static HANDLER: Once = Once::new();
+
+fn install_ctrlc() {
+    HANDLER.call_once(|| {
+        let _ = ctrlc::set_handler(|| {
+            if STOP.swap(true, Ordering::SeqCst) {
+                errln!("\ninterrupted twice: exiting without a new checkpoint");
+                std::process::exit(130);
+            }
+            errln!("\ninterrupted: finishing this generation, then writing a checkpoint (Ctrl-C again to quit now)");
+        });
+    });
+}
+
+/// The executor flags, checked: `--address` and `--games-per-task` only go with `--executor ray`.
+fn executor_choice(a: &TrainArgs) -> Result<ExecutorChoice, Failure> {
+    match a.executor {
+        ExecutorKind::Ray => Ok(ExecutorChoice::Ray {
+            address: a.address.clone(),
+            games_per_task: a.games_per_task,
+        }),
+        ExecutorKind::Local => {
+            let ray_only: Vec<&str> = [
+                a.address.as_ref().map(|_| "--address"),
+                a.games_per_task.map(|_| "--games-per-task"),
+            ]
+            .into_iter()
+            .flatten()
+            .collect();
+            if ray_only.is_empty() {
+                return Ok(ExecutorChoice::Local);
+            }
+            let mut command = Cli::command();
+            let train = command
+                .find_subcommand_mut("train")
+                .expect("train is a subcommand");
+            Err(Failure::Usage(train.error(
+                clap::error::ErrorKind::ArgumentConflict,
+                format!(
+                    "{} only {} to a Ray cluster: add --executor ray",
+                    ray_only.join(" and "),
+                    if ray_only.len() == 1 {
+                        "applies"
+                    } else {
+                        "apply"
+                    }
+                ),
+            )))
+        }
+    }
+}
+
+/// The run config from `--config` and the flags that override it.
+fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
+    let mut config = match &a.config {
+        Some(p) => TrainConfig::from_toml_file(p).map_err(|e| e.to_string())?,
+        None => TrainConfig::default(),
+    };
+    if let Some(v) = a.population {
+        config.population = v as usize;
+    }
+    if let Some(v) = a.generations {
+        config.generations = v;
+    }
+    if let Some(v) = a.hidden {
+        config.hidden = v as usize;
+    }
+    if let Some(v) = a.ranking {
+        config.ranking = v;
+    }
+    if let Some(v) = a.seed {
+        config.seed = v;
+    }
+    if let Some(v) = a.threads {
+        config.threads = v as usize;
+    }
+    if let Some(v) = &a.out {
+        config.out_dir = v.clone();
+    }
+    if let Some(v) = a.hall_of_fame_interval {
+        config.hall_of_fame_interval = v;
+    }
+    if let Some(v) = a.checkpoint_interval {
+        config.checkpoint_interval = v;
+    }
+    Ok(config)
+}
+
+pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> {
+    let choice = executor_choice(&a)?;
+    let config = config_of(&a)?;
+    if a.plot {
+        hooks.check_plot()?;
+    }
+    let factory = hooks.executor(&choice)?;
+    install_ctrlc();
+    STOP.store(false, Ordering::SeqCst);
+    let options = RunOptions {
+        force: a.force,
+        stop_after: a.stop_after,
+        stop: Some(&STOP),
+        progress: if a.quiet {
+            Progress::Quiet
+        } else {
+            Progress::Auto
+        },
+    };
+    let result = match &a.resume {
+        Some(dir) => {
+            // Everything but these must match the run being continued.
+            let fixed = a.population.is_some()
+                || a.hidden.is_some()
+                || a.ranking.is_some()
+                || a.seed.is_some()
+                || a.config.is_some();
+            let overrides = ResumeOverrides {
+                generations: a.generations,
+                threads: a.threads.map(|t| t as usize),
+                hall_of_fame_interval: a.hall_of_fame_interval,
+                checkpoint_interval: a.checkpoint_interval,
+            };
+            train::resume_with(
+                dir,
+                &overrides,
+                fixed.then_some(&config),
+                options,
+                factory.as_deref(),
+            )
+        }
+        None => train::train_with(config, options, factory.as_deref()),
+    };
+    let outcome = result.map_err(|e| e.to_string())?;
+    print_outcome(&outcome);
+    if outcome.stopped && STOP.load(Ordering::SeqCst) {
+        return Ok(130);
+    }
+    if a.plot {
+        return plot_run(&outcome.run_dir, hooks);
+    }
+    Ok(0)
+}
+
+fn print_outcome(o: &TrainOutcome) {
+    let hof = train::hall_of_fame(&o.run_dir).map_or(0, |h| h.len());
+    if o.stopped {
+        outln!(
+            "stopped after generation {} ({} games, {:.1} s); continue with: sos-evolve train --resume {}",
+            o.generations_done,
+            o.games_total,
+            o.wall_s,
+            o.run_dir.display()
+        );
+    } else {
+        outln!(
+            "trained {} generations ({} games, {:.1} s)",
+            o.generations_done,
+            o.games_total,
+            o.wall_s
+        );
+    }
+    outln!("champion:     {}", o.champion_path().display());
+    outln!("log:          {}", o.log_path().display());
+    outln!(
+        "hall of fame: {} ({hof} champions; rank them with: sos-evolve tournament {})",
+        o.hall_of_fame_dir().display(),
+        o.run_dir.display()
+    );
+    outln!("checkpoint:   {}", o.checkpoint_path().display());
+}
+
+/// `train --plot`: the hall-of-fame tournament (the progress plot reads its
+/// tournament.json), the plots, then where everything is.
+fn plot_run(run: &Path, hooks: &dyn CliHooks) -> Result<i32, Failure> {
+    let champions = train::hall_of_fame(run).map_or(0, |h| h.len());
+    let ranked = if champions >= 2 {
+        let code = tournament(&TournamentArgs {
+            run_dir: run.to_path_buf(),
+            json: false,
+            seed: 0,
+            threads: 0,
+        })?;
+        if code != 0 {
+            return Ok(code);
+        }
+        true
+    } else {
+        outln!(
+            "tournament: skipped ({champions} hall-of-fame champion; the progress plot needs 2: train for more generations)"
+        );
+        false
+    };
+    let code = hooks.plot(run, None)?;
+    if code != 0 {
+        return Ok(code);
+    }
+    let hof = run.join(HALL_OF_FAME_DIR);
+    outln!();
+    outln!("champion:     {}", run.join(CHAMPION_FILE).display());
+    outln!("log:          {}", run.join(LOG_FILE).display());
+    if ranked {
+        outln!(
+            "hall of fame: {} (ranked in {})",
+            hof.display(),
+            run.join("tournament.json").display()
+        );
+    } else {
+        outln!("hall of fame: {}", hof.display());
+    }
+    outln!("plots:        {}", run.join("plots").display());
+    outln!(
+        "watch it:     sos-evolve play {} {} --replay game.json.gz && sos-evolve replay game.json.gz --html game.html",
+        run.join(CHAMPION_FILE).display(),
+        hof.join(train::hall_of_fame_file(0)).display()
+    );
+    Ok(0)
+}

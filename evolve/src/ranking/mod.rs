@@ -1,0 +1,74 @@
+//! Ranking a generation from games: the Swiss system of the paper
+//! ([`swiss`]), the full round robin it replaces ([`round_robin`]) and random
+//! pairing at the Swiss cost, a control ([`random_pairing`]).
+//!
+//! Every ranking implements one interface, [`RankingMethod`]: how many games
+//! it plays for a population of n, and `rank`, which plays them on an
+//! [`Executor`](crate::evaluate::Executor) and returns the
+//! [`RankedGeneration`] (the order, best first, and every game with its
+//! result). [`Ranking`] names them in configs and on the command line and
+//! dispatches to them.
+
+pub mod method;
+pub mod random_pairing;
+pub mod round_robin;
+pub mod swiss;
+
+use serde::{Deserialize, Serialize};
+
+use crate::evaluate::{EvalError, Executor};
+use crate::genome::Genome;
+
+pub use method::{RankedGeneration, RankingMethod, DRAW, LOSS, WIN};
+pub use random_pairing::RandomPairingRanking;
+pub use round_robin::RoundRobinRanking;
+pub use swiss::SwissRanking;
+
+/// How a generation is ranked.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Ranking {
+    /// ceil(log2 n) rounds of floor(n/2) games (the paper's method).
+    Swiss,
+    /// All n(n-1)/2 games (the paper's baseline).
+    RoundRobin,
+    /// The Swiss game count on random pairings, ranked by points (a control;
+    /// see [`random_pairing`]).
+    RandomPairing,
+}
+
+impl Ranking {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Ranking::Swiss => "swiss",
+            Ranking::RoundRobin => "round-robin",
+            Ranking::RandomPairing => "random-pairing",
+        }
+    }
+
+    /// The implementation this name stands for.
+    pub fn method(self) -> &'static dyn RankingMethod {
+        match self {
+            Ranking::Swiss => &SwissRanking,
+            Ranking::RoundRobin => &RoundRobinRanking,
+            Ranking::RandomPairing => &RandomPairingRanking,
+        }
+    }
+}
+
+impl RankingMethod for Ranking {
+    fn games(&self, n: usize) -> usize {
+        self.method().games(n)
+    }
+
+    fn rank(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<RankedGeneration, EvalError> {
+        self.method()
+            .rank(executor, population, run_seed, generation)
+    }
+}

@@ -1,0 +1,261 @@
+//! The checkpoint: its format, writing it (the one it replaces kept as
+//! `checkpoint.prev.json`), and reading it back, falling back to the previous
+//! one when it is missing or damaged.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::config::TrainConfig;
+use super::error::{io_err, TrainError};
+use super::report::err_line;
+use super::run_dir::{
+    CHAMPION_FILE, CHECKPOINT_FILE, DAMAGED_CHECKPOINT_FILE, PREV_CHECKPOINT_FILE,
+};
+use crate::files::{atomic_write, bad_field};
+use crate::genome::{Genome, GenomeError};
+
+/// Format tag and version of `checkpoint.json`.
+pub const CHECKPOINT_FORMAT: &str = "sos-evolve-checkpoint";
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+/// The saved state between generations.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Checkpoint {
+    format: String,
+    version: u32,
+    config: TrainConfig,
+    /// The generation `population` is (not yet ranked).
+    next_generation: u64,
+    population: Vec<serde_json::Value>,
+    /// Champion of generation next_generation - 1.
+    champion: serde_json::Value,
+    games_total: u64,
+    round_robin_games_total: u64,
+    wall_s: f64,
+}
+
+/// What a run carries from one generation to the next (and a checkpoint saves).
+pub(crate) struct RunState {
+    pub(crate) next_generation: u64,
+    pub(crate) population: Vec<Genome>,
+    pub(crate) champion: Genome,
+    pub(crate) games_total: u64,
+    pub(crate) round_robin_games_total: u64,
+    /// Wall time of the run's earlier sessions.
+    pub(crate) wall_before: f64,
+}
+
+/// Writes the checkpoint of `state` (keeping the one it replaces as
+/// `checkpoint.prev.json`) and, once a generation is ranked, the champion.
+pub(crate) fn write_checkpoint(
+    config: &TrainConfig,
+    state: &RunState,
+    wall_s: f64,
+) -> Result<(), TrainError> {
+    let cp = Checkpoint {
+        format: CHECKPOINT_FORMAT.into(),
+        version: CHECKPOINT_VERSION,
+        config: config.clone(),
+        next_generation: state.next_generation,
+        population: state.population.iter().map(Genome::to_value).collect(),
+        champion: state.champion.to_value(),
+        games_total: state.games_total,
+        round_robin_games_total: state.round_robin_games_total,
+        wall_s,
+    };
+    let path = config.out_dir.join(CHECKPOINT_FILE);
+    let text = serde_json::to_string(&cp).expect("a checkpoint always serializes");
+    // Keep the one it replaces: resume falls back to it if this one is ever damaged.
+    if let Ok(old) = std::fs::read(&path) {
+        let prev = config.out_dir.join(PREV_CHECKPOINT_FILE);
+        atomic_write(&prev, &old).map_err(io_err(&prev))?;
+    }
+    atomic_write(&path, text.as_bytes()).map_err(io_err(&path))?;
+    // Before generation 0 is ranked there is no champion yet.
+    if state.next_generation > 0 {
+        state.champion.save(&config.out_dir.join(CHAMPION_FILE))?;
+    }
+    Ok(())
+}
+
+/// A checked checkpoint and the file it came from.
+pub(crate) struct Loaded {
+    pub(crate) path: PathBuf,
+    /// Why `checkpoint.json` was not used, when this is `checkpoint.prev.json`.
+    pub(crate) fallback: Option<TrainError>,
+    checkpoint: Checkpoint,
+    population: Vec<Genome>,
+    champion: Genome,
+}
+
+/// Reads a run's checkpoint, or the previous one when it is missing or damaged.
+pub(crate) fn load_checkpoint(dir: &Path) -> Result<Loaded, TrainError> {
+    let path = dir.join(CHECKPOINT_FILE);
+    let why = match load_checkpoint_file(&path) {
+        Ok(x) => return Ok(Loaded::new(path, None, x)),
+        Err(e) => e,
+    };
+    let prev = dir.join(PREV_CHECKPOINT_FILE);
+    match load_checkpoint_file(&prev) {
+        Ok(x) => Ok(Loaded::new(prev, Some(why), x)),
+        // Report what is wrong with the newest one.
+        Err(_) => Err(why),
+    }
+}
+
+impl Loaded {
+    fn new(
+        path: PathBuf,
+        fallback: Option<TrainError>,
+        (checkpoint, population, champion): (Checkpoint, Vec<Genome>, Genome),
+    ) -> Self {
+        Self {
+            path,
+            fallback,
+            checkpoint,
+            population,
+            champion,
+        }
+    }
+
+    /// The generation the checkpoint ranks next.
+    pub(crate) fn next_generation(&self) -> u64 {
+        self.checkpoint.next_generation
+    }
+
+    /// The run's config as it was saved, and the state to go on from.
+    pub(crate) fn into_run(self) -> (TrainConfig, RunState) {
+        let cp = self.checkpoint;
+        let state = RunState {
+            next_generation: cp.next_generation,
+            population: self.population,
+            champion: self.champion,
+            games_total: cp.games_total,
+            round_robin_games_total: cp.round_robin_games_total,
+            wall_before: cp.wall_s,
+        };
+        (cp.config, state)
+    }
+}
+
+/// The checkpoint `--resume` would continue from and its next generation
+/// (reads and checks it all; changes nothing).
+pub fn checkpoint_generation(dir: &Path) -> Result<(PathBuf, u64), TrainError> {
+    load_checkpoint(dir).map(|l| (l.path.clone(), l.next_generation()))
+}
+
+/// Reads one checkpoint file: its config, the population to rank next and the counters.
+fn load_checkpoint_file(path: &Path) -> Result<(Checkpoint, Vec<Genome>, Genome), TrainError> {
+    let path = path.to_path_buf();
+    let text = std::fs::read_to_string(&path).map_err(|e| TrainError::Checkpoint {
+        path: path.clone(),
+        message: format!("cannot read the checkpoint ({e}); is this a run directory?"),
+    })?;
+    let value: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| TrainError::Checkpoint {
+            path: path.clone(),
+            message: format!("damaged checkpoint (not valid JSON: {e})"),
+        })?;
+    if value.get("format").and_then(|v| v.as_str()) != Some(CHECKPOINT_FORMAT) {
+        return Err(TrainError::Checkpoint {
+            path,
+            message: format!(
+                "not a sos-evolve checkpoint (expected \"format\": \"{CHECKPOINT_FORMAT}\")"
+            ),
+        });
+    }
+    if value.get("version").and_then(|v| v.as_u64()) != Some(CHECKPOINT_VERSION as u64) {
+        return Err(TrainError::Checkpoint {
+            path,
+            message: format!(
+                "checkpoint version {:?}; this build reads version {CHECKPOINT_VERSION}",
+                value.get("version")
+            ),
+        });
+    }
+    let cp: Checkpoint = serde_json::from_value(value.clone()).map_err(|e| {
+        let good = serde_json::to_value(Checkpoint {
+            format: CHECKPOINT_FORMAT.into(),
+            version: CHECKPOINT_VERSION,
+            config: TrainConfig::default(),
+            next_generation: 0,
+            population: vec![],
+            champion: serde_json::Value::Null,
+            games_total: 0,
+            round_robin_games_total: 0,
+            wall_s: 0.0,
+        })
+        .expect("a checkpoint always serializes");
+        let ok = |v: &serde_json::Value| serde_json::from_value::<Checkpoint>(v.clone()).is_ok();
+        TrainError::Checkpoint {
+            path: path.clone(),
+            message: match bad_field(&good, &value, &ok) {
+                Some(field) => format!("damaged checkpoint: field `{field}`: {e}"),
+                None => format!("damaged checkpoint: {e}"),
+            },
+        }
+    })?;
+    cp.config.validate().map_err(|e| TrainError::Checkpoint {
+        path: path.clone(),
+        message: format!("damaged checkpoint: its config has {e}"),
+    })?;
+    let shape = cp.config.shape();
+    // Errors name the genome inside the file: `checkpoint.json#population[3]`.
+    let inside = |what: String| PathBuf::from(format!("{}#{what}", path.display()));
+    let mut population = Vec::with_capacity(cp.population.len());
+    for (i, g) in cp.population.iter().enumerate() {
+        let at = inside(format!("population[{i}]"));
+        let genome = Genome::from_value(g.clone(), &at)?;
+        if genome.shape != shape {
+            return Err(GenomeError::WrongShape {
+                path: at,
+                expected: shape,
+                found: genome.shape,
+            }
+            .into());
+        }
+        population.push(genome);
+    }
+    if population.len() != cp.config.population {
+        return Err(TrainError::Checkpoint {
+            path,
+            message: format!(
+                "{} genomes for a population of {}",
+                population.len(),
+                cp.config.population
+            ),
+        });
+    }
+    let champion = Genome::from_value(cp.champion.clone(), &inside("champion".into()))?;
+    Ok((cp, population, champion))
+}
+
+/// Puts the previous checkpoint back in place of a missing or damaged
+/// `checkpoint.json` (kept as `checkpoint.damaged.json`), so that the next
+/// checkpoint write cannot rotate a damaged file over the good one.
+pub(crate) fn restore_previous_checkpoint(
+    dir: &Path,
+    why: &TrainError,
+    generation: u64,
+) -> Result<(), TrainError> {
+    let path = dir.join(CHECKPOINT_FILE);
+    let prev = dir.join(PREV_CHECKPOINT_FILE);
+    let damaged = dir.join(DAMAGED_CHECKPOINT_FILE);
+    if path.exists() {
+        std::fs::rename(&path, &damaged).map_err(io_err(&damaged))?;
+    }
+    let bytes = std::fs::read(&prev).map_err(io_err(&prev))?;
+    atomic_write(&path, &bytes).map_err(io_err(&path))?;
+    err_line(format_args!(
+        "warning: {why}\nresuming from the previous checkpoint {} (generation {generation}); {}",
+        prev.display(),
+        if damaged.exists() {
+            format!("the damaged one is kept as {}", damaged.display())
+        } else {
+            "checkpoint.json was missing".to_string()
+        }
+    ));
+    Ok(())
+}

@@ -1,0 +1,156 @@
+//! The config of a training run: [`TrainConfig`], its checks and its TOML file.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use sos_soccer::MatchConfig;
+
+use super::error::TrainError;
+use crate::ga::GaConfig;
+use crate::network::{Shape, DEFAULT_HIDDEN, MAX_HIDDEN};
+use crate::ranking::Ranking;
+
+/// Largest population accepted (a round robin of it is ~5 million games a generation).
+pub const MAX_POPULATION: usize = 100_000;
+
+/// Everything that defines a training run (the TOML file; flags override it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Genomes per generation (>= 2).
+    pub population: usize,
+    /// Generations to rank (>= 1).
+    pub generations: u64,
+    /// Hidden neurons of the network (0..=64).
+    pub hidden: usize,
+    pub ranking: Ranking,
+    /// The run seed: every random stream derives from it.
+    pub seed: u64,
+    /// Worker threads for the games (0 = one per core). Does not change results.
+    pub threads: usize,
+    /// The run directory.
+    pub out_dir: PathBuf,
+    /// Every k-th generation's champion goes into the hall of fame (paper: 10).
+    pub hall_of_fame_interval: u64,
+    /// A checkpoint every k generations (and always at the end and on Ctrl-C).
+    pub checkpoint_interval: u64,
+    pub ga: GaConfig,
+    /// The simulator config of every game (raw units: `normalize` must stay false).
+    #[serde(rename = "match")]
+    pub game: MatchConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            population: 20,
+            generations: 100,
+            hidden: DEFAULT_HIDDEN,
+            ranking: Ranking::Swiss,
+            seed: 1,
+            threads: 0,
+            out_dir: PathBuf::from("runs/default"),
+            hall_of_fame_interval: 10,
+            checkpoint_interval: 10,
+            ga: GaConfig::default(),
+            game: MatchConfig::default(),
+        }
+    }
+}
+
+fn bad(option: &str, value: impl ToString, allowed: &str) -> TrainError {
+    TrainError::Option {
+        option: option.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+impl TrainConfig {
+    /// Reads a TOML config; missing keys take their defaults, unknown keys are an error.
+    pub fn from_toml_file(path: &Path) -> Result<Self, TrainError> {
+        let text = std::fs::read_to_string(path).map_err(|e| TrainError::ConfigFile {
+            path: path.into(),
+            message: e.to_string(),
+        })?;
+        toml::from_str(&text).map_err(|e| TrainError::ConfigFile {
+            path: path.into(),
+            message: e.to_string(),
+        })
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a TrainConfig always serializes")
+    }
+
+    pub fn shape(&self) -> Shape {
+        Shape::new(self.hidden).expect("validated")
+    }
+
+    pub fn validate(&self) -> Result<(), TrainError> {
+        if !(2..=MAX_POPULATION).contains(&self.population) {
+            return Err(bad(
+                "population",
+                self.population,
+                "an integer in 2..=100000",
+            ));
+        }
+        if self.generations == 0 {
+            return Err(bad("generations", 0, "an integer >= 1"));
+        }
+        if self.hidden > MAX_HIDDEN {
+            return Err(bad("hidden", self.hidden, "an integer in 0..=64"));
+        }
+        if self.hall_of_fame_interval == 0 {
+            return Err(bad("hall_of_fame_interval", 0, "an integer >= 1"));
+        }
+        if self.checkpoint_interval == 0 {
+            return Err(bad("checkpoint_interval", 0, "an integer >= 1"));
+        }
+        if self.threads > 1024 {
+            return Err(bad("threads", self.threads, "0 (one per core) or 1..=1024"));
+        }
+        self.ga.validate()?;
+        self.game.validate()?;
+        if self.game.normalize {
+            return Err(bad(
+                "match.normalize",
+                true,
+                "false: the paper's networks read and write raw units",
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn config_validation_names_the_option() {
+        let c = TrainConfig {
+            population: 1,
+            ..Default::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("population"));
+        let c = TrainConfig {
+            hidden: 65,
+            ..Default::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("hidden"));
+        let mut c = TrainConfig::default();
+        c.game.normalize = true;
+        assert!(c.validate().unwrap_err().to_string().contains("normalize"));
+        let e = toml::from_str::<TrainConfig>("populaton = 3").unwrap_err();
+        assert!(e.to_string().contains("populaton"), "{e}");
+        let c: TrainConfig = toml::from_str("population = 30\nranking = \"round-robin\"\n[ga]\nmutation_rate = 0.1\n[match]\nplayers_per_team = 5\n").unwrap();
+        assert_eq!(c.population, 30);
+        assert_eq!(c.ranking, Ranking::RoundRobin);
+        assert_eq!(c.ga.mutation_rate, 0.1);
+        assert_eq!(c.game.players_per_team, 5);
+        // The written config reads back.
+        let back: TrainConfig = toml::from_str(&c.to_toml()).unwrap();
+        assert_eq!(back, c);
+    }
+}

@@ -1,0 +1,56 @@
+//! Why a run could not start or go on.
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use crate::evaluate::EvalError;
+use crate::ga::GaConfigError;
+use crate::genome::GenomeError;
+
+/// Why a run could not start or go on.
+#[derive(Debug, Error)]
+pub enum TrainError {
+    #[error("invalid option `{option}` = {value}: expected {allowed}")]
+    Option {
+        option: String,
+        value: String,
+        allowed: String,
+    },
+    #[error(transparent)]
+    Ga(#[from] GaConfigError),
+    #[error("invalid match config: {0}")]
+    Match(#[from] sos_soccer::ConfigError),
+    #[error("cannot read config file {path}: {message}")]
+    ConfigFile { path: PathBuf, message: String },
+    #[error("{path} already holds a run; continue it with `--resume {path}`, start over with `--force`, or choose another `--out`")]
+    RunExists { path: PathBuf },
+    #[error("{path}: {message}")]
+    Checkpoint { path: PathBuf, message: String },
+    #[error(
+        "`{option}` cannot change when resuming: the run was started with {was}, asked for {now}"
+    )]
+    ResumeChange {
+        option: &'static str,
+        was: String,
+        now: String,
+    },
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error(transparent)]
+    Genome(#[from] GenomeError),
+    #[error(transparent)]
+    Eval(#[from] EvalError),
+}
+
+/// Maps an I/O error on `path` to [`TrainError::Io`].
+pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> TrainError + '_ {
+    move |source| TrainError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}

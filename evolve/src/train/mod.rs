@@ -1,0 +1,45 @@
+//! Training: rank the population (see [`crate::ranking`]), log it, keep the
+//! hall of fame, breed the next generation, checkpoint.
+//!
+//! - [`config`]: what defines a run ([`TrainConfig`], its checks, its TOML file)
+//! - [`run`]: starting and resuming a run, and the generation loop
+//! - [`checkpoint`]: the checkpoint format, its rotation and its fallback
+//! - [`log`]: one line of `log.jsonl` per generation
+//! - [`report`]: the progress display
+//! - [`run_dir`]: the files of a run directory
+//!
+//! Run directory:
+//! - `config.toml`: the resolved config of the run
+//! - `log.jsonl`: one JSON line per generation
+//! - `champion.json`: the champion of the last ranked generation
+//! - `hall_of_fame/gen-NNNNNN.json`: the champion of every k-th generation
+//! - `checkpoint.json`: everything needed to continue bit for bit (written
+//!   before generation 0 too, so a run killed at any moment can `--resume`)
+//! - `checkpoint.prev.json`: the checkpoint before it; `--resume` falls back to
+//!   it when `checkpoint.json` is damaged (moved aside to `checkpoint.damaged.json`)
+//!
+//! Every random stream is derived from the run seed and the generation (see
+//! [`crate::seeds`]), so a checkpoint holds the population and counters but no
+//! RNG state, and `--resume` reaches the same champion as an uninterrupted run.
+
+pub mod checkpoint;
+pub mod config;
+pub mod error;
+pub mod log;
+pub mod report;
+pub mod run;
+pub mod run_dir;
+
+pub use checkpoint::{checkpoint_generation, CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
+pub use config::{TrainConfig, MAX_POPULATION};
+pub use error::TrainError;
+pub use log::{champion_stats, diversity, ChampionStats, LogLine};
+pub use report::Progress;
+pub use run::{
+    resume, resume_with, train, train_with, ExecutorFactory, ResumeOverrides, RunOptions,
+    TrainOutcome,
+};
+pub use run_dir::{
+    hall_of_fame, hall_of_fame_file, run_match_config, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE,
+    DAMAGED_CHECKPOINT_FILE, HALL_OF_FAME_DIR, LOG_FILE, PREV_CHECKPOINT_FILE,
+};

@@ -1,0 +1,288 @@
+//! The `sos-evolve` binary as a user meets it: what it prints, its help, and
+//! its errors for bad numbers and for what only the Python package can do.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn sos_evolve(args: &[&str]) -> Output {
+    sos_evolve_with(args, &[])
+}
+
+fn sos_evolve_with(args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_sos-evolve"));
+    command.args(args);
+    for (k, v) in env {
+        command.env(k, v);
+    }
+    command.output().expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sos-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// The paper's Table 2, worked by hand:
+/// - population 20: ceil(log2 20) = 5 rounds (16 < 20 <= 32) of 10 games = 50
+///   a generation, x 5000 = 250 000; a round robin 20 x 19 / 2 = 190 a
+///   generation, x 5000 = 950 000; saving 1 - 250 000 / 950 000 = 14/19 =
+///   73.68%: "74%", the paper's figure.
+/// - population 50: ceil(log2 50) = 6 rounds (32 < 50 <= 64) of 25 games =
+///   150, x 2000 = 300 000; a round robin 50 x 49 / 2 = 1225, x 2000 =
+///   2 450 000; saving 1 - 300 000 / 2 450 000 = 43/49 = 87.76%: rounded 88%,
+///   where the paper prints 87% (truncated).
+#[test]
+fn games_prints_table_2() {
+    let o = sos_evolve(&["games", "--population", "20", "--generations", "5000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o),
+        "population 20, 5 000 generations\n\
+         Swiss system: 5 rounds x 10 games = 50 games a generation, 250 000 games in all\n\
+         round robin:  190 games a generation, 950 000 games in all\n\
+         saving: 74% fewer games (73.68% = 1 - 250 000 / 950 000)\n\
+         paper, Table 2: 250 000 games, acceleration rate 74% (the same figure, rounded)\n"
+    );
+    let o = sos_evolve(&["games", "--population", "50", "--generations", "2000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o),
+        "population 50, 2 000 generations\n\
+         Swiss system: 6 rounds x 25 games = 150 games a generation, 300 000 games in all\n\
+         round robin:  1225 games a generation, 2 450 000 games in all\n\
+         saving: 88% fewer games (87.76% = 1 - 300 000 / 2 450 000)\n\
+         paper, Table 2: 300 000 games, acceleration rate 87% (the paper truncates where these figures round)\n"
+    );
+    let o = sos_evolve(&[
+        "games",
+        "--population",
+        "50",
+        "--generations",
+        "2000",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["swiss_rounds"], 6);
+    assert_eq!(v["swiss_per_generation"], 150);
+    assert_eq!(v["round_robin_per_generation"], 1225);
+    assert_eq!(v["swiss_total"], 300_000);
+    assert_eq!(v["round_robin_total"], 2_450_000);
+    assert!((v["saving"].as_f64().unwrap() - 43.0 / 49.0).abs() < 1e-12);
+    assert_eq!(v["saving_percent"], 87.8);
+    assert_eq!(v["paper_table_2"]["games"], 300_000);
+    assert_eq!(v["paper_table_2"]["acceleration_percent"], 87);
+    // A population outside the paper's table prints no paper line.
+    let o = sos_evolve(&["games", "--population", "8", "--generations", "3"]);
+    assert!(o.status.success());
+    assert!(
+        stdout(&o).contains("3 rounds x 4 games = 12 games a generation, 36 games in all"),
+        "{}",
+        stdout(&o)
+    );
+    assert!(!stdout(&o).contains("paper"));
+}
+
+/// Every subcommand has a help page, and each lists the options users are
+/// told about (README, the issue): the plot and Ray options included.
+#[test]
+fn help_is_complete_for_every_subcommand() {
+    let o = sos_evolve(&["--help"]);
+    assert!(o.status.success());
+    for sub in [
+        "train",
+        "tournament",
+        "play",
+        "games",
+        "experiment",
+        "accuracy",
+        "replay",
+        "plot",
+    ] {
+        assert!(stdout(&o).contains(sub), "--help lacks {sub}");
+    }
+    let expect: [(&str, &[&str]); 8] = [
+        (
+            "train",
+            &[
+                "--config",
+                "--population",
+                "--generations",
+                "--hidden",
+                "--ranking",
+                "--seed",
+                "--threads",
+                "--out",
+                "--hall-of-fame-interval",
+                "--checkpoint-interval",
+                "--resume",
+                "--force",
+                "--quiet",
+                "--plot",
+                "--executor",
+                "--address",
+                "--games-per-task",
+                "local",
+                "ray",
+                "swiss",
+                "round-robin",
+                "random-pairing",
+            ],
+        ),
+        ("tournament", &["RUN_DIR", "--json", "--seed", "--threads"]),
+        (
+            "play",
+            &[
+                "<A>",
+                "<B>",
+                "--seed",
+                "--match-config",
+                "--json",
+                "--replay",
+            ],
+        ),
+        ("games", &["--population", "--generations", "--json"]),
+        (
+            "experiment",
+            &[
+                "CONFIG",
+                "--out",
+                "--threads",
+                "--force",
+                "--redo-analysis",
+                "--quiet",
+                "--json",
+            ],
+        ),
+        (
+            "accuracy",
+            &[
+                "RUN_DIR",
+                "--generations",
+                "--trials",
+                "--threads",
+                "--json",
+            ],
+        ),
+        ("replay", &["FILE", "--html"]),
+        ("plot", &["RUN_DIR", "--out", "sos-soccer[plots]"]),
+    ];
+    for (sub, flags) in expect {
+        let o = sos_evolve(&[sub, "--help"]);
+        assert!(o.status.success(), "{sub} --help: {}", stderr(&o));
+        let help = stdout(&o);
+        for flag in flags {
+            assert!(help.contains(flag), "`{sub} --help` lacks {flag}:\n{help}");
+        }
+    }
+    // The hidden test option stays hidden.
+    assert!(!stdout(&sos_evolve(&["train", "--help"])).contains("--stop-after"));
+}
+
+#[test]
+fn bad_numbers_say_what_is_allowed() {
+    let out = tmp("bad-numbers");
+    let d = out.to_str().unwrap();
+    for (args, message) in [
+        (
+            vec!["train", "--generations", "-5", "--out", d],
+            "invalid value '-5' for '--generations <GENERATIONS>': expected an integer >= 1",
+        ),
+        (
+            vec!["train", "--generations", "0", "--out", d],
+            "invalid value '0' for '--generations <GENERATIONS>': expected an integer >= 1",
+        ),
+        (
+            vec!["train", "--generations", "2.5", "--out", d],
+            "expected an integer >= 1",
+        ),
+        (
+            vec!["train", "--population", "1", "--out", d],
+            "expected an integer in 2..=100000",
+        ),
+        (
+            vec!["train", "--hidden", "-1", "--out", d],
+            "expected an integer in 0..=64",
+        ),
+        (
+            vec!["train", "--threads", "2000", "--out", d],
+            "expected 0 (one per core) or an integer in 1..=1024",
+        ),
+        (
+            vec!["train", "--seed", "-3", "--out", d],
+            "expected an integer in 0..=18446744073709551615",
+        ),
+        (
+            vec!["train", "--games-per-task", "0", "--executor", "ray"],
+            "expected an integer >= 1",
+        ),
+        (
+            vec!["games", "--population", "20", "--generations", "-1"],
+            "expected an integer >= 1",
+        ),
+        (
+            vec!["accuracy", "x", "--trials", "0"],
+            "expected an integer >= 1",
+        ),
+        (
+            vec!["train", "--executor", "spark"],
+            "possible values: local, ray",
+        ),
+        (
+            vec!["train", "--address", "h:1", "--out", d],
+            "--address only applies to a Ray cluster: add --executor ray",
+        ),
+        (
+            vec!["train", "--address", "h:1", "--games-per-task", "4"],
+            "--address and --games-per-task only apply to a Ray cluster",
+        ),
+    ] {
+        let o = sos_evolve(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(message), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panic"), "{args:?}");
+    }
+    // A rejected command line starts nothing.
+    assert!(!out.exists());
+}
+
+/// What lives in the Python package is a clear error in the binary when it is
+/// missing, before anything is trained or written.
+#[test]
+fn ray_and_plots_need_the_python_package() {
+    let out = tmp("python-only");
+    let d = out.to_str().unwrap();
+    let o = sos_evolve(&["train", "--executor", "ray", "--out", d, "--quiet"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--executor ray needs the pip-installed sos-evolve"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+    // No such Python, and a Python without the package (`false` fails every import).
+    for (python, why) in [
+        ("/nonexistent/python3", "cannot run /nonexistent/python3"),
+        ("false", "false cannot import sos_soccer_env.media.plots"),
+    ] {
+        let env = [("SOS_EVOLVE_PYTHON", python)];
+        let o = sos_evolve_with(&["plot", d], &env);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(why), "{err}");
+        assert!(err.contains("pip install 'sos-soccer[plots]'"), "{err}");
+        let o = sos_evolve_with(&["train", "--plot", "--out", d, "--quiet"], &env);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stderr(&o).contains(why));
+        assert!(!out.exists(), "train --plot trained without a way to plot");
+    }
+}
