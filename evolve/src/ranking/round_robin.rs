@@ -139,15 +139,22 @@ mod tests {
 
     #[test]
     fn orders() {
-        // 0 beats 1, 1 beats 2, 2 draws 0: 0 has 3 points (1 win), 1 has 2 (1 win), 2 has 1.
         let g = pairs(3);
+        // (0,1): 0 wins; (0,2): 2 wins; (1,2): 1 wins -> a cycle, every one 1 win
+        // and 1 loss: generation order.
         let o = [Outcome::FirstWins, Outcome::SecondWins, Outcome::FirstWins];
-        // (0,1): 0 wins; (0,2): 2 wins; (1,2): 1 wins -> every one 1 win: index order.
         let r = records(3, &g, &o);
         assert!(r.iter().all(|x| x.wins == 1 && x.losses == 1));
         assert_eq!(order_by_wins(&r), vec![0, 1, 2]);
+        // (0,1): 0 wins; (0,2) and (1,2) draws: 0 has 3 points (1 win, 1 draw),
+        // 2 has 2 (2 draws), 1 has 1 (1 draw): 0, 2, 1 by points and by wins
+        // then draws alike.
         let o = [Outcome::FirstWins, Outcome::Draw, Outcome::Draw];
         let r = records(3, &g, &o);
+        assert_eq!(
+            r.iter().map(Record::points).collect::<Vec<_>>(),
+            vec![3, 1, 2]
+        );
         assert_eq!(order_by_points(&r), vec![0, 2, 1]);
         assert_eq!(order_by_wins(&r), vec![0, 2, 1]);
     }

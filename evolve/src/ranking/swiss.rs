@@ -564,15 +564,22 @@ mod tests {
         assert_eq!(p.bye, Some(1));
         assert_eq!(p.games, vec![(2, 0)]);
         s.record(&p, &[Outcome::Draw]).unwrap();
-        // 0: 2 pts (B = 1 + 3 = 4), 1: 3 (B 2), 2: 3 (B 2): 1 and 2 tie fully.
+        // Points 0: 1 + 1 = 2, 1: 1 + 2 (bye) = 3, 2: 2 (bye) + 1 = 3.
+        // Buchholz (byes add nothing) 0: 1's 3 + 2's 3 = 6, 1: 0's 2, 2: 0's 2;
+        // nobody beat anyone, so extended = Buchholz: 1 and 2 tie fully.
+        assert_eq!(
+            (0..3).map(|i| s.score_key(i)).collect::<Vec<_>>(),
+            vec![[2, 6, 6], [3, 2, 2], [3, 2, 2]]
+        );
         assert_eq!(s.standings(), vec![1, 2, 0]);
         assert!(s.is_finished());
     }
 
     #[test]
     fn greedy_failure_falls_back_to_a_valid_pairing() {
-        // 0,1,2,3 where the only score group 0-2 / 1-3 and 0-3 are taken:
-        // greedy (top half 0,1 vs bottom 2,3) finds 0 nobody; backtracking pairs 0-1, 2-3.
+        // Two drawn rounds (0-2, 1-3, then 0-3, 1-2) leave all four in one score
+        // group, standings 0, 1, 2, 3: greedy (top half 0, 1 against bottom half
+        // 2, 3) finds no new opponent for 0; backtracking pairs 0-1, 2-3.
         let mut s = Swiss::new(4);
         s.record(
             &Pairing {
