@@ -4,7 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::swiss::{Outcome, DRAW, WIN};
+use super::method::{play_round, RankedGeneration, RankingMethod, DRAW, WIN};
+use crate::evaluate::{EvalError, Executor, GameSpec, Outcome};
+use crate::genome::Genome;
+use crate::seeds;
 
 /// Games of a round robin among n: n(n-1)/2.
 pub fn games(n: usize) -> usize {
@@ -81,6 +84,45 @@ pub fn order_by_wins(records: &[Record]) -> Vec<usize> {
     order
 }
 
+/// The full round robin of a generation, ranked by points then wins: one
+/// executor call. Game k of [`pairs`] plays with the seed of round 0, game k.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RoundRobinRanking;
+
+impl RankingMethod for RoundRobinRanking {
+    fn games(&self, n: usize) -> usize {
+        games(n)
+    }
+
+    fn rank(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<RankedGeneration, EvalError> {
+        let n = population.len();
+        let pairs = pairs(n);
+        let specs: Vec<GameSpec> = pairs
+            .iter()
+            .enumerate()
+            .map(|(k, &(a, b))| {
+                GameSpec::new(a, b, seeds::game_seed(run_seed, generation, 0, k as u64))
+            })
+            .collect();
+        let (outcomes, played) = play_round(executor, population, specs)?;
+        let records = records(n, &pairs, &outcomes);
+        Ok(RankedGeneration {
+            order: order_by_points(&records),
+            games: played,
+            keys: records
+                .iter()
+                .map(|r| [r.points().into(), r.wins.into(), 0])
+                .collect(),
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,15 +139,22 @@ mod tests {
 
     #[test]
     fn orders() {
-        // 0 beats 1, 1 beats 2, 2 draws 0: 0 has 3 points (1 win), 1 has 2 (1 win), 2 has 1.
         let g = pairs(3);
+        // (0,1): 0 wins; (0,2): 2 wins; (1,2): 1 wins -> a cycle, every one 1 win
+        // and 1 loss: generation order.
         let o = [Outcome::FirstWins, Outcome::SecondWins, Outcome::FirstWins];
-        // (0,1): 0 wins; (0,2): 2 wins; (1,2): 1 wins -> every one 1 win: index order.
         let r = records(3, &g, &o);
         assert!(r.iter().all(|x| x.wins == 1 && x.losses == 1));
         assert_eq!(order_by_wins(&r), vec![0, 1, 2]);
+        // (0,1): 0 wins; (0,2) and (1,2) draws: 0 has 3 points (1 win, 1 draw),
+        // 2 has 2 (2 draws), 1 has 1 (1 draw): 0, 2, 1 by points and by wins
+        // then draws alike.
         let o = [Outcome::FirstWins, Outcome::Draw, Outcome::Draw];
         let r = records(3, &g, &o);
+        assert_eq!(
+            r.iter().map(Record::points).collect::<Vec<_>>(),
+            vec![3, 1, 2]
+        );
         assert_eq!(order_by_points(&r), vec![0, 2, 1]);
         assert_eq!(order_by_wins(&r), vec![0, 2, 1]);
     }
