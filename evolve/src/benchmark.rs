@@ -138,6 +138,22 @@ pub fn run(
     Ok(records)
 }
 
+/// One line for the progress display: win rate and goals per opponent.
+pub fn summary(records: &BTreeMap<String, Record>) -> String {
+    records
+        .iter()
+        .map(|(name, r)| {
+            format!(
+                "{name} {:.0}% {}:{}",
+                100.0 * r.win_rate,
+                r.goals_for,
+                r.goals_against
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

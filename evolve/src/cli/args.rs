@@ -28,7 +28,7 @@ pub enum Command {
     /// Evolve a team: rank every generation, breed the next, keep a hall of fame.
     ///
     /// Flags override the --config file; the defaults shown apply where neither sets a value.
-    Train(TrainArgs),
+    Train(Box<TrainArgs>),
     /// The paper's progress check: a full round robin among a run's hall-of-fame champions, ranked by wins.
     Tournament(TournamentArgs),
     /// One game between two genome files (A home, B away): score, fitness and guideline counts.
@@ -57,11 +57,35 @@ pub enum ExecutorKind {
     Ray,
 }
 
+/// A starting point for `train`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// The paper's method: a closed population, the noiseless game (the defaults).
+    Paper,
+    /// Opponents that teach: still, chase and two hall-of-fame champions, noise and 1 m jitter.
+    Ladder,
+}
+
 #[derive(Args, Debug)]
 pub struct TrainArgs {
-    /// A TOML config (keys as the flags, with `_`; tables [ga] and [match]); flags override it.
+    /// A TOML config (keys as the flags, with `_`; tables [ga], [match], [opponents] and [benchmark]); flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `ladder`, games against the bots still and chase and two hall-of-fame champions as well, in the noisy game with 1 m start jitter.
+    #[arg(long, value_enum)]
+    pub preset: Option<Preset>,
+    /// Opponents every candidate also plays each generation, comma-separated: bot names (still, random, chase, passing, positional), `hall-of-fame:K` (K past champions drawn each generation), genome files; `none` for the paper's closed population.
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub opponents: Option<Vec<String>>,
+    /// Games against each opponent per candidate and generation, sides alternating [default: 2].
+    #[arg(long, allow_negative_numbers = true, value_parser = int_in(1, 64))]
+    pub opponent_games: Option<u64>,
+    /// Weight of the Swiss place in the combined order, 0..=1 (1: Swiss alone) [default: 0.5].
+    #[arg(long, allow_negative_numbers = true, value_name = "W")]
+    pub swiss_weight: Option<f64>,
+    /// Benchmark the champion against the bot ladder every k generations (0: never) [default: 10].
+    #[arg(long, allow_negative_numbers = true, value_parser = any_u64())]
+    pub benchmark_interval: Option<u64>,
     /// Genomes per generation [default: 20].
     #[arg(long, allow_negative_numbers = true, value_parser = int_in(2, MAX_POPULATION as u64))]
     pub population: Option<u64>,
@@ -158,6 +182,12 @@ pub struct GamesArgs {
     /// Generations.
     #[arg(long, allow_negative_numbers = true, value_parser = at_least(1))]
     pub generations: u64,
+    /// Opponents outside the population each candidate plays every generation.
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = int_in(0, 192))]
+    pub opponents: u64,
+    /// Games against each of them per candidate and generation.
+    #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = int_in(1, 64))]
+    pub opponent_games: u64,
     /// Print as JSON.
     #[arg(long)]
     pub json: bool,

@@ -10,16 +10,27 @@ use crate::cost::{grouped, paper_row, GameCounts, PaperRow};
 pub(super) fn games(a: &GamesArgs) -> i32 {
     let c = GameCounts::new(a.population as usize, a.generations);
     let paper = paper_row(c.population, c.generations);
+    // Games against opponents outside the population: the same for either ranking.
+    let opponent_per_generation = a.population * a.opponents * a.opponent_games;
+    let opponent_total = opponent_per_generation * a.generations;
     if a.json {
         #[derive(Serialize)]
         struct Out {
             #[serde(flatten)]
             counts: GameCounts,
             saving_percent: f64,
+            opponent_games_per_generation: u64,
+            opponent_games_total: u64,
+            total_with_swiss: u64,
+            total_with_round_robin: u64,
             paper_table_2: Option<PaperRow>,
         }
         let out = Out {
             counts: c,
+            opponent_games_per_generation: opponent_per_generation,
+            opponent_games_total: opponent_total,
+            total_with_swiss: c.swiss_total + opponent_total,
+            total_with_round_robin: c.round_robin_total + opponent_total,
             saving_percent: (c.saving * 1000.0).round() / 10.0,
             paper_table_2: paper,
         };
@@ -53,6 +64,19 @@ pub(super) fn games(a: &GamesArgs) -> i32 {
         grouped(c.swiss_total),
         grouped(c.round_robin_total)
     );
+    if a.opponents > 0 {
+        outln!(
+            "opponents:    {} x {} opponents x {} games = {} games a generation, {} in all; with them, {} games (Swiss) against {} (round robin), {:.1}% fewer",
+            a.population,
+            a.opponents,
+            a.opponent_games,
+            opponent_per_generation,
+            grouped(opponent_total),
+            grouped(c.swiss_total + opponent_total),
+            grouped(c.round_robin_total + opponent_total),
+            100.0 * (1.0 - (c.swiss_total + opponent_total) as f64 / (c.round_robin_total + opponent_total).max(1) as f64)
+        );
+    }
     if let Some(p) = paper {
         let note = if (c.saving * 100.0).round() as u32 == p.acceleration_percent {
             "the same figure, rounded"

@@ -69,7 +69,7 @@ where
 
 fn dispatch(cli: Cli, hooks: &dyn CliHooks) -> Result<i32, Failure> {
     Ok(match cli.command {
-        Command::Train(a) => train::train(a, hooks)?,
+        Command::Train(a) => train::train(*a, hooks)?,
         Command::Tournament(a) => tournament::tournament(&a)?,
         Command::Play(a) => play::play(a)?,
         Command::Games(a) => games::games(&a),

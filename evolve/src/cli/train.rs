@@ -7,6 +7,7 @@ use std::sync::Once;
 
 use clap::CommandFactory;
 
+use super::args::Preset;
 use super::args::{Cli, ExecutorKind, TournamentArgs, TrainArgs};
 use super::failure::Failure;
 use super::hooks::{CliHooks, ExecutorChoice};
@@ -73,10 +74,50 @@ fn executor_choice(a: &TrainArgs) -> Result<ExecutorChoice, Failure> {
 
 /// The run config from `--config` and the flags that override it.
 fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
-    let mut config = match &a.config {
-        Some(p) => TrainConfig::from_toml_file(p).map_err(|e| e.to_string())?,
-        None => TrainConfig::default(),
+    let mut config = match (&a.config, a.preset) {
+        (Some(p), None) => TrainConfig::from_toml_file(p).map_err(|e| e.to_string())?,
+        (Some(_), Some(_)) => return Err(
+            "--preset and --config: put the preset's settings in the config file, or drop --config"
+                .into(),
+        ),
+        (None, Some(Preset::Ladder)) => TrainConfig::ladder(),
+        (None, _) => TrainConfig::default(),
     };
+    if let Some(list) = &a.opponents {
+        let o = &mut config.opponents;
+        o.bots.clear();
+        o.genomes.clear();
+        o.hall_of_fame = 0;
+        for item in list.iter().map(|s| s.trim()) {
+            if item == "none" {
+                continue;
+            }
+            if let Some(k) = item.strip_prefix("hall-of-fame:") {
+                o.hall_of_fame = k.parse().map_err(|_| {
+                    format!(
+                        "--opponents {item}: expected hall-of-fame:K with K an integer in 0..=64"
+                    )
+                })?;
+            } else if let Ok(bot) = sos_soccer::BotKind::from_name(item) {
+                o.bots.push(bot);
+            } else if item.ends_with(".json") || std::path::Path::new(item).exists() {
+                o.genomes.push(item.into());
+            } else {
+                return Err(format!(
+                    "--opponents {item}: expected a bot (still, random, chase, passing, positional), hall-of-fame:K, a genome file, or none"
+                ));
+            }
+        }
+    }
+    if let Some(v) = a.opponent_games {
+        config.opponents.games = v as usize;
+    }
+    if let Some(v) = a.swiss_weight {
+        config.opponents.swiss_weight = v;
+    }
+    if let Some(v) = a.benchmark_interval {
+        config.benchmark.every = v;
+    }
     if let Some(v) = a.population {
         config.population = v as usize;
     }
@@ -133,7 +174,12 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
                 || a.hidden.is_some()
                 || a.ranking.is_some()
                 || a.seed.is_some()
-                || a.config.is_some();
+                || a.config.is_some()
+                || a.preset.is_some()
+                || a.opponents.is_some()
+                || a.opponent_games.is_some()
+                || a.swiss_weight.is_some()
+                || a.benchmark_interval.is_some();
             let overrides = ResumeOverrides {
                 generations: a.generations,
                 threads: a.threads.map(|t| t as usize),

@@ -199,6 +199,13 @@ impl ExperimentConfig {
             checkpoint_interval: self.checkpoint_interval,
             ga: self.ga.clone(),
             game: self.game.clone(),
+            // The Swiss-claim study is about the paper's closed population, and
+            // its runs reproduce the published figures: no benchmark games.
+            opponents: Default::default(),
+            benchmark: crate::benchmark::BenchmarkConfig {
+                every: 0,
+                ..Default::default()
+            },
         }
     }
 

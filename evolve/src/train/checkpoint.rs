@@ -34,6 +34,9 @@ struct Checkpoint {
     games_total: u64,
     round_robin_games_total: u64,
     wall_s: f64,
+    /// Past champions the run's opponents are drawn from (only with `opponents.hall_of_fame`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    archive: Vec<serde_json::Value>,
 }
 
 /// What a run carries from one generation to the next (and a checkpoint saves).
@@ -45,6 +48,8 @@ pub(crate) struct RunState {
     pub(crate) round_robin_games_total: u64,
     /// Wall time of the run's earlier sessions.
     pub(crate) wall_before: f64,
+    /// Past champions for the hall-of-fame opponents.
+    pub(crate) archive: Vec<Genome>,
 }
 
 /// Writes the checkpoint of `state` (keeping the one it replaces as
@@ -64,6 +69,7 @@ pub(crate) fn write_checkpoint(
         games_total: state.games_total,
         round_robin_games_total: state.round_robin_games_total,
         wall_s,
+        archive: state.archive.iter().map(Genome::to_value).collect(),
     };
     let path = config.out_dir.join(CHECKPOINT_FILE);
     let text = serde_json::to_string(&cp).expect("a checkpoint always serializes");
@@ -88,6 +94,7 @@ pub(crate) struct Loaded {
     checkpoint: Checkpoint,
     population: Vec<Genome>,
     champion: Genome,
+    archive: Vec<Genome>,
 }
 
 /// Reads a run's checkpoint, or the previous one when it is missing or damaged.
@@ -109,7 +116,7 @@ impl Loaded {
     fn new(
         path: PathBuf,
         fallback: Option<TrainError>,
-        (checkpoint, population, champion): (Checkpoint, Vec<Genome>, Genome),
+        (checkpoint, population, champion, archive): (Checkpoint, Vec<Genome>, Genome, Vec<Genome>),
     ) -> Self {
         Self {
             path,
@@ -117,6 +124,7 @@ impl Loaded {
             checkpoint,
             population,
             champion,
+            archive,
         }
     }
 
@@ -135,6 +143,7 @@ impl Loaded {
             games_total: cp.games_total,
             round_robin_games_total: cp.round_robin_games_total,
             wall_before: cp.wall_s,
+            archive: self.archive,
         };
         (cp.config, state)
     }
@@ -147,7 +156,9 @@ pub fn checkpoint_generation(dir: &Path) -> Result<(PathBuf, u64), TrainError> {
 }
 
 /// Reads one checkpoint file: its config, the population to rank next and the counters.
-fn load_checkpoint_file(path: &Path) -> Result<(Checkpoint, Vec<Genome>, Genome), TrainError> {
+fn load_checkpoint_file(
+    path: &Path,
+) -> Result<(Checkpoint, Vec<Genome>, Genome, Vec<Genome>), TrainError> {
     let path = path.to_path_buf();
     let text = std::fs::read_to_string(&path).map_err(|e| TrainError::Checkpoint {
         path: path.clone(),
@@ -186,6 +197,7 @@ fn load_checkpoint_file(path: &Path) -> Result<(Checkpoint, Vec<Genome>, Genome)
             games_total: 0,
             round_robin_games_total: 0,
             wall_s: 0.0,
+            archive: vec![],
         })
         .expect("a checkpoint always serializes");
         let ok = |v: &serde_json::Value| serde_json::from_value::<Checkpoint>(v.clone()).is_ok();
@@ -229,7 +241,14 @@ fn load_checkpoint_file(path: &Path) -> Result<(Checkpoint, Vec<Genome>, Genome)
         });
     }
     let champion = Genome::from_value(cp.champion.clone(), &inside("champion".into()))?;
-    Ok((cp, population, champion))
+    let mut archive = Vec::with_capacity(cp.archive.len());
+    for (i, g) in cp.archive.iter().enumerate() {
+        archive.push(Genome::from_value(
+            g.clone(),
+            &inside(format!("archive[{i}]")),
+        )?);
+    }
+    Ok((cp, population, champion, archive))
 }
 
 /// Puts the previous checkpoint back in place of a missing or damaged

@@ -6,8 +6,10 @@ use serde::{Deserialize, Serialize};
 use sos_soccer::MatchConfig;
 
 use super::error::TrainError;
+use crate::benchmark::BenchmarkConfig;
 use crate::ga::GaConfig;
 use crate::network::{Shape, DEFAULT_HIDDEN, MAX_HIDDEN};
+use crate::opponents::OpponentsConfig;
 use crate::ranking::Ranking;
 
 /// Largest population accepted (a round robin of it is ~5 million games a generation).
@@ -38,6 +40,10 @@ pub struct TrainConfig {
     /// The simulator config of every game (raw units: `normalize` must stay false).
     #[serde(rename = "match")]
     pub game: MatchConfig,
+    /// Opponents outside the population (empty: the paper's closed population).
+    pub opponents: OpponentsConfig,
+    /// The champion against fixed opponents every k generations (not selection).
+    pub benchmark: BenchmarkConfig,
 }
 
 impl Default for TrainConfig {
@@ -54,6 +60,36 @@ impl Default for TrainConfig {
             checkpoint_interval: 10,
             ga: GaConfig::default(),
             game: MatchConfig::default(),
+            opponents: OpponentsConfig::default(),
+            benchmark: BenchmarkConfig::default(),
+        }
+    }
+}
+
+impl TrainConfig {
+    /// The `ladder` preset: the paper's GA and Swiss ranking, plus games
+    /// against the bots `still` (something to score against) and `chase`
+    /// (the team that mobs the ball) and two past champions each generation,
+    /// ordered a quarter by the Swiss place and three quarters by the
+    /// opponent score (see [`crate::opponents`]); in the noisy game with 1 m
+    /// start jitter, so that the champion is robust.
+    pub fn ladder() -> Self {
+        use sos_soccer::BotKind;
+        Self {
+            generations: 1000,
+            opponents: OpponentsConfig {
+                bots: vec![BotKind::Still, BotKind::Chase],
+                hall_of_fame: 2,
+                games: 2,
+                swiss_weight: 0.25,
+                ..Default::default()
+            },
+            game: MatchConfig {
+                noise: true,
+                start_jitter: 1.0,
+                ..Default::default()
+            },
+            ..Self::default()
         }
     }
 }
@@ -109,6 +145,13 @@ impl TrainConfig {
         }
         if self.threads > 1024 {
             return Err(bad("threads", self.threads, "0 (one per core) or 1..=1024"));
+        }
+        if let Some((option, value, allowed)) = self
+            .opponents
+            .problem()
+            .or_else(|| self.benchmark.problem())
+        {
+            return Err(bad(option, value, allowed));
         }
         self.ga.validate()?;
         self.game.validate()?;

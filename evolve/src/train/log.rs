@@ -90,4 +90,13 @@ pub struct LogLine {
     pub champion: ChampionStats,
     /// Mean pairwise L1 distance per gene of the ranked population.
     pub diversity: f64,
+    /// Of `games`, those against opponents outside the population.
+    #[serde(default)]
+    pub opponent_games: u64,
+    /// The opponents of this generation (bots, drawn hall-of-fame entries, files).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub opponents: Vec<String>,
+    /// The champion against the fixed benchmark, on the generations it is due.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub benchmark: Option<std::collections::BTreeMap<String, crate::benchmark::Record>>,
 }

@@ -53,7 +53,7 @@ impl Reporter {
         }
     }
 
-    pub(crate) fn report(&self, line: &LogLine, generations: u64) {
+    pub(crate) fn report(&self, line: &LogLine, generations: u64, benchmark: &str) {
         let c = &line.champion;
         let n = c.games.max(1) as f64;
         let summary = format!(
@@ -68,6 +68,11 @@ impl Reporter {
             c.counts.goals as f64 / n,
             line.diversity
         );
+        let summary = if benchmark.is_empty() {
+            summary
+        } else {
+            format!("{summary}; benchmark {benchmark}")
+        };
         match self {
             Reporter::Quiet => {}
             Reporter::Lines => err_line(format_args!(

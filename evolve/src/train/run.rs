@@ -20,6 +20,7 @@ use super::run_dir::{
 use crate::evaluate::{EvalError, Executor, LocalExecutor};
 use crate::files::{atomic_write, remove_stale_temps};
 use crate::genome::{Genome, Provenance};
+use crate::opponents::GenerationOpponents;
 use crate::ranking::{round_robin, RankingMethod};
 use crate::seeds::{self, stream};
 
@@ -106,6 +107,16 @@ fn check_resume(was: &TrainConfig, now: &TrainConfig) -> Result<(), TrainError> 
         "match",
         format!("{:?}", was.game),
         format!("{:?}", now.game),
+    )?;
+    same(
+        "opponents",
+        format!("{:?}", was.opponents),
+        format!("{:?}", now.opponents),
+    )?;
+    same(
+        "benchmark",
+        format!("{:?}", was.benchmark),
+        format!("{:?}", now.benchmark),
     )?;
     Ok(())
 }
@@ -228,6 +239,7 @@ pub fn train_with(
         games_total: 0,
         round_robin_games_total: 0,
         wall_before: 0.0,
+        archive: vec![],
     };
     run(config, state, options, executor)
 }
@@ -253,6 +265,11 @@ fn run(
         Some(make) => make(&config)?,
         None => Box::new(LocalExecutor::new(config.game.clone(), config.threads)?),
     };
+    let fixed_opponents = load_opponent_genomes(&config)?;
+    // The benchmark is not selection: it plays here, on its own (noisy) match.
+    let bench_executor =
+        LocalExecutor::new(config.benchmark.match_config(&config.game), config.threads)?;
+    let mut latest_benchmark = String::new();
     let log_path = dir.join(LOG_FILE);
     let mut log = std::fs::OpenOptions::new()
         .create(true)
@@ -269,12 +286,35 @@ fn run(
     while state.next_generation < config.generations {
         let g = state.next_generation;
         let t = Instant::now();
-        let ranked = config
+        let mut ranked = config
             .ranking
             .rank(&*executor, &state.population, config.seed, g)?;
+        let opponents = GenerationOpponents::draw(
+            &config.opponents,
+            &state.archive,
+            &fixed_opponents,
+            config.seed,
+            g,
+        );
+        let mut opponent_games = 0;
+        if !opponents.is_empty() {
+            let n = state.population.len();
+            let specs = opponents.games(n, config.opponents.games, config.seed, g);
+            let mut teams = state.population.clone();
+            teams.extend(opponents.genomes.iter().cloned());
+            let results = executor.play_games(&teams, &opponents.bots, &specs)?;
+            opponent_games = specs.len() as u64;
+            let played: Vec<_> = specs.into_iter().zip(results).collect();
+            let scores = crate::opponents::scores(n, &played, config.game.fitness.goal_weight);
+            ranked.order =
+                crate::opponents::combine(&ranked.order, &scores, config.opponents.swiss_weight);
+            ranked.games.extend(played);
+        }
         let games = ranked.games.len() as u64;
         state.games_total += games;
-        state.round_robin_games_total += round_robin::games(config.population) as u64;
+        // A round robin with the same opponents would play the same opponent games.
+        state.round_robin_games_total +=
+            round_robin::games(config.population) as u64 + opponent_games;
         let mut champion = state.population[ranked.order[0]].clone();
         champion.provenance = Provenance {
             run_seed: Some(config.seed),
@@ -292,7 +332,21 @@ fn run(
             generation_s: t.elapsed().as_secs_f64(),
             champion: champion_stats(&ranked),
             diversity: diversity(&state.population),
+            opponent_games,
+            opponents: opponents.names,
+            benchmark: if config.benchmark.due(g, config.generations) {
+                Some(crate::benchmark::run(
+                    &config.benchmark,
+                    &bench_executor,
+                    &champion,
+                )?)
+            } else {
+                None
+            },
         };
+        if let Some(b) = &line.benchmark {
+            latest_benchmark = crate::benchmark::summary(b);
+        }
         {
             use std::io::Write;
             let text = serde_json::to_string(&line).expect("a log line always serializes");
@@ -300,6 +354,9 @@ fn run(
         }
         if g.is_multiple_of(config.hall_of_fame_interval) {
             champion.save(&hof.join(hall_of_fame_file(g)))?;
+            if config.opponents.hall_of_fame > 0 {
+                state.archive.push(champion.clone());
+            }
         }
         // Breed the next generation from the ranked one.
         let mut rng = ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::GA, g]));
@@ -308,7 +365,7 @@ fn run(
         state.population = config.ga.next_generation(&ranked_refs, &mut rng);
         state.champion = champion;
         state.next_generation = g + 1;
-        reporter.report(&line, config.generations);
+        reporter.report(&line, config.generations, &latest_benchmark);
 
         let done = state.next_generation;
         let interrupted = options.stop.is_some_and(|s| s.load(Ordering::SeqCst));
@@ -340,6 +397,31 @@ fn run(
         games_total: state.games_total,
         wall_s: wall(&start, state.wall_before),
     })
+}
+
+/// The genome files of `opponents.genomes`, read at every start of the run
+/// (a resumed run needs them unchanged); each must have the run's shape.
+fn load_opponent_genomes(config: &TrainConfig) -> Result<Vec<Genome>, TrainError> {
+    let shape = config.shape();
+    config
+        .opponents
+        .genomes
+        .iter()
+        .map(|path| {
+            let g = Genome::load(path)?;
+            if g.shape != shape {
+                return Err(TrainError::Option {
+                    option: "opponents.genomes".into(),
+                    value: path.display().to_string(),
+                    allowed: format!(
+                        "genomes of the run's shape ({shape}); this one is {}",
+                        g.shape
+                    ),
+                });
+            }
+            Ok(g)
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -467,6 +549,73 @@ mod tests {
             for d in [&full.out_dir, &part.out_dir, &longer.out_dir] {
                 std::fs::remove_dir_all(d).unwrap();
             }
+        }
+    }
+
+    #[test]
+    fn opponent_games_are_deterministic_and_survive_resume() {
+        let mut full = small("opp-full", 2);
+        full.opponents = crate::opponents::OpponentsConfig {
+            bots: vec![sos_soccer::BotKind::Chase, sos_soccer::BotKind::Still],
+            hall_of_fame: 1,
+            games: 2,
+            swiss_weight: 0.25,
+            ..Default::default()
+        };
+        full.benchmark.every = 2;
+        full.benchmark.seeds = 2;
+        let whole = train(full.clone(), RunOptions::default()).unwrap();
+        let mut one = full.clone();
+        one.threads = 1;
+        one.out_dir = tmp("opp-one");
+        let single = train(one.clone(), RunOptions::default()).unwrap();
+        assert_eq!(bits(&single.champion), bits(&whole.champion));
+        // Swiss games plus 7 candidates x (2 bots + the hall of fame once it holds a champion) x 2.
+        let swiss = swiss::games(7) as u64;
+        assert_eq!(whole.games_total, 6 * swiss + 7 * 2 * 2 + 5 * 7 * 3 * 2);
+        let mut part = full.clone();
+        part.out_dir = tmp("opp-part");
+        let first = train(
+            part.clone(),
+            RunOptions {
+                stop_after: Some(3),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!(first.stopped);
+        let second = resume(
+            &part.out_dir,
+            &ResumeOverrides::default(),
+            None,
+            RunOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(bits(&second.champion), bits(&whole.champion));
+        let strip = |p: &Path| -> Vec<serde_json::Value> {
+            std::fs::read_to_string(p)
+                .unwrap()
+                .lines()
+                .map(|l| {
+                    let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+                    v["wall_s"] = 0.into();
+                    v["generation_s"] = 0.into();
+                    v
+                })
+                .collect()
+        };
+        let lines = strip(&second.log_path());
+        assert_eq!(lines, strip(&whole.log_path()));
+        // The log names the opponents and holds the benchmark every 2 generations.
+        assert_eq!(lines[0]["opponents"], serde_json::json!(["chase", "still"]));
+        assert_eq!(lines[1]["opponents"][0], "hall-of-fame:0");
+        let benchmarked: Vec<usize> = (0..6)
+            .filter(|&g| lines[g].get("benchmark").is_some())
+            .collect();
+        assert_eq!(benchmarked, vec![1, 3, 5]);
+        assert_eq!(lines[1]["benchmark"]["chase"]["games"], 4);
+        for d in [&full.out_dir, &one.out_dir, &part.out_dir] {
+            std::fs::remove_dir_all(d).unwrap();
         }
     }
 
