@@ -182,7 +182,7 @@ impl RewardMode {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MatchConfig {
-    /// Players in each team, 1..=30.
+    /// Players in each team, 1..=30. Every numeric option's range is in [`OPTION_RANGES`].
     pub players_per_team: usize,
     /// Cycles in a game (300 cycles of 200 ms = 60 s).
     pub max_cycles: u32,
@@ -239,50 +239,265 @@ impl ConfigError {
     }
 }
 
-fn positive(option: &str, value: f32) -> Result<(), ConfigError> {
-    if value.is_finite() && value > 0.0 {
+/// Longest game in cycles (100 000 cycles of 200 ms are 5.6 hours). The bound
+/// keeps every guideline count inside a u32 and bounds the size of a replay.
+pub const MAX_CYCLES: u32 = 100_000;
+
+/// How an option is stored, which decides how its range is checked.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OptionKind {
+    /// A whole number (usize or u32).
+    Integer,
+    /// An f32: the bounds are compared in f32 (they are all exactly representable).
+    F32,
+    /// An f64.
+    F64,
+}
+
+/// The accepted range of one numeric option: what [`MatchConfig::validate`]
+/// enforces, what the README's config table documents and what the property
+/// tests sample. Inside these ranges no game can panic or produce a
+/// non-finite observation, reward or fitness (`tests/config_limits.rs`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OptionRange {
+    /// Dotted name, as in JSON and in errors: `physics.dash_power_rate`.
+    pub option: &'static str,
+    pub kind: OptionKind,
+    pub min: f64,
+    /// The minimum itself is not allowed (`> min` instead of `>= min`).
+    pub min_exclusive: bool,
+    pub max: f64,
+    /// Unit of the value, empty for plain numbers.
+    pub unit: &'static str,
+}
+
+const fn int(option: &'static str, min: f64, max: f64, unit: &'static str) -> OptionRange {
+    OptionRange {
+        option,
+        kind: OptionKind::Integer,
+        min,
+        min_exclusive: false,
+        max,
+        unit,
+    }
+}
+
+/// An f32 in [min, max], or in (min, max] when `open`.
+const fn real(
+    option: &'static str,
+    min: f64,
+    open: bool,
+    max: f64,
+    unit: &'static str,
+) -> OptionRange {
+    OptionRange {
+        option,
+        kind: OptionKind::F32,
+        min,
+        min_exclusive: open,
+        max,
+        unit,
+    }
+}
+
+const fn weight(option: &'static str, min: f64, max: f64) -> OptionRange {
+    OptionRange {
+        option,
+        kind: OptionKind::F64,
+        min,
+        min_exclusive: false,
+        max,
+        unit: "points",
+    }
+}
+
+const U32_MAX: f64 = u32::MAX as f64;
+
+/// Every numeric option and its range. The bounds are generous (10 to 1000
+/// times the rcssserver defaults) but finite, so positions, speeds and their
+/// squares stay far inside f32, and the largest fitness gain of one cycle
+/// divided by the smallest goal weight (the reward) stays below about 1e22.
+/// `field.goal_half_width` must also be at most half of `field.width`.
+pub const OPTION_RANGES: [OptionRange; 36] = [
+    int(
+        "players_per_team",
+        1.0,
+        MAX_PLAYERS_PER_TEAM as f64,
+        "players",
+    ),
+    int("max_cycles", 1.0, MAX_CYCLES as f64, "cycles"),
+    int("cycle_ms", 1.0, 60_000.0, "ms"),
+    real("start_jitter", 0.0, false, 1_000.0, "m"),
+    real("max_distance", 0.0, true, 10_000.0, "m"),
+    real("field.length", 1.0, false, 1_000.0, "m"),
+    real("field.width", 1.0, false, 1_000.0, "m"),
+    real("field.goal_half_width", 0.0, true, 500.0, "m"),
+    real("field.player_margin", 0.0, false, 1_000.0, "m"),
+    real("physics.player_size", 0.0, true, 10.0, "m"),
+    real("physics.ball_size", 0.0, true, 10.0, "m"),
+    real("physics.player_decay", 0.0, false, 1.0, "per cycle"),
+    real("physics.ball_decay", 0.0, false, 1.0, "per cycle"),
+    real("physics.player_speed_max", 0.0, true, 100.0, "m/cycle"),
+    real("physics.player_accel_max", 0.0, true, 100.0, "m/cycle^2"),
+    real(
+        "physics.dash_power_rate",
+        0.0,
+        true,
+        10.0,
+        "m/cycle^2 per power",
+    ),
+    real("physics.inertia_moment", 0.0, false, 1_000.0, ""),
+    real(
+        "physics.kick_power_rate",
+        0.0,
+        true,
+        10.0,
+        "m/cycle^2 per power",
+    ),
+    real("physics.kickable_margin", 0.0, true, 10.0, "m"),
+    real("physics.ball_accel_max", 0.0, true, 100.0, "m/cycle^2"),
+    real("physics.ball_speed_max", 0.0, true, 100.0, "m/cycle"),
+    real("physics.max_power", 0.0, true, 1_000.0, "power"),
+    real("physics.max_moment", 0.0, true, 180.0, "degrees"),
+    real("physics.player_rand", 0.0, false, 1.0, ""),
+    real("physics.ball_rand", 0.0, false, 1.0, ""),
+    weight("fitness.coverage_weight", 0.0, 1e12),
+    weight("fitness.near_ball_weight", 0.0, 1e12),
+    weight("fitness.kick_weight", 0.0, 1e12),
+    weight("fitness.ball_towards_goal_weight", 0.0, 1e12),
+    weight("fitness.goal_weight", 1e-6, 1e12),
+    int("fitness.coverage_every", 1.0, U32_MAX, "cycles"),
+    int("fitness.near_ball_every", 1.0, U32_MAX, "cycles"),
+    int("fitness.ball_towards_goal_every", 1.0, U32_MAX, "cycles"),
+    int("fitness.coverage_grid", 1.0, 64.0, "cells per side"),
+    int("fitness.kick_cap", 0.0, U32_MAX, "kicks"),
+    OptionRange {
+        option: "fitness.out_kick_value",
+        kind: OptionKind::F64,
+        min: 0.0,
+        min_exclusive: false,
+        max: 1.0,
+        unit: "",
+    },
+];
+
+/// A bound as a person writes it: 100000, 0.5, 1e12, 1e-6.
+pub fn format_number(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e6).contains(&a) || !v.is_finite() {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+impl OptionRange {
+    /// The range of `option` (a dotted name), if it is a numeric option.
+    pub fn of(option: &str) -> Option<&'static OptionRange> {
+        OPTION_RANGES.iter().find(|r| r.option == option)
+    }
+
+    /// The allowed values in words, as errors and the README give them.
+    pub fn describe(&self) -> String {
+        let unit = if self.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", self.unit)
+        };
+        match self.kind {
+            OptionKind::Integer => format!(
+                "an integer in {}..={}{unit}",
+                format_number(self.min),
+                // u32::MAX written out: 4294967295 is what a user types.
+                if self.max == U32_MAX {
+                    u32::MAX.to_string()
+                } else {
+                    format_number(self.max)
+                }
+            ),
+            _ => format!(
+                "a number in {}{}, {}]{unit}",
+                if self.min_exclusive { "(" } else { "[" },
+                format_number(self.min),
+                format_number(self.max)
+            ),
+        }
+    }
+
+    /// Whether `value` lies in the range. NaN never does.
+    pub fn contains(&self, value: f64) -> bool {
+        let (v, lo, hi) = match self.kind {
+            // Compared in f32 so that an f32 field can hold its bounds exactly.
+            OptionKind::F32 => (
+                value as f32 as f64,
+                self.min as f32 as f64,
+                self.max as f32 as f64,
+            ),
+            _ => (value, self.min, self.max),
+        };
+        let above = if self.min_exclusive { v > lo } else { v >= lo };
+        above && v <= hi
+    }
+}
+
+fn range_of(option: &str) -> &'static OptionRange {
+    OptionRange::of(option)
+        .unwrap_or_else(|| panic!("option {option} has no entry in OPTION_RANGES"))
+}
+
+/// The first numeric option of a parsed JSON config that is out of its range.
+fn range_error_in(v: &serde_json::Value) -> Option<ConfigError> {
+    OPTION_RANGES.iter().find_map(|r| {
+        let n = v.pointer(&format!("/{}", r.option.replace('.', "/")))?;
+        let x = n.as_f64()?;
+        (!r.contains(x)).then(|| ConfigError::new(r.option, format_number(x), &r.describe()))
+    })
+}
+
+/// Checks an f64 `value` against the range of `option` in [`OPTION_RANGES`].
+fn check(option: &str, value: f64) -> Result<(), ConfigError> {
+    let range = range_of(option);
+    if range.contains(value) {
         Ok(())
     } else {
         Err(ConfigError::new(
             option,
-            value.to_string(),
-            "a finite number > 0",
+            format_number(value),
+            &range.describe(),
         ))
     }
 }
 
-fn non_negative(option: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() && value >= 0.0 {
+/// Checks an f32 `value`; the error shows it as the f32 it is (3e38, not 3.0000000054977558e38).
+fn check_f32(option: &str, value: f32) -> Result<(), ConfigError> {
+    let range = range_of(option);
+    if range.contains(value as f64) {
         Ok(())
     } else {
-        Err(ConfigError::new(
-            option,
-            value.to_string(),
-            "a finite number >= 0",
-        ))
+        Err(ConfigError::new(option, show_f32(value), &range.describe()))
     }
 }
 
-fn unit_interval(option: &str, value: f32) -> Result<(), ConfigError> {
-    if (0.0..=1.0).contains(&value) {
-        Ok(())
+/// An f32 in its shortest form, in the style of [`format_number`].
+fn show_f32(v: f32) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-3..1e6).contains(&a) || !v.is_finite() {
+        format!("{v:e}")
     } else {
-        Err(ConfigError::new(
-            option,
-            value.to_string(),
-            "a number in [0, 1]",
-        ))
+        format!("{v}")
     }
 }
 
-fn at_least_one(option: &str, value: u32) -> Result<(), ConfigError> {
-    if value >= 1 {
+/// Checks a whole-number `value`; the error shows it in full.
+fn check_int(option: &str, value: u64) -> Result<(), ConfigError> {
+    let range = range_of(option);
+    if range.contains(value as f64) {
         Ok(())
     } else {
         Err(ConfigError::new(
             option,
             value.to_string(),
-            "an integer >= 1",
+            &range.describe(),
         ))
     }
 }
@@ -290,12 +505,24 @@ fn at_least_one(option: &str, value: u32) -> Result<(), ConfigError> {
 impl MatchConfig {
     /// Parses a JSON config; missing keys take their defaults, unknown keys are an error.
     pub fn from_json(text: &str) -> Result<Self, ConfigError> {
+        let not_config =
+            |what: String| ConfigError::new("config", what, "a JSON object of MatchConfig fields");
+        // serde reads a struct from a JSON array too (`[5]` would set players_per_team).
+        if !text.trim_start().starts_with('{') {
+            let what = match serde_json::from_str::<serde_json::Value>(text) {
+                Ok(serde_json::Value::Array(_)) => "a JSON array".to_string(),
+                Ok(other) => format!("the JSON value {other:.40}"),
+                Err(e) => e.to_string(),
+            };
+            return Err(not_config(what));
+        }
         let config: Self = serde_json::from_str(text).map_err(|e| {
-            ConfigError::new(
-                "config",
-                e.to_string(),
-                "a JSON object of MatchConfig fields",
-            )
+            // A number too large for its f32 field fails in the parser, which names
+            // no field: look for the option out of range.
+            serde_json::from_str::<serde_json::Value>(text)
+                .ok()
+                .and_then(|v| range_error_in(&v))
+                .unwrap_or_else(|| not_config(e.to_string()))
         })?;
         config.validate()?;
         Ok(config)
@@ -305,50 +532,55 @@ impl MatchConfig {
         serde_json::to_string(self).expect("a MatchConfig always serializes")
     }
 
-    /// Checks every value against its allowed range.
+    /// Checks every value against its range in [`OPTION_RANGES`] (and the
+    /// goal mouth against the field width). The error names the first option
+    /// out of range, its value and the allowed range.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(1..=MAX_PLAYERS_PER_TEAM).contains(&self.players_per_team) {
-            return Err(ConfigError::new(
-                "players_per_team",
-                self.players_per_team.to_string(),
-                "an integer in 1..=30",
-            ));
-        }
-        at_least_one("max_cycles", self.max_cycles)?;
-        at_least_one("cycle_ms", self.cycle_ms)?;
+        check_int("players_per_team", self.players_per_team as u64)?;
+        check_int("max_cycles", self.max_cycles as u64)?;
+        check_int("cycle_ms", self.cycle_ms as u64)?;
+        check_f32("start_jitter", self.start_jitter)?;
+        check_f32("max_distance", self.max_distance)?;
         let f = &self.field;
-        positive("field.length", f.length)?;
-        positive("field.width", f.width)?;
-        positive("field.goal_half_width", f.goal_half_width)?;
+        for (name, value) in [
+            ("field.length", f.length),
+            ("field.width", f.width),
+            ("field.goal_half_width", f.goal_half_width),
+            ("field.player_margin", f.player_margin),
+        ] {
+            check_f32(name, value)?;
+        }
         if f.goal_half_width > f.half_width() {
             return Err(ConfigError::new(
                 "field.goal_half_width",
-                f.goal_half_width.to_string(),
-                "at most half the field width",
+                show_f32(f.goal_half_width),
+                &format!(
+                    "at most half the field width ({})",
+                    show_f32(f.half_width())
+                ),
             ));
         }
-        non_negative("field.player_margin", f.player_margin as f64)?;
         let p = &self.physics;
         for (name, value) in [
             ("physics.player_size", p.player_size),
             ("physics.ball_size", p.ball_size),
+            ("physics.player_decay", p.player_decay),
+            ("physics.ball_decay", p.ball_decay),
             ("physics.player_speed_max", p.player_speed_max),
             ("physics.player_accel_max", p.player_accel_max),
             ("physics.dash_power_rate", p.dash_power_rate),
+            ("physics.inertia_moment", p.inertia_moment),
             ("physics.kick_power_rate", p.kick_power_rate),
             ("physics.kickable_margin", p.kickable_margin),
             ("physics.ball_accel_max", p.ball_accel_max),
             ("physics.ball_speed_max", p.ball_speed_max),
             ("physics.max_power", p.max_power),
             ("physics.max_moment", p.max_moment),
+            ("physics.player_rand", p.player_rand),
+            ("physics.ball_rand", p.ball_rand),
         ] {
-            positive(name, value)?;
+            check_f32(name, value)?;
         }
-        unit_interval("physics.player_decay", p.player_decay)?;
-        unit_interval("physics.ball_decay", p.ball_decay)?;
-        non_negative("physics.inertia_moment", p.inertia_moment as f64)?;
-        unit_interval("physics.player_rand", p.player_rand)?;
-        unit_interval("physics.ball_rand", p.ball_rand)?;
         let w = &self.fitness;
         for (name, value) in [
             ("fitness.coverage_weight", w.coverage_weight),
@@ -358,41 +590,20 @@ impl MatchConfig {
                 "fitness.ball_towards_goal_weight",
                 w.ball_towards_goal_weight,
             ),
+            ("fitness.goal_weight", w.goal_weight),
+            ("fitness.out_kick_value", w.out_kick_value),
         ] {
-            non_negative(name, value)?;
+            check(name, value)?;
         }
-        if !(w.goal_weight.is_finite() && w.goal_weight > 0.0) {
-            return Err(ConfigError::new(
-                "fitness.goal_weight",
-                w.goal_weight.to_string(),
-                "a finite number > 0 (rewards are scaled by it)",
-            ));
+        for (name, value) in [
+            ("fitness.coverage_every", w.coverage_every),
+            ("fitness.near_ball_every", w.near_ball_every),
+            ("fitness.ball_towards_goal_every", w.ball_towards_goal_every),
+            ("fitness.coverage_grid", w.coverage_grid),
+            ("fitness.kick_cap", w.kick_cap),
+        ] {
+            check_int(name, value as u64)?;
         }
-        at_least_one("fitness.coverage_every", w.coverage_every)?;
-        at_least_one("fitness.near_ball_every", w.near_ball_every)?;
-        at_least_one("fitness.ball_towards_goal_every", w.ball_towards_goal_every)?;
-        if !(1..=64).contains(&w.coverage_grid) {
-            return Err(ConfigError::new(
-                "fitness.coverage_grid",
-                w.coverage_grid.to_string(),
-                "an integer in 1..=64",
-            ));
-        }
-        if !(0.0..=1.0).contains(&w.out_kick_value) {
-            return Err(ConfigError::new(
-                "fitness.out_kick_value",
-                w.out_kick_value.to_string(),
-                "a number in [0, 1]",
-            ));
-        }
-        if !(self.start_jitter.is_finite() && self.start_jitter >= 0.0) {
-            return Err(ConfigError::new(
-                "start_jitter",
-                self.start_jitter.to_string(),
-                "a finite number of metres >= 0",
-            ));
-        }
-        positive("max_distance", self.max_distance)?;
         Ok(())
     }
 
@@ -455,5 +666,157 @@ mod tests {
         assert_eq!(c.players_per_team, 3);
         assert_eq!(c.reward_mode, RewardMode::ZeroSum);
         assert_eq!(MatchConfig::from_json(&c.to_json()).unwrap(), c);
+    }
+
+    /// The JSON config with one dotted option set to `value`.
+    fn with(option: &str, value: serde_json::Value) -> String {
+        let mut v = serde_json::to_value(MatchConfig::default()).unwrap();
+        *v.pointer_mut(&format!("/{}", option.replace('.', "/")))
+            .unwrap_or_else(|| panic!("{option} is not a config field")) = value;
+        v.to_string()
+    }
+
+    #[test]
+    fn every_numeric_option_has_a_range() {
+        // Walk the default config's JSON: each number is an option with a range, and back.
+        fn leaves(prefix: &str, v: &serde_json::Value, out: &mut Vec<String>) {
+            for (k, x) in v.as_object().unwrap() {
+                let name = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                match x {
+                    serde_json::Value::Object(_) => leaves(&name, x, out),
+                    serde_json::Value::Number(_) => out.push(name),
+                    _ => {}
+                }
+            }
+        }
+        let mut numeric = Vec::new();
+        leaves(
+            "",
+            &serde_json::to_value(MatchConfig::default()).unwrap(),
+            &mut numeric,
+        );
+        numeric.sort();
+        let mut ranged: Vec<String> = OPTION_RANGES.iter().map(|r| r.option.to_string()).collect();
+        ranged.sort();
+        assert_eq!(numeric, ranged);
+        // The defaults lie inside their ranges.
+        MatchConfig::default().validate().unwrap();
+    }
+
+    #[test]
+    fn the_attack_configs_are_refused_with_option_value_and_range() {
+        // The configs of issue 15 that broke the simulator, with the whole message.
+        let cases = [
+            (
+                "start_jitter",
+                serde_json::json!(3e38),
+                "invalid config option `start_jitter` = 3e38: expected a number in [0, 1000] (m)",
+            ),
+            (
+                "physics.dash_power_rate",
+                serde_json::json!(3e38),
+                "invalid config option `physics.dash_power_rate` = 3e38: expected a number in (0, 10] (m/cycle^2 per power)",
+            ),
+            (
+                "fitness.goal_weight",
+                serde_json::json!(1e-38),
+                "invalid config option `fitness.goal_weight` = 1e-38: expected a number in [1e-6, 1e12] (points)",
+            ),
+            (
+                "max_cycles",
+                serde_json::json!(100_001),
+                "invalid config option `max_cycles` = 100001: expected an integer in 1..=100000 (cycles)",
+            ),
+            (
+                "fitness.coverage_every",
+                serde_json::json!(0),
+                "invalid config option `fitness.coverage_every` = 0: expected an integer in 1..=4294967295 (cycles)",
+            ),
+        ];
+        for (option, value, message) in cases {
+            let err = MatchConfig::from_json(&with(option, value)).unwrap_err();
+            assert_eq!(err.to_string(), message);
+            assert_eq!(err.option, option);
+        }
+        // Too large for an f32: the parser refuses it, the error still names the option.
+        let err = MatchConfig::from_json(r#"{"physics": {"ball_rand": 1e39}}"#).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "invalid config option `physics.ball_rand` = 1e39: expected a number in [0, 1]"
+        );
+        // A JSON array is not a config (serde would read `[5]` as players_per_team = 5).
+        let err = MatchConfig::from_json("[5]").unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "invalid config option `config` = a JSON array: expected a JSON object of MatchConfig fields"
+        );
+        let err = MatchConfig::from_json(&with("field.goal_half_width", serde_json::json!(40.0)))
+            .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "invalid config option `field.goal_half_width` = 40: expected at most half the field width (34)"
+        );
+    }
+
+    #[test]
+    fn each_range_accepts_its_ends_and_refuses_just_outside() {
+        for r in OPTION_RANGES {
+            let json = |v: f64| match r.kind {
+                OptionKind::Integer => serde_json::json!(v as u64),
+                _ => serde_json::json!(v),
+            };
+            let ok = |v: f64| {
+                let mut cfg: serde_json::Value =
+                    serde_json::from_str(&with(r.option, json(v))).unwrap();
+                // The goal mouth is also checked against the width: keep the two apart.
+                match r.option {
+                    "field.goal_half_width" => cfg["field"]["width"] = serde_json::json!(1000.0),
+                    "field.width" => cfg["field"]["goal_half_width"] = serde_json::json!(0.25),
+                    _ => {}
+                }
+                MatchConfig::from_json(&cfg.to_string())
+            };
+            let lowest = if r.min_exclusive {
+                match r.kind {
+                    OptionKind::F32 => f32::from_bits(1) as f64, // smallest positive f32
+                    _ => f64::from_bits(1),
+                }
+            } else {
+                r.min
+            };
+            for v in [lowest, r.max] {
+                ok(v).unwrap_or_else(|e| panic!("{} = {v} refused: {e}", r.option));
+            }
+            let mut outside = vec![r.max * 2.0 + 1.0];
+            if r.min_exclusive {
+                outside.push(r.min);
+            } else if r.min > 0.0 || r.kind != OptionKind::Integer {
+                outside.push(r.min - 1.0);
+            }
+            if r.kind != OptionKind::Integer {
+                outside.push(-1e300);
+            }
+            for v in outside {
+                if r.kind == OptionKind::Integer && (v < 0.0 || v > u32::MAX as f64) {
+                    // Not representable in a u32: the JSON parser refuses it (tested in fuzz_files).
+                    continue;
+                }
+                let err = ok(v).expect_err(&format!("{} = {v} accepted", r.option));
+                assert_eq!(err.option, r.option);
+                assert_eq!(err.allowed, r.describe(), "{}", r.option);
+            }
+        }
+        // NaN and infinity never pass a range (they cannot come through JSON, only from code).
+        for v in [f32::NAN, f32::INFINITY] {
+            let c = MatchConfig {
+                start_jitter: v,
+                ..Default::default()
+            };
+            assert_eq!(c.validate().unwrap_err().option, "start_jitter");
+        }
     }
 }
