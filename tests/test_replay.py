@@ -56,7 +56,7 @@ def test_the_wrapper_writes_a_replay_at_the_final_whistle(game):
     assert env.saved == [path] and path.exists()
     with gzip.open(path, "rt") as f:
         raw = json.load(f)
-    assert raw["format"] == FORMAT == "sos-soccer-replay" and raw["version"] == 1
+    assert raw["format"] == FORMAT == "sos-soccer-replay" and raw["version"] == 2
     r = load(path)
     assert r.cycles == 300 and r.num_frames == 301
     assert r.meta["home"] == "chase" and r.meta["away"] == "random"
@@ -117,7 +117,7 @@ def test_an_edited_file_fails_verification_at_the_edited_cycle(game, tmp_path):
         (b'{"format": "something-else", "version": 1}', "foreign file"),
         (b'{"hello": 1}', "foreign file"),
         (b'{"format": "sos-soccer-replay", "version": 99}', "version 99 is not supported"),
-        (b'{"format": "sos-soccer-replay", "version": 1}', "damaged replay"),
+        (b'{"format": "sos-soccer-replay", "version": 2}', "damaged replay"),
         (b'{"format": "sos-soccer-replay", "vers', "damaged replay: .*bad.replay: JSON"),
         (gzip.compress(b"{}")[:-6], "damaged replay: .*bad.replay: gzip data"),
     ],

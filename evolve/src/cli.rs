@@ -543,8 +543,12 @@ fn play(a: PlayArgs) -> Result<i32, String> {
                 w.act(&obs[split_obs..], act_away);
             })
             .map_err(|e| e.to_string())?;
-            replay.meta.insert("home".into(), a.a.display().to_string());
-            replay.meta.insert("away".into(), a.b.display().to_string());
+            // set_meta: the labels are covered by the replay's hash.
+            for (side, file) in [("home", &a.a), ("away", &a.b)] {
+                replay
+                    .set_meta(side, &file.display().to_string())
+                    .map_err(|e| e.to_string())?;
+            }
             replay.save(path).map_err(|e| e.to_string())?;
             errln!("replay: {}", path.display());
             replay.result

@@ -2,43 +2,55 @@
 //!
 //! A replay is JSON (gzip-compressed when the file name ends in `.gz`; loading
 //! detects gzip by its magic bytes, whatever the name), tagged
-//! `"format": "sos-soccer-replay"` and `"version": 1`. It holds:
+//! `"format": "sos-soccer-replay"` and `"version": 2`. It holds:
+//! - `meta`: labels (team names, the program that wrote it),
 //! - `config`, `seed`: enough to start the match again,
 //! - `actions`: per cycle, the exact f32 actions given to `Match::step`
 //!   (little-endian bytes in base64, so they survive the text format bit for bit),
 //! - `frames`: per cycle (cycle 0 included) the positions and headings of all
-//!   players and the ball, quantized to `1/pos_scale` m and `1/dir_scale` degrees,
-//!   the score, and a 64-bit hash of the exact state (velocities included),
+//!   players and the ball, in centimetres and tenths of a degree, the score,
+//!   and a 64-bit hash ([`frame_hash`]): of frame 0, the exact start state with
+//!   the format, version, meta, config and seed; of every later frame, the exact
+//!   state (velocities included) with the actions that led to it,
 //! - `events` (kicks, goals, outs) and the final `result`.
 //!
 //! [`Replay::verify`] plays the actions again from (config, seed) and checks
-//! every cycle's hash, frame and event: a replay is a proof of what happened,
-//! not just a picture of it. Reading never panics: a damaged or foreign file is
-//! a [`ReplayError`] that says what is wrong.
+//! every field against the re-simulation: each frame's positions, headings,
+//! score and hash, every event and the whole result (score, fitness bit for
+//! bit, guideline counts, cycles). The inputs (meta, config, seed, actions) are
+//! covered by the hashes, so changing any one of them, even one that does not
+//! change the game (`cycle_ms`, the seed of a game without noise, a label, a
+//! kick out of reach), is caught; `cycles` and the frame scales are fixed by the
+//! rest. A replay is a proof of what happened, not just a picture of it (it is
+//! not a signature: whoever can run the simulator can write a consistent file).
+//!
+//! Reading never panics and never allocates without bound: a damaged, foreign
+//! or oversized file (a gzip bomb) is a [`ReplayError`] that says what is wrong
+//! (see [`read`] for the limits).
 
 use std::collections::BTreeMap;
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use flate2::read::GzDecoder;
 use flate2::write::GzEncoder;
 use glam::Vec2;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use thiserror::Error;
 
 use crate::config::MatchConfig;
 use crate::game::{Event, GameResult, Match, MatchState, ACTION_SIZE};
 use crate::physics::{Ball, Body};
 
+pub mod read;
+
 /// The format tag every replay file carries.
 pub const FORMAT: &str = "sos-soccer-replay";
-/// The version this build writes and reads.
-pub const VERSION: u32 = 1;
+/// The version this build writes and reads. Version 1 files hashed the state
+/// alone, so their config, seed, meta and actions could be changed unnoticed.
+pub const VERSION: u32 = 2;
 /// Positions are stored in centimetres, headings in tenths of a degree.
 pub const POS_SCALE: f32 = 100.0;
 pub const DIR_SCALE: f32 = 10.0;
-/// A decompressed replay larger than this is refused (a 60 s game is well under 1 MiB).
-const MAX_BYTES: u64 = 1 << 30;
 
 /// Why a replay could not be written, read or reproduced.
 #[derive(Debug, Error)]
@@ -58,6 +70,9 @@ pub enum ReplayError {
     Version { found: String },
     #[error("damaged replay: {0}")]
     Damaged(String),
+    /// The file is larger than any replay of its config can be (a gzip bomb, or junk).
+    #[error("replay refused: {0}")]
+    TooLarge(String),
     #[error("replay does not reproduce at cycle {cycle}: {detail}")]
     Diverged { cycle: u32, detail: String },
     #[error("cannot record: {0}")]
@@ -66,21 +81,26 @@ pub enum ReplayError {
 
 impl ReplayError {
     fn with_path(self, path: &Path) -> Self {
+        let at = |m: String| format!("{}: {m}", path.display());
         match self {
-            Self::NotAReplay(m) => Self::NotAReplay(format!("{}: {m}", path.display())),
-            Self::Damaged(m) => Self::Damaged(format!("{}: {m}", path.display())),
+            Self::NotAReplay(m) => Self::NotAReplay(at(m)),
+            Self::Damaged(m) => Self::Damaged(at(m)),
+            Self::TooLarge(m) => Self::TooLarge(at(m)),
+            Self::Diverged { cycle, detail } => Self::Diverged {
+                cycle,
+                detail: format!("{detail} (in {})", path.display()),
+            },
             other => other,
         }
     }
 }
 
-/// Per-cycle pictures of the game, quantized, plus exact-state hashes.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// Per-cycle pictures of the game, quantized, plus the frame hashes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Frames {
-    /// Stored value = round(metres * pos_scale).
+    /// Stored value = round(metres * pos_scale); always [`POS_SCALE`].
     pub pos_scale: f32,
-    /// Stored value = round(degrees * dir_scale).
+    /// Stored value = round(degrees * dir_scale); always [`DIR_SCALE`].
     pub dir_scale: f32,
     /// Per frame: x, y, heading of each player (home first), quantized.
     pub players: Vec<Vec<i32>>,
@@ -88,20 +108,19 @@ pub struct Frames {
     pub ball: Vec<[i32; 2]>,
     /// Per frame: goals of home and away.
     pub score: Vec<[u32; 2]>,
-    /// Per frame: [`state_hash`] of the exact state, 16 hex digits.
+    /// Per frame: [`frame_hash`], 16 lowercase hex digits.
     #[serde(with = "hex_hashes")]
     pub hashes: Vec<u64>,
 }
 
 /// One recorded game. Frame `c` is the state after `c` cycles; `actions[c]`
 /// leads from frame `c` to frame `c + 1`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Replay {
     pub format: String,
     pub version: u32,
-    /// Free-form labels: team names, the program that wrote it, ...
-    #[serde(default)]
+    /// Free-form labels: team names, the program that wrote it, ... Covered by
+    /// the hash of frame 0: change them with [`Replay::set_meta`].
     pub meta: BTreeMap<String, String>,
     pub config: MatchConfig,
     pub seed: u64,
@@ -123,34 +142,104 @@ pub struct VerifyReport {
     pub events: usize,
 }
 
+/// FNV-1a, 64 bits.
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+
+    fn bytes(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+
+    fn bits(&mut self, bits: u32) {
+        self.bytes(&bits.to_le_bytes());
+    }
+
+    fn state(&mut self, state: &MatchState) {
+        self.bits(state.cycle);
+        self.bits(state.score[0]);
+        self.bits(state.score[1]);
+        for p in &state.players {
+            for v in [p.pos.x, p.pos.y, p.vel.x, p.vel.y, p.dir] {
+                self.bits(v.to_bits());
+            }
+        }
+        let b = &state.ball;
+        for v in [b.pos.x, b.pos.y, b.vel.x, b.vel.y] {
+            self.bits(v.to_bits());
+        }
+    }
+}
+
 /// FNV-1a over the bits of the whole state: equal hashes mean (in practice) equal states.
 pub fn state_hash(state: &MatchState) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bits: u32| {
-        for b in bits.to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    let mut h = Fnv::new();
+    h.state(state);
+    h.0
+}
+
+/// What frame 0's hash covers besides the start state: the inputs that are no
+/// state (format, version, meta, config and seed), as their JSON.
+fn header_json(meta: &BTreeMap<String, String>, config: &MatchConfig, seed: u64) -> String {
+    serde_json::to_string(&(FORMAT, VERSION, meta, config, seed))
+        .expect("a replay header always serializes")
+}
+
+/// The hash stored for a frame. Frame 0: the header (see [`Replay`]) and the
+/// exact start state; frame `c > 0`: the bits of `actions[c - 1]` and the exact
+/// state after cycle `c`.
+pub fn frame_hash(header_or_actions: FrameInput<'_>, state: &MatchState) -> u64 {
+    let mut h = Fnv::new();
+    match header_or_actions {
+        FrameInput::Start { meta, config, seed } => {
+            h.bytes(header_json(meta, config, seed).as_bytes())
         }
-    };
-    eat(state.cycle);
-    eat(state.score[0]);
-    eat(state.score[1]);
-    for p in &state.players {
-        for v in [p.pos.x, p.pos.y, p.vel.x, p.vel.y, p.dir] {
-            eat(v.to_bits());
+        FrameInput::Step(actions) => {
+            for a in actions {
+                h.bits(a.to_bits());
+            }
         }
     }
-    let b = &state.ball;
-    for v in [b.pos.x, b.pos.y, b.vel.x, b.vel.y] {
-        eat(v.to_bits());
-    }
-    h
+    h.state(state);
+    h.0
+}
+
+/// What a frame hash covers besides the state (see [`frame_hash`]).
+#[derive(Clone, Copy, Debug)]
+pub enum FrameInput<'a> {
+    Start {
+        meta: &'a BTreeMap<String, String>,
+        config: &'a MatchConfig,
+        seed: u64,
+    },
+    Step(&'a [f32]),
 }
 
 #[inline]
 fn quantize(v: f32, scale: f32) -> i32 {
     // `as` saturates and maps NaN to 0: never a panic.
     (v * scale).round() as i32
+}
+
+/// The quantized picture of a state: players (x, y, heading each) and ball.
+fn picture(state: &MatchState) -> (Vec<i32>, [i32; 2]) {
+    let mut row = Vec::with_capacity(state.players.len() * 3);
+    for p in &state.players {
+        row.push(quantize(p.pos.x, POS_SCALE));
+        row.push(quantize(p.pos.y, POS_SCALE));
+        row.push(quantize(p.dir, DIR_SCALE));
+    }
+    let ball = [
+        quantize(state.ball.pos.x, POS_SCALE),
+        quantize(state.ball.pos.y, POS_SCALE),
+    ];
+    (row, ball)
 }
 
 impl Frames {
@@ -165,59 +254,58 @@ impl Frames {
         }
     }
 
-    fn push(&mut self, state: &MatchState) {
-        let mut row = Vec::with_capacity(state.players.len() * 3);
-        for p in &state.players {
-            row.push(quantize(p.pos.x, self.pos_scale));
-            row.push(quantize(p.pos.y, self.pos_scale));
-            row.push(quantize(p.dir, self.dir_scale));
-        }
+    fn push(&mut self, state: &MatchState, hash: u64) {
+        let (row, ball) = picture(state);
         self.players.push(row);
-        self.ball.push([
-            quantize(state.ball.pos.x, self.pos_scale),
-            quantize(state.ball.pos.y, self.pos_scale),
-        ]);
+        self.ball.push(ball);
         self.score.push(state.score);
-        self.hashes.push(state_hash(state));
+        self.hashes.push(hash);
     }
 
-    /// How frame `c` differs from `state`, or None when it matches.
-    fn mismatch(&self, c: usize, state: &MatchState, config: &MatchConfig) -> Option<String> {
-        let mut probe = Frames {
-            pos_scale: self.pos_scale,
-            dir_scale: self.dir_scale,
-            ..Frames::empty()
-        };
-        probe.push(state);
-        if probe.score[0] != self.score[c] {
+    /// How frame `c` differs from the re-simulated `state` with its `hash`, or None.
+    fn mismatch(
+        &self,
+        c: usize,
+        state: &MatchState,
+        hash: u64,
+        config: &MatchConfig,
+    ) -> Option<String> {
+        let (row, ball) = picture(state);
+        if state.score != self.score[c] {
             return Some(format!(
                 "score recorded {:?}, re-simulated {:?}",
-                self.score[c], probe.score[0]
+                self.score[c], state.score
             ));
         }
-        if probe.ball[0] != self.ball[c] {
+        if ball != self.ball[c] {
             return Some(format!(
-                "ball recorded at {:?}, re-simulated at {:?} (x, y in 1/{} m)",
-                self.ball[c], probe.ball[0], self.pos_scale
+                "ball recorded at {:?}, re-simulated at {:?} (x, y in 1/{POS_SCALE} m)",
+                self.ball[c], ball
             ));
         }
-        let (rec, sim) = (&self.players[c], &probe.players[0]);
-        if let Some(k) = (0..rec.len()).find(|&k| rec[k] != sim[k]) {
+        let rec = &self.players[c];
+        if let Some(k) = (0..rec.len()).find(|&k| rec[k] != row[k]) {
             let i = k / 3;
             return Some(format!(
-                "player {} recorded at {:?}, re-simulated at {:?} (x, y in 1/{} m, heading in 1/{} degree)",
+                "player {} recorded at {:?}, re-simulated at {:?} (x, y in 1/{POS_SCALE} m, \
+                 heading in 1/{DIR_SCALE} degree)",
                 config.agent_name(i),
                 &rec[i * 3..i * 3 + 3],
-                &sim[i * 3..i * 3 + 3],
-                self.pos_scale,
-                self.dir_scale
+                &row[i * 3..i * 3 + 3],
             ));
         }
-        if probe.hashes[0] != self.hashes[c] {
+        if hash != self.hashes[c] {
+            let covers = if c == 0 {
+                "the format, version, meta, config or seed differ from those the game was \
+                 recorded with, or the exact start state does"
+            } else {
+                "the actions of this cycle or the exact state (velocities) differ from the \
+                 recorded ones"
+            };
             return Some(format!(
-                "state hash recorded {:016x}, re-simulated {:016x} (positions agree to the stored precision; \
-                 exact positions or velocities differ)",
-                self.hashes[c], probe.hashes[0]
+                "frame hash recorded {:016x}, re-simulated {hash:016x}: positions agree to \
+                 the stored precision, but {covers}",
+                self.hashes[c]
             ));
         }
         None
@@ -243,6 +331,8 @@ impl Frames {
 #[derive(Clone, Debug)]
 pub struct Recorder {
     replay: Replay,
+    /// The exact start state, for frame 0's hash when the meta changes.
+    start: MatchState,
 }
 
 impl Recorder {
@@ -254,14 +344,12 @@ impl Recorder {
                 game.cycle()
             )));
         }
-        let mut frames = Frames::empty();
-        frames.push(game.state());
         let mut meta = BTreeMap::new();
         meta.insert(
             "created_by".to_string(),
             format!("sos-soccer {}", env!("CARGO_PKG_VERSION")),
         );
-        Ok(Self {
+        let mut rec = Self {
             replay: Replay {
                 format: FORMAT.to_string(),
                 version: VERSION,
@@ -270,16 +358,34 @@ impl Recorder {
                 seed: game.seed(),
                 cycles: 0,
                 actions: Vec::new(),
-                frames,
+                frames: Frames::empty(),
                 events: Vec::new(),
                 result: game.result(),
             },
-        })
+            start: game.state().clone(),
+        };
+        rec.replay.frames.push(&rec.start, 0);
+        rec.seal();
+        Ok(rec)
+    }
+
+    /// Frame 0's hash for the current meta.
+    fn seal(&mut self) {
+        let r = &mut self.replay;
+        r.frames.hashes[0] = frame_hash(
+            FrameInput::Start {
+                meta: &r.meta,
+                config: &r.config,
+                seed: r.seed,
+            },
+            &self.start,
+        );
     }
 
     /// Sets a label (e.g. "home" = "chase", "away" = "gen 120 champion").
     pub fn set_meta(&mut self, key: &str, value: &str) {
         self.replay.meta.insert(key.to_string(), value.to_string());
+        self.seal();
     }
 
     /// Records the step just played with `actions`.
@@ -307,7 +413,8 @@ impl Recorder {
             )));
         }
         r.actions.push(actions.to_vec());
-        r.frames.push(game.state());
+        let hash = frame_hash(FrameInput::Step(actions), game.state());
+        r.frames.push(game.state(), hash);
         r.events.extend_from_slice(game.events());
         r.cycles += 1;
         r.result = game.result();
@@ -350,6 +457,25 @@ impl Replay {
         Ok(rec.finish())
     }
 
+    /// Sets a label and updates frame 0's hash, which covers the labels. (Changing
+    /// `meta` directly leaves a replay that no longer verifies.)
+    pub fn set_meta(&mut self, key: &str, value: &str) -> Result<(), ReplayError> {
+        let start = Match::new(self.config.clone(), self.seed)
+            .map_err(|e| ReplayError::Damaged(format!("config: {e}")))?;
+        self.meta.insert(key.to_string(), value.to_string());
+        if let Some(h) = self.frames.hashes.first_mut() {
+            *h = frame_hash(
+                FrameInput::Start {
+                    meta: &self.meta,
+                    config: &self.config,
+                    seed: self.seed,
+                },
+                start.state(),
+            );
+        }
+        Ok(())
+    }
+
     /// Number of frames (cycles + 1).
     pub fn num_frames(&self) -> usize {
         self.frames.players.len()
@@ -380,23 +506,34 @@ impl Replay {
         })
     }
 
-    /// Plays the recorded actions again from (config, seed) and checks that
-    /// every cycle reproduces the recorded state bit for bit (by its hash),
-    /// its frame and its events, and the final result.
+    /// Plays the recorded actions again from (config, seed) and checks every
+    /// field against the re-simulation: each frame (positions, headings, score
+    /// and its hash, which covers the state bit for bit and the inputs), the
+    /// events and the whole result.
     pub fn verify(&self) -> Result<VerifyReport, ReplayError> {
         self.check()?;
         let mut game = Match::new(self.config.clone(), self.seed)
             .map_err(|e| ReplayError::Damaged(format!("config: {e}")))?;
         let diverged = |cycle: u32, detail: String| ReplayError::Diverged { cycle, detail };
-        if let Some(d) = self.frames.mismatch(0, game.state(), &self.config) {
-            return Err(diverged(0, format!("the start position differs: {d}")));
+        let start = FrameInput::Start {
+            meta: &self.meta,
+            config: &self.config,
+            seed: self.seed,
+        };
+        let hash = frame_hash(start, game.state());
+        if let Some(d) = self.frames.mismatch(0, game.state(), hash, &self.config) {
+            return Err(diverged(0, format!("the start differs: {d}")));
         }
         let mut events = Vec::with_capacity(self.events.len());
         for (c, actions) in self.actions.iter().enumerate() {
             let cycle = c as u32 + 1;
             game.step(actions)
                 .map_err(|e| diverged(cycle, format!("the recorded actions were rejected: {e}")))?;
-            if let Some(d) = self.frames.mismatch(c + 1, game.state(), &self.config) {
+            let hash = frame_hash(FrameInput::Step(actions), game.state());
+            if let Some(d) = self
+                .frames
+                .mismatch(c + 1, game.state(), hash, &self.config)
+            {
                 return Err(diverged(cycle, d));
             }
             events.extend_from_slice(game.events());
@@ -417,14 +554,32 @@ impl Replay {
             ));
         }
         let result = game.result();
-        if result.score != self.result.score || result.counts != self.result.counts {
-            return Err(diverged(
-                self.cycles,
-                format!(
-                    "result differs: recorded score {:?} counts {:?}, re-simulated score {:?} counts {:?}",
-                    self.result.score, self.result.counts, result.score, result.counts
-                ),
-            ));
+        let (rec, sim) = (&self.result, &result);
+        let differs = if rec.score != sim.score {
+            Some(format!(
+                "score {:?}, re-simulated {:?}",
+                rec.score, sim.score
+            ))
+        } else if rec.counts != sim.counts {
+            Some(format!(
+                "guideline counts {:?}, re-simulated {:?}",
+                rec.counts, sim.counts
+            ))
+        } else if rec.fitness.map(f64::to_bits) != sim.fitness.map(f64::to_bits) {
+            Some(format!(
+                "fitness {:?}, re-simulated {:?}",
+                rec.fitness, sim.fitness
+            ))
+        } else if rec.cycles != sim.cycles {
+            Some(format!(
+                "cycles {}, re-simulated {}",
+                rec.cycles, sim.cycles
+            ))
+        } else {
+            None
+        };
+        if let Some(d) = differs {
+            return Err(diverged(self.cycles, format!("result: recorded {d}")));
         }
         Ok(VerifyReport {
             cycles: self.cycles,
@@ -433,7 +588,8 @@ impl Replay {
         })
     }
 
-    /// Checks that the parts fit together (lengths, ranges); `from_bytes` runs it.
+    /// Checks that the parts fit together (lengths, ranges, the fixed scales);
+    /// reading runs it. [`Replay::verify`] checks the contents.
     pub fn check(&self) -> Result<(), ReplayError> {
         let bad = |m: String| Err(ReplayError::Damaged(m));
         if self.format != FORMAT {
@@ -453,20 +609,21 @@ impl Replay {
         let cycles = self.cycles as usize;
         if self.cycles > self.config.max_cycles {
             return bad(format!(
-                "cycles is {} but the config's max_cycles is {}",
+                "`cycles` is {} but the config's max_cycles is {}",
                 self.cycles, self.config.max_cycles
             ));
         }
         if self.actions.len() != cycles {
             return bad(format!(
-                "{} cycles of actions, expected {cycles} (the `cycles` field)",
+                "`actions` holds {} cycles, expected {cycles} (the `cycles` field)",
                 self.actions.len()
             ));
         }
         for (c, a) in self.actions.iter().enumerate() {
             if a.len() != players * ACTION_SIZE {
                 return bad(format!(
-                    "actions[{c}] has {} values, expected {} ({players} players x 4)",
+                    "actions[{c}] has {} values, expected {} ({players} players x 4, by \
+                     `config.players_per_team`)",
                     a.len(),
                     players * ACTION_SIZE
                 ));
@@ -479,9 +636,16 @@ impl Replay {
             }
         }
         let f = &self.frames;
-        for (name, s) in [("pos_scale", f.pos_scale), ("dir_scale", f.dir_scale)] {
-            if !(s.is_finite() && s > 0.0) {
-                return bad(format!("frames.{name} is {s}, expected a number > 0"));
+        // The scales are part of the format: a replay with other scales could
+        // hide any positions (a scale of 1e-9 rounds every position to 0).
+        for (name, s, fixed) in [
+            ("pos_scale", f.pos_scale, POS_SCALE),
+            ("dir_scale", f.dir_scale, DIR_SCALE),
+        ] {
+            if s.to_bits() != fixed.to_bits() {
+                return bad(format!(
+                    "frames.{name} is {s}, but version {VERSION} replays store {fixed} (fixed)"
+                ));
             }
         }
         for (name, len) in [
@@ -492,7 +656,7 @@ impl Replay {
         ] {
             if len != cycles + 1 {
                 return bad(format!(
-                    "frames.{name} has {len} frames, expected {} (cycles + 1)",
+                    "frames.{name} has {len} frames, expected {} (`cycles` + 1)",
                     cycles + 1
                 ));
             }
@@ -504,7 +668,8 @@ impl Replay {
             .find(|(_, r)| r.len() != players * 3)
         {
             return bad(format!(
-                "frames.players[{c}] has {} values, expected {} ({players} players x (x, y, heading))",
+                "frames.players[{c}] has {} values, expected {} ({players} players x (x, y, \
+                 heading), by `config.players_per_team`)",
                 row.len(),
                 players * 3
             ));
@@ -517,7 +682,10 @@ impl Replay {
                 Event::Out { cycle } => (cycle, true),
             };
             if !ok || cycle < 1 || cycle > self.cycles || cycle < last {
-                return bad(format!("events[{k}] ({e:?}) does not fit a game of {players} players and {cycles} cycles"));
+                return bad(format!(
+                    "events[{k}] ({e:?}) does not fit a game of {players} players \
+                     (`config.players_per_team`) and {cycles} cycles (`cycles`), in order"
+                ));
             }
             last = cycle;
         }
@@ -549,74 +717,36 @@ impl Replay {
             .expect("writing to memory cannot fail")
     }
 
-    /// Reads a replay from file contents (JSON or gzip-compressed JSON) and checks it.
+    /// Reads a replay from file contents (JSON or gzip-compressed JSON) and
+    /// checks that its parts fit together (see [`read`] for the limits).
     pub fn from_bytes(bytes: &[u8]) -> Result<Replay, ReplayError> {
-        let text: Vec<u8>;
-        let bytes = if bytes.starts_with(&[0x1f, 0x8b]) {
-            let mut out = Vec::new();
-            GzDecoder::new(bytes)
-                .take(MAX_BYTES)
-                .read_to_end(&mut out)
-                .map_err(|e| ReplayError::Damaged(format!("gzip data: {e}")))?;
-            text = out;
-            &text[..]
-        } else {
-            bytes
-        };
-        let value: serde_json::Value = serde_json::from_slice(bytes).map_err(|e| {
-            if bytes.first().is_some_and(|b| *b == b'{') {
-                ReplayError::Damaged(format!("JSON: {e}"))
-            } else {
-                ReplayError::NotAReplay(format!(
-                    "neither gzip nor JSON ({e}); a replay is written by Replay::save or \
-                     sos_soccer_env.replay"
-                ))
-            }
-        })?;
-        let Some(obj) = value.as_object() else {
-            return Err(ReplayError::NotAReplay("the JSON is not an object".into()));
-        };
-        match obj.get("format") {
-            Some(serde_json::Value::String(s)) if s == FORMAT => {}
-            Some(other) => {
-                return Err(ReplayError::Foreign {
-                    found: other.to_string(),
-                })
-            }
-            None => {
-                return Err(ReplayError::Foreign {
-                    found: "missing".into(),
-                })
-            }
-        }
-        match obj.get("version") {
-            Some(v) if v.as_u64() == Some(VERSION as u64) => {}
-            Some(v) => {
-                return Err(ReplayError::Version {
-                    found: v.to_string(),
-                })
-            }
-            None => {
-                return Err(ReplayError::Damaged(
-                    "the `version` field is missing".into(),
-                ))
-            }
-        }
-        let replay: Replay =
-            serde_json::from_value(value).map_err(|e| ReplayError::Damaged(e.to_string()))?;
-        replay.check()?;
-        Ok(replay)
+        read::from_reader(bytes)
+    }
+
+    /// Reads a replay from a stream (JSON or gzip-compressed JSON), bounded
+    /// in size and structure by its own config (see [`read`]).
+    pub fn from_reader(reader: impl std::io::Read) -> Result<Replay, ReplayError> {
+        read::from_reader(reader)
     }
 
     /// Reads and checks a replay file.
     pub fn load(path: impl AsRef<Path>) -> Result<Replay, ReplayError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| ReplayError::Io {
+        let file = std::fs::File::open(path).map_err(|source| ReplayError::Io {
             action: "read",
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_bytes(&bytes).map_err(|e| e.with_path(path))
+        read::from_reader(file).map_err(|e| e.with_path(path))
+    }
+
+    /// Reads a replay file and re-simulates it ([`Replay::verify`]): what a
+    /// viewer should use, so that a file that does not reproduce is never shown.
+    pub fn load_verified(path: impl AsRef<Path>) -> Result<(Replay, VerifyReport), ReplayError> {
+        let path = path.as_ref();
+        let replay = Self::load(path)?;
+        let report = replay.verify().map_err(|e| e.with_path(path))?;
+        Ok((replay, report))
     }
 
     /// Writes the replay, gzip-compressed when the name ends in `.gz`. The file
@@ -652,8 +782,8 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReplayError>
 }
 
 /// Actions as base64 of little-endian f32 bytes, one string per cycle.
-mod b64_actions {
-    use serde::{de::Error, Deserialize, Deserializer, Serializer};
+pub(crate) mod b64_actions {
+    use serde::Serializer;
 
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
@@ -698,6 +828,10 @@ mod b64_actions {
                 n = n << 6 | v as u32;
             }
             n <<= 6 * pad as u32;
+            // The bits below the last byte must be 0: otherwise "TWF=" would read as "TWE=".
+            if n & ((1 << (8 * pad as u32)) - 1) != 0 {
+                return Err("non-canonical base64 (nonzero bits in the padding)".into());
+            }
             let bytes = [(n >> 16) as u8, (n >> 8) as u8, n as u8];
             out.extend_from_slice(&bytes[..3 - pad]);
         }
@@ -710,49 +844,24 @@ mod b64_actions {
             encode(&bytes)
         }))
     }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<f32>>, D::Error> {
-        let texts = Vec::<String>::deserialize(d)?;
-        texts
-            .iter()
-            .enumerate()
-            .map(|(c, t)| {
-                let bytes =
-                    decode(t).map_err(|e| D::Error::custom(format!("actions[{c}]: {e}")))?;
-                if !bytes.len().is_multiple_of(4) {
-                    return Err(D::Error::custom(format!(
-                        "actions[{c}]: {} bytes, not whole f32 values",
-                        bytes.len()
-                    )));
-                }
-                Ok(bytes
-                    .chunks_exact(4)
-                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                    .collect())
-            })
-            .collect()
-    }
 }
 
-/// Hashes as 16 hex digits (JSON numbers above 2^53 would not survive JavaScript).
-mod hex_hashes {
-    use serde::{de::Error, Deserialize, Deserializer, Serializer};
+/// Hashes as 16 lowercase hex digits (JSON numbers above 2^53 would not survive JavaScript).
+pub(crate) mod hex_hashes {
+    use serde::Serializer;
 
     pub fn serialize<S: Serializer>(hashes: &[u64], s: S) -> Result<S::Ok, S::Error> {
         s.collect_seq(hashes.iter().map(|h| format!("{h:016x}")))
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<u64>, D::Error> {
-        let texts = Vec::<String>::deserialize(d)?;
-        texts
-            .iter()
-            .enumerate()
-            .map(|(c, t)| {
-                u64::from_str_radix(t, 16).map_err(|_| {
-                    D::Error::custom(format!("frames.hashes[{c}] is {t:?}, not 16 hex digits"))
-                })
-            })
-            .collect()
+    /// Exactly 16 lowercase hex digits (the one spelling `serialize` writes).
+    pub fn parse(text: &str) -> Option<u64> {
+        let ok = text.len() == 16 && text.bytes().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f'));
+        if ok {
+            u64::from_str_radix(text, 16).ok()
+        } else {
+            None
+        }
     }
 }
 
@@ -775,6 +884,14 @@ mod tests {
             }
         })
         .unwrap()
+    }
+
+    impl Replay {
+        fn to_bytes_of(json: &[u8]) -> Vec<u8> {
+            let mut enc = GzEncoder::new(Vec::new(), flate2::Compression::default());
+            enc.write_all(json).unwrap();
+            enc.finish().unwrap()
+        }
     }
 
     #[test]
@@ -868,7 +985,7 @@ mod tests {
             ),
             (br#"{"version": 1}"#.to_vec(), "foreign file"),
             (
-                good.replace("\"version\":1", "\"version\":7").into_bytes(),
+                good.replace("\"version\":2", "\"version\":7").into_bytes(),
                 "version 7",
             ),
             (
@@ -876,6 +993,14 @@ mod tests {
                 "damaged replay: JSON",
             ),
             (gz[..gz.len() / 2].to_vec(), "damaged replay: gzip"),
+            // Whole JSON inside, but the gzip checksum cut off: the gzip damage is named.
+            (
+                {
+                    let small = Replay::to_bytes_of(b"{}");
+                    small[..small.len() - 6].to_vec()
+                },
+                "damaged replay: gzip",
+            ),
             (
                 good.replace("\"cycles\":30,", "\"cycles\":29,")
                     .into_bytes(),
@@ -932,7 +1057,7 @@ mod tests {
         let junk = dir.join("junk.json");
         std::fs::write(
             &junk,
-            b"{\"format\": \"sos-soccer-replay\", \"version\": 1}",
+            b"{\"format\": \"sos-soccer-replay\", \"version\": 2}",
         )
         .unwrap();
         let err = Replay::load(&junk).unwrap_err().to_string();

@@ -118,23 +118,35 @@ struct ReplayFile {
 
 #[pymethods]
 impl ReplayFile {
-    /// Reads and checks a replay file (JSON or gzip-compressed JSON).
+    /// Reads and checks a replay file (JSON or gzip-compressed JSON), bounded
+    /// in size by its own config. With `verify=True` it also re-simulates the
+    /// game and raises ValueError when any field does not reproduce, so a
+    /// viewer never shows a replay that fails verification.
     #[staticmethod]
-    fn load(path: std::path::PathBuf) -> PyResult<Self> {
-        guarded("ReplayFile.load", || {
-            Ok(Self {
-                inner: Replay::load(&path).map_err(replay_error)?,
+    #[pyo3(signature = (path, verify=false))]
+    fn load(py: Python<'_>, path: std::path::PathBuf, verify: bool) -> PyResult<Self> {
+        py.allow_threads(|| {
+            guarded("ReplayFile.load", || {
+                let inner = if verify {
+                    Replay::load_verified(&path).map_err(replay_error)?.0
+                } else {
+                    Replay::load(&path).map_err(replay_error)?
+                };
+                Ok(Self { inner })
             })
         })
     }
 
-    /// Reads and checks a replay from file contents.
+    /// Reads and checks a replay from file contents (`verify` as in `load`).
     #[staticmethod]
-    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+    #[pyo3(signature = (data, verify=false))]
+    fn from_bytes(data: &[u8], verify: bool) -> PyResult<Self> {
         guarded("ReplayFile.from_bytes", || {
-            Ok(Self {
-                inner: Replay::from_bytes(data).map_err(replay_error)?,
-            })
+            let inner = Replay::from_bytes(data).map_err(replay_error)?;
+            if verify {
+                inner.verify().map_err(replay_error)?;
+            }
+            Ok(Self { inner })
         })
     }
 
