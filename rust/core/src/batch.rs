@@ -5,8 +5,11 @@
 
 use rayon::prelude::*;
 
+use thiserror::Error;
+
 use crate::config::{ConfigError, MatchConfig};
-use crate::game::{GameResult, Match, StepError, ACTION_SIZE};
+use crate::game::{Event, GameResult, Match, StepError, ACTION_SIZE};
+use crate::physics::Body;
 use crate::sensors::OBS_SIZE;
 
 /// Matches per rayon task: one step of one match is only microseconds.
@@ -58,6 +61,60 @@ pub struct AutoresetBuffers<'a> {
     pub final_observations: &'a mut [f32],
 }
 
+/// Why a batch could not be made.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum BatchError {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The memory for the batch could not be had: nothing was allocated for it.
+    #[error(
+        "not enough memory for {matches} matches of {players} players: they need about \
+         {mib} MiB ({per_match} bytes each); use fewer matches"
+    )]
+    OutOfMemory {
+        matches: usize,
+        players: usize,
+        per_match: usize,
+        mib: usize,
+    },
+}
+
+/// Allocator bookkeeping per heap block, a generous guess (glibc uses 16 bytes).
+const BLOCK_OVERHEAD: usize = 32;
+
+/// Bytes one match of `config` takes in a batch, with what its scratch vectors
+/// grow to while it plays (kickers and events of a cycle, the last kicks):
+/// the up-front bound [`MatchBatch::new`] checks before allocating anything.
+pub fn bytes_per_match(config: &MatchConfig) -> usize {
+    let n = config.num_players();
+    let grid = (config.fitness.coverage_grid as usize).pow(2);
+    // The scratch vectors grow by doubling to a power of two; twice that covers
+    // what a whole game leaves them holding (measured in tests/memory_limits.rs).
+    let slots = 2 * (n + 1).next_power_of_two();
+    let scratch = slots
+        * (std::mem::size_of::<usize>() // kickers
+            + std::mem::size_of::<Event>() // events of a cycle
+            + std::mem::size_of::<(usize, bool)>()); // last kicks
+    let heap = n * std::mem::size_of::<Body>()
+        + grid * std::mem::size_of::<glam::Vec2>()
+        + n * OBS_SIZE * 4 * 2 // the match's observations and the batch's copy
+        + n * 4 * 2 // rewards, likewise
+        + scratch;
+    std::mem::size_of::<Match>()
+        + std::mem::size_of::<Option<GameResult>>()
+        + 1 // over
+        + heap
+        + 8 * BLOCK_OVERHEAD
+}
+
+/// A zeroed vector of `len`, or None when the memory cannot be had.
+fn try_filled<T: Clone>(len: usize, value: T) -> Option<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).ok()?;
+    v.resize(len, value);
+    Some(v)
+}
+
 /// A batch of matches of one config. Buffers are (matches, players, ...) row-major.
 #[derive(Clone, Debug)]
 pub struct MatchBatch {
@@ -70,31 +127,52 @@ pub struct MatchBatch {
 }
 
 impl MatchBatch {
-    /// One match per seed, each reset with its seed.
-    pub fn new(config: MatchConfig, seeds: &[u64]) -> Result<Self, ConfigError> {
+    /// One match per seed, each reset with its seed. Fails with
+    /// [`BatchError::OutOfMemory`], having allocated nothing that stays, when the
+    /// memory for the batch ([`bytes_per_match`] each) cannot be had: a process
+    /// under a memory limit gets an error, not an abort.
+    pub fn new(config: MatchConfig, seeds: &[u64]) -> Result<Self, BatchError> {
         if seeds.is_empty() {
-            return Err(ConfigError::new(
-                "num_envs",
-                "0".into(),
-                "at least one match",
-            ));
+            return Err(ConfigError::new("num_envs", "0".into(), "at least one match").into());
         }
+        config.validate()?;
+        let n = seeds.len();
+        let players = config.num_players();
+        let per_match = bytes_per_match(&config);
+        let out_of_memory = || BatchError::OutOfMemory {
+            matches: n,
+            players,
+            per_match,
+            mib: per_match.saturating_mul(n) >> 20,
+        };
+        // The up-front bound: the whole batch must fit now. The probe only
+        // reserves address space (nothing is touched) and is given back at once;
+        // the many small blocks of the matches are then taken from what it proved free.
+        let total = per_match.checked_mul(n).ok_or_else(out_of_memory)?;
+        let mut probe: Vec<u8> = Vec::new();
+        probe
+            .try_reserve_exact(total)
+            .map_err(|_| out_of_memory())?;
+        drop(probe);
+        let mut matches = Vec::new();
+        matches.try_reserve_exact(n).map_err(|_| out_of_memory())?;
+        let observations = try_filled(n * players * OBS_SIZE, 0.0f32).ok_or_else(out_of_memory)?;
+        let rewards = try_filled(n * players, 0.0f32).ok_or_else(out_of_memory)?;
+        let over = try_filled(n, false).ok_or_else(out_of_memory)?;
+        let finished = try_filled(n, None).ok_or_else(out_of_memory)?;
         let first = Match::new(config, seeds[0])?;
-        let mut matches = Vec::with_capacity(seeds.len());
         for &seed in &seeds[1..] {
             let mut m = first.clone();
             m.reset(seed);
             matches.push(m);
         }
         matches.insert(0, first);
-        let players = matches[0].config().num_players();
-        let n = matches.len();
         let mut batch = Self {
             matches,
-            observations: vec![0.0; n * players * OBS_SIZE],
-            rewards: vec![0.0; n * players],
-            over: vec![false; n],
-            finished: vec![None; n],
+            observations,
+            rewards,
+            over,
+            finished,
         };
         batch.gather();
         Ok(batch)
@@ -339,5 +417,41 @@ impl MatchBatch {
             .copy_from_slice(m.observations());
         self.rewards[i * players..(i + 1) * players].copy_from_slice(m.rewards());
         self.over[i] = m.is_over();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bound_per_match_covers_what_a_match_holds() {
+        // Counted by hand for 11 a side and the 8 x 8 grid: 22 bodies of 20 bytes,
+        // 64 checkpoints of 8, observations 22 x 13 x 4 twice, rewards 22 x 4 twice,
+        // and 2 x 32 slots of kickers (8 bytes), events (16) and last kicks (16).
+        let c = MatchConfig::default();
+        let heap = 22 * 20 + 64 * 8 + 2 * 22 * 13 * 4 + 2 * 22 * 4 + 64 * (8 + 16 + 16);
+        let fixed = std::mem::size_of::<Match>() + std::mem::size_of::<Option<GameResult>>();
+        assert_eq!(std::mem::size_of::<Event>(), 16);
+        assert_eq!(bytes_per_match(&c), fixed + 1 + heap + 8 * BLOCK_OVERHEAD);
+        // A batch of a million default matches needs gigabytes: the bound says so.
+        assert!(bytes_per_match(&c) * 1_000_000 > 3 << 30);
+    }
+
+    #[test]
+    fn config_errors_and_empty_batches_keep_their_option() {
+        let c = MatchConfig {
+            start_jitter: 3e38,
+            ..MatchConfig::default()
+        };
+        match MatchBatch::new(c, &[1, 2]) {
+            Err(BatchError::Config(e)) => assert_eq!(e.option, "start_jitter"),
+            other => panic!("{other:?}"),
+        }
+        match MatchBatch::new(MatchConfig::default(), &[]) {
+            Err(BatchError::Config(e)) => assert_eq!(e.option, "num_envs"),
+            other => panic!("{other:?}"),
+        }
+        // (Running out of memory is tested under a real limit: tests/memory_limits.rs.)
     }
 }

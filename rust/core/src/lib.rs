@@ -30,7 +30,7 @@ pub mod rules;
 pub mod sensors;
 pub mod viewer;
 
-pub use batch::{Autoreset, AutoresetBuffers, MatchBatch};
+pub use batch::{Autoreset, AutoresetBuffers, BatchError, MatchBatch};
 pub use config::{ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode};
 pub use fitness::GuidelineCounts;
 pub use game::{

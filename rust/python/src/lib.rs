@@ -12,8 +12,9 @@ mod executor;
 mod media;
 
 use numpy::{PyReadonlyArrayDyn, PyReadwriteArrayDyn};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use sos_soccer::batch::BatchError;
 use sos_soccer::{
     sensors, Autoreset, AutoresetBuffers, MatchBatch, MatchConfig, ACTION_NAMES, OBS_NAMES,
     OBS_SIZE,
@@ -21,6 +22,14 @@ use sos_soccer::{
 
 pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
+}
+
+/// A batch that does not fit in memory is a MemoryError (nothing was kept), a bad config a ValueError.
+fn batch_error(e: BatchError) -> PyErr {
+    match e {
+        BatchError::OutOfMemory { .. } => PyMemoryError::new_err(e.to_string()),
+        BatchError::Config(e) => value_error(e),
+    }
 }
 
 /// Runs `f`, turning a panic into a Python RuntimeError.
@@ -70,12 +79,13 @@ pub(crate) struct Batch {
 #[pymethods]
 impl Batch {
     /// `config_json`: a JSON object of MatchConfig fields (missing ones take defaults).
+    /// Raises MemoryError when the matches do not fit in memory.
     #[new]
     fn new(config_json: &str, seeds: Vec<u64>) -> PyResult<Self> {
         guarded("Batch()", || {
             let config = MatchConfig::from_json(config_json).map_err(value_error)?;
             Ok(Self {
-                inner: MatchBatch::new(config, &seeds).map_err(value_error)?,
+                inner: MatchBatch::new(config, &seeds).map_err(batch_error)?,
             })
         })
     }
