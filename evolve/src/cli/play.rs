@@ -53,8 +53,12 @@ pub(super) fn play(a: PlayArgs) -> Result<i32, String> {
                 sos_soccer::play_observed(&mut game, &mut h, &mut w, a.seed, &mut recording)
                     .map_err(|e| e.to_string())?;
             let mut replay = recording.0.ok_or("no game was recorded")?.finish();
-            replay.meta.insert("home".into(), a.a.display().to_string());
-            replay.meta.insert("away".into(), a.b.display().to_string());
+            // set_meta: the labels are covered by the replay's hash.
+            for (side, file) in [("home", &a.a), ("away", &a.b)] {
+                replay
+                    .set_meta(side, &file.display().to_string())
+                    .map_err(|e| e.to_string())?;
+            }
             replay.save(path).map_err(|e| e.to_string())?;
             errln!("replay: {}", path.display());
             result

@@ -33,7 +33,7 @@ pub mod sensors;
 pub mod units;
 pub mod viewer;
 
-pub use batch::{Autoreset, AutoresetBuffers, MatchBatch};
+pub use batch::{Autoreset, AutoresetBuffers, BatchError, MatchBatch};
 pub use bots::{Bot, BotKind, UnknownBot};
 pub use config::{ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode};
 pub use fitness::GuidelineCounts;
