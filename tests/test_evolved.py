@@ -137,3 +137,37 @@ def test_plot_subcommand(run_dir, tmp_path):
     assert cli.main(["tournament", str(run_dir)]) == 0
     assert cli.main(["plot", str(run_dir), "--out", str(tmp_path)]) == 0
     assert {"tournament.png", "guidelines.png", "games.png"} <= {p.name for p in tmp_path.iterdir()}
+
+
+def test_help_is_complete_in_the_console_script():
+    # `plot` and `train --plot` are parsed by the same clap definition as the rest.
+    code, out, err = sos_evolve("plot", "--help")
+    assert code == 0, err
+    assert "<RUN_DIR>" in out and "--out <DIR>" in out
+    code, out, err = sos_evolve("train", "--help")
+    assert code == 0, err
+    for flag in ("--plot", "--executor", "--address", "--games-per-task", "--resume", "--config"):
+        assert flag in out
+    code, _, err = sos_evolve("plot")
+    assert code == 2 and "<RUN_DIR>" in err
+    code, _, err = sos_evolve("train", "--generations", "-5")
+    assert code == 2 and "expected an integer >= 1" in err
+
+
+def test_train_plot_prints_where_everything_is(tmp_path):
+    run = tmp_path / "run"
+    code, out, err = sos_evolve(
+        "train", "--population", "4", "--generations", "2", "--hidden", "1",
+        "--hall-of-fame-interval", "1", "--out", str(run), "--quiet", "--plot",
+    )  # fmt: skip
+    assert code == 0, err
+    assert (run / "tournament.json").is_file()
+    assert {"tournament.png", "guidelines.png", "games.png"} <= {
+        p.name for p in (run / "plots").iterdir()
+    }
+    for line in (
+        f"champion:     {run / 'champion.json'}",
+        f"hall of fame: {run / 'hall_of_fame'} (ranked in {run / 'tournament.json'})",
+        f"plots:        {run / 'plots'}",
+    ):
+        assert line in out

@@ -99,22 +99,28 @@ def test_a_bad_backend_is_a_clear_error(tmp_path, capfd):
         distributed.train_cli(args, object())
 
 
-def test_without_ray_the_cli_names_the_extra(tmp_path, monkeypatch, capsys):
+def test_without_ray_the_cli_names_the_extra(tmp_path, monkeypatch, capfd):
     monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` now fails
     code = sos_evolve(["train", "--executor", "ray", "--out", str(tmp_path / "r")])
     assert code == 1
-    assert "pip install 'sos-soccer[ray]'" in capsys.readouterr().err
+    assert "pip install 'sos-soccer[ray]'" in capfd.readouterr().err  # Rust writes to fd 2
     assert not (tmp_path / "r").exists()
 
 
-def test_executor_flags_are_checked(capsys):
+def test_executor_flags_are_checked(capfd):
+    # One clap definition in Rust parses them: usage errors (code 2) name what is allowed.
     assert sos_evolve(["train", "--executor", "spark"]) == 2
-    assert "expected local or ray" in capsys.readouterr().err
+    assert "possible values: local, ray" in capfd.readouterr().err
     assert sos_evolve(["tournament", "x", "--executor", "ray"]) == 2
-    assert "only apply to `sos-evolve train`" in capsys.readouterr().err
+    assert "unexpected argument '--executor'" in capfd.readouterr().err
     assert sos_evolve(["train", "--address", "h:1"]) == 2
-    assert "need --executor ray" in capsys.readouterr().err
+    assert "--address only applies to a Ray cluster: add --executor ray" in capfd.readouterr().err
     assert sos_evolve(["train", "--executor", "ray", "--games-per-task", "0"]) == 2
+    assert "expected an integer >= 1" in capfd.readouterr().err
+    assert sos_evolve(["train", "--help"]) == 0
+    out = capfd.readouterr().out
+    for flag in ("--executor <EXECUTOR>", "--address <ADDR>", "--games-per-task <N>", "--plot"):
+        assert flag in out
 
 
 # ---------------------------------------------------------------- on a cluster
