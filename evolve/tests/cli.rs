@@ -183,6 +183,11 @@ fn help_is_complete_for_every_subcommand() {
         for flag in flags {
             assert!(help.contains(flag), "`{sub} --help` lacks {flag}:\n{help}");
         }
+        // Doc comments are the help text: no rustdoc links may leak into it.
+        assert!(
+            !help.contains("[`"),
+            "`{sub} --help` shows a rustdoc link:\n{help}"
+        );
     }
     // The hidden test option stays hidden.
     assert!(!stdout(&sos_evolve(&["train", "--help"])).contains("--stop-after"));

@@ -32,8 +32,8 @@ pub enum Ranking {
     Swiss,
     /// All n(n-1)/2 games (the paper's baseline).
     RoundRobin,
-    /// The Swiss game count on random pairings, ranked by points (a control;
-    /// see [`random_pairing`]).
+    /// The Swiss game count on random pairings, ranked by points (a control).
+    // Doc comments here are the `--ranking` help: see `random_pairing` for more.
     RandomPairing,
 }
 
