@@ -39,16 +39,7 @@ pub fn champion_stats(ranked: &RankedGeneration) -> ChampionStats {
             Some(w) if w == side => s.wins += 1,
             Some(_) => s.losses += 1,
         }
-        let c = &result.counts[side];
-        let t = &mut s.counts;
-        t.coverage += c.coverage;
-        t.near_ball += c.near_ball;
-        t.kicks += c.kicks;
-        t.counted_kicks += c.counted_kicks;
-        t.counted_out_kicks += c.counted_out_kicks;
-        t.out_kicks += c.out_kicks;
-        t.ball_towards_goal += c.ball_towards_goal;
-        t.goals += c.goals;
+        s.counts.add(&result.counts[side]);
         fitness += result.fitness[side];
     }
     if s.games > 0 {
