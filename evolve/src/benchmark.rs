@@ -19,7 +19,8 @@ use crate::seeds;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct BenchmarkConfig {
-    /// Benchmark the champion every k generations (and after the last); 0 = never.
+    /// Benchmark the champion every k generations; 0 = never. (Not "after the
+    /// last" too: a run extended with `--resume` must log what one long run logs.)
     pub every: u64,
     /// The opponents.
     pub bots: Vec<BotKind>,
@@ -63,11 +64,10 @@ impl BenchmarkConfig {
         None
     }
 
-    /// Whether the champion of generation `g` (0-based) of a run of `generations` is benchmarked.
-    pub fn due(&self, g: u64, generations: u64) -> bool {
-        self.every > 0
-            && !self.bots.is_empty()
-            && ((g + 1).is_multiple_of(self.every) || g + 1 == generations)
+    /// Whether the champion of generation `g` (0-based) is benchmarked (not
+    /// also after the last: a run extended by `--resume` logs what one long run logs).
+    pub fn due(&self, g: u64) -> bool {
+        self.every > 0 && !self.bots.is_empty() && (g + 1).is_multiple_of(self.every)
     }
 
     /// The benchmark's match: the run's, with noise on and the benchmark's jitter.
@@ -198,12 +198,12 @@ mod tests {
             every: 10,
             ..Default::default()
         };
-        let due: Vec<u64> = (0..25).filter(|&g| c.due(g, 25)).collect();
-        assert_eq!(due, vec![9, 19, 24]);
+        let due: Vec<u64> = (0..25).filter(|&g| c.due(g)).collect();
+        assert_eq!(due, vec![9, 19]);
         let off = BenchmarkConfig {
             every: 0,
             ..Default::default()
         };
-        assert!(!(0..25).any(|g| off.due(g, 25)));
+        assert!(!(0..25).any(|g| off.due(g)));
     }
 }

@@ -334,7 +334,7 @@ fn run(
             diversity: diversity(&state.population),
             opponent_games,
             opponents: opponents.names,
-            benchmark: if config.benchmark.due(g, config.generations) {
+            benchmark: if config.benchmark.due(g) {
                 Some(crate::benchmark::run(
                     &config.benchmark,
                     &bench_executor,
