@@ -13,7 +13,7 @@ use super::run_dir::{
     CHAMPION_FILE, CHECKPOINT_FILE, DAMAGED_CHECKPOINT_FILE, PREV_CHECKPOINT_FILE,
 };
 use crate::files::{atomic_write, bad_field};
-use crate::genome::{Genome, GenomeError};
+use crate::genome::Genome;
 
 /// Format tag and version of `checkpoint.json`.
 pub const CHECKPOINT_FORMAT: &str = "sos-evolve-checkpoint";
@@ -221,12 +221,15 @@ fn load_checkpoint_file(
         let at = inside(format!("population[{i}]"));
         let genome = Genome::from_value(g.clone(), &at)?;
         if genome.shape != shape {
-            return Err(GenomeError::WrongShape {
-                path: at,
-                expected: shape,
-                found: genome.shape,
-            }
-            .into());
+            // Name both sides: the genome or the config may be the damaged one.
+            return Err(TrainError::Checkpoint {
+                path: path.clone(),
+                message: format!(
+                    "damaged checkpoint: population[{i}] has the shape {}, but its config \
+                     (hidden = {}) expects {shape}",
+                    genome.shape, cp.config.hidden
+                ),
+            });
         }
         population.push(genome);
     }
