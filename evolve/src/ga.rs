@@ -50,10 +50,19 @@ pub struct GaConfig {
     /// are raw distances and angles (tens of metres and degrees) and a neuron
     /// sums 13 of them, so 0.1 keeps a fresh network mostly unsaturated; with
     /// 1.0 nearly every output sits at +-180 and evolution starts much slower.
+    /// 0 starts from the minimal network (every weight zero, only the biases
+    /// drawn), so mutations switch single connections on one at a time: the
+    /// `chase` preset uses it.
     pub weight_range: f64,
     /// Fresh biases are uniform in [-bias_range, bias_range]: 100 spans the
     /// whole dash and kick-power range, so a random player can stand, run or kick.
     pub bias_range: f64,
+    /// Mutated biases stay in [-bias_limit, bias_limit]. A bias far past the
+    /// output range (dash +-100, angles +-180) is saturated: it drifts without
+    /// effect and a later mutation can no longer flip the output's sign (a
+    /// team stuck running backwards at dash bias -1 000). Default 1e6 (only
+    /// overflow guarded); the `chase` preset uses 360.
+    pub bias_limit: f64,
 }
 
 impl Default for GaConfig {
@@ -71,6 +80,7 @@ impl Default for GaConfig {
             bias_mutation_sigma: 300.0,
             weight_range: 0.1,
             bias_range: 100.0,
+            bias_limit: 1e6,
         }
     }
 }
@@ -154,11 +164,19 @@ impl GaConfig {
                 allowed: "a probability in [0, 1]",
             });
         }
+        // Zero fresh weights are allowed: the minimal network evolution grows from.
+        if !(self.weight_range.is_finite() && (0.0..1e30).contains(&self.weight_range)) {
+            return Err(GaConfigError {
+                option: "weight_range",
+                value: self.weight_range.to_string(),
+                allowed: "a finite number >= 0",
+            });
+        }
         for (option, v) in [
             ("mutation_sigma", self.mutation_sigma),
             ("bias_mutation_sigma", self.bias_mutation_sigma),
-            ("weight_range", self.weight_range),
             ("bias_range", self.bias_range),
+            ("bias_limit", self.bias_limit),
         ] {
             if !(v.is_finite() && v > 0.0 && v < 1e30) {
                 return Err(GaConfigError {
@@ -167,6 +185,13 @@ impl GaConfig {
                     allowed: "a finite number > 0",
                 });
             }
+        }
+        if self.bias_limit < self.bias_range {
+            return Err(GaConfigError {
+                option: "bias_limit",
+                value: self.bias_limit.to_string(),
+                allowed: "a number >= ga.bias_range (fresh biases lie inside the limit)",
+            });
         }
         Ok(())
     }
@@ -221,8 +246,10 @@ impl GaConfig {
         let (w, b) = (self.weight_range as f32, self.bias_range as f32);
         let mut genome = Genome::zeros(shape);
         for row in genome.genes.chunks_exact_mut(n + 1) {
-            for g in &mut row[..n] {
-                *g = rng.random_range(-w..=w);
+            if w > 0.0 {
+                for g in &mut row[..n] {
+                    *g = rng.random_range(-w..=w);
+                }
             }
             row[n] = rng.random_range(-b..=b);
         }
@@ -255,8 +282,13 @@ impl GaConfig {
             self.mutation_sigma
         };
         let v = *gene as f64 + sigma * gaussian(rng);
-        // Keep genes finite and far from overflow (a bias past 1e6 is saturated anyway).
-        *gene = v.clamp(-1e6, 1e6) as f32;
+        // Keep genes finite and far from overflow (a weight past 1e6 is saturated anyway).
+        let limit = if is_bias {
+            self.bias_limit.min(1e6)
+        } else {
+            1e6
+        };
+        *gene = v.clamp(-limit, limit) as f32;
     }
 
     /// Neuron-block crossover: every non-input neuron's row (incoming weights
@@ -469,6 +501,32 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_zero_weight_range_starts_from_the_minimal_network() {
+        let ga = GaConfig {
+            weight_range: 0.0,
+            ..GaConfig::default()
+        };
+        ga.validate().unwrap();
+        let shape = Shape::new(6).unwrap();
+        let g = ga.random_genome(shape, &mut ChaCha8Rng::seed_from_u64(1));
+        let n = shape.neurons();
+        for row in g.genes.chunks_exact(n + 1) {
+            // Every weight exactly +0.0 (no -0.0 in the files), every bias drawn.
+            assert!(row[..n].iter().all(|w| w.to_bits() == 0));
+            assert!(row[n] != 0.0 && row[n].abs() <= 100.0);
+        }
+        let negative = GaConfig {
+            weight_range: -0.1,
+            ..GaConfig::default()
+        };
+        let err = negative.validate().unwrap_err().to_string();
+        assert!(
+            err.contains("ga.weight_range") && err.contains(">= 0"),
+            "{err}"
+        );
     }
 
     #[test]

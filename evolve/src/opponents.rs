@@ -22,6 +22,9 @@
 //! standings and its place by opponent score are averaged with
 //! `swiss_weight` (1 = the Swiss order alone, 0 = the opponent order alone),
 //! ties going to the better opponent score, then the better Swiss place.
+//! With `swiss_weight` 0 the Swiss games are not played at all (they could
+//! only break exact ties): a generation with opponents is ranked by its
+//! opponent games alone, ties in generation order.
 
 use std::path::PathBuf;
 
@@ -70,6 +73,12 @@ impl OpponentsConfig {
     /// No opponents: the population plays only itself.
     pub fn is_closed(&self) -> bool {
         self.bots.is_empty() && self.hall_of_fame == 0 && self.genomes.is_empty()
+    }
+
+    /// Whether the Swiss tournament inside the population counts: with
+    /// `swiss_weight` 0 a generation that has opponents is ranked by them alone.
+    pub fn plays_swiss(&self) -> bool {
+        self.swiss_weight > 0.0
     }
 
     /// Why the table is invalid: (option, value, what is allowed).

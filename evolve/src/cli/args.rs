@@ -62,8 +62,8 @@ pub enum ExecutorKind {
 pub enum Preset {
     /// The paper's method: a closed population, the noiseless game (the defaults).
     Paper,
-    /// Opponents that teach: still, chase and two hall-of-fame champions, noise and 1 m jitter.
-    Ladder,
+    /// A team that beats chase: ranked by 4 games a generation against chase, the minimal start, noise and 1 m jitter.
+    Chase,
 }
 
 #[derive(Args, Debug)]
@@ -71,7 +71,7 @@ pub struct TrainArgs {
     /// A TOML config (keys as the flags, with `_`; tables [ga], [match], [opponents] and [benchmark]); flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `ladder`, games against the bots still and chase and two hall-of-fame champions as well, in the noisy game with 1 m start jitter.
+    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase.
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Opponents every candidate also plays each generation, comma-separated: bot names (still, random, chase, passing, positional), `hall-of-fame:K` (K past champions drawn each generation), genome files; `none` for the paper's closed population.
@@ -188,6 +188,14 @@ pub struct GamesArgs {
     /// Games against each of them per candidate and generation.
     #[arg(long, default_value_t = 2, allow_negative_numbers = true, value_parser = int_in(1, 64))]
     pub opponent_games: u64,
+    /// With opponents, 0 ranks by them alone and plays no Swiss games (as `train`).
+    #[arg(
+        long,
+        default_value_t = 0.5,
+        allow_negative_numbers = true,
+        value_name = "W"
+    )]
+    pub swiss_weight: f64,
     /// Print as JSON.
     #[arg(long)]
     pub json: bool,

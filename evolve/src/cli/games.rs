@@ -13,6 +13,19 @@ pub(super) fn games(a: &GamesArgs) -> i32 {
     // Games against opponents outside the population: the same for either ranking.
     let opponent_per_generation = a.population * a.opponents * a.opponent_games;
     let opponent_total = opponent_per_generation * a.generations;
+    if !(0.0..=1.0).contains(&a.swiss_weight) {
+        super::print::errln!(
+            "error: invalid value '{}' for '--swiss-weight <W>': expected a number in [0, 1]",
+            a.swiss_weight
+        );
+        return 2;
+    }
+    // As in `train`: with opponents and weight 0 the Swiss games are not played.
+    let swiss_total = if a.opponents > 0 && a.swiss_weight == 0.0 {
+        0
+    } else {
+        c.swiss_total
+    };
     if a.json {
         #[derive(Serialize)]
         struct Out {
@@ -29,7 +42,7 @@ pub(super) fn games(a: &GamesArgs) -> i32 {
             counts: c,
             opponent_games_per_generation: opponent_per_generation,
             opponent_games_total: opponent_total,
-            total_with_swiss: c.swiss_total + opponent_total,
+            total_with_swiss: swiss_total + opponent_total,
             total_with_round_robin: c.round_robin_total + opponent_total,
             saving_percent: (c.saving * 1000.0).round() / 10.0,
             paper_table_2: paper,
@@ -72,9 +85,9 @@ pub(super) fn games(a: &GamesArgs) -> i32 {
             a.opponent_games,
             opponent_per_generation,
             grouped(opponent_total),
-            grouped(c.swiss_total + opponent_total),
+            grouped(swiss_total + opponent_total),
             grouped(c.round_robin_total + opponent_total),
-            100.0 * (1.0 - (c.swiss_total + opponent_total) as f64 / (c.round_robin_total + opponent_total).max(1) as f64)
+            100.0 * (1.0 - (swiss_total + opponent_total) as f64 / (c.round_robin_total + opponent_total).max(1) as f64)
         );
     }
     if let Some(p) = paper {

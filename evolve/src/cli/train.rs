@@ -80,7 +80,7 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
             "--preset and --config: put the preset's settings in the config file, or drop --config"
                 .into(),
         ),
-        (None, Some(Preset::Ladder)) => TrainConfig::ladder(),
+        (None, Some(Preset::Chase)) => TrainConfig::chase(),
         (None, _) => TrainConfig::default(),
     };
     if let Some(list) = &a.opponents {

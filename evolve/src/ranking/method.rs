@@ -27,6 +27,17 @@ pub struct RankedGeneration {
     pub keys: Vec<[i64; 3]>,
 }
 
+impl RankedGeneration {
+    /// A generation before any game: generation order, no games, no points.
+    pub fn unplayed(n: usize) -> Self {
+        Self {
+            order: (0..n).collect(),
+            games: Vec::new(),
+            keys: vec![[0; 3]; n],
+        }
+    }
+}
+
 /// A way to rank a generation from games.
 pub trait RankingMethod: Sync {
     /// Games it plays to rank a population of n.

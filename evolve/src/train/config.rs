@@ -67,21 +67,31 @@ impl Default for TrainConfig {
 }
 
 impl TrainConfig {
-    /// The `ladder` preset: the paper's GA and Swiss ranking, plus games
-    /// against the bots `still` (something to score against) and `chase`
-    /// (the team that mobs the ball) and two past champions each generation,
-    /// ordered a quarter by the Swiss place and three quarters by the
-    /// opponent score (see [`crate::opponents`]); in the noisy game with 1 m
-    /// start jitter, so that the champion is robust.
-    pub fn ladder() -> Self {
+    /// The `chase` preset: a team that beats the chase bot. Every candidate
+    /// plays `chase` (the team that mobs the ball) 4 times a generation, sides
+    /// alternating, and the generation is ordered by those games alone
+    /// (`swiss_weight` 0: no Swiss games, see [`crate::opponents`]). The GA
+    /// is the paper's, started from the minimal network (all weights zero)
+    /// with about 2 of the 240 genes changed per mutant, so that single
+    /// connections (turn to the ball, kick towards the goal) switch on one at
+    /// a time, and biases stay within 360 (twice the widest output range) so
+    /// that one mutation can still flip an output. The noisy game with 1 m
+    /// start jitter keeps the champion robust.
+    /// 3 000 generations are 240 000 opponent games.
+    pub fn chase() -> Self {
         use sos_soccer::BotKind;
         Self {
-            generations: 1000,
+            generations: 3000,
+            ga: GaConfig {
+                weight_range: 0.0,
+                mutation_rate: 0.01,
+                bias_limit: 360.0,
+                ..GaConfig::default()
+            },
             opponents: OpponentsConfig {
-                bots: vec![BotKind::Still, BotKind::Chase],
-                hall_of_fame: 2,
-                games: 2,
-                swiss_weight: 0.25,
+                bots: vec![BotKind::Chase],
+                games: 4,
+                swiss_weight: 0.0,
                 ..Default::default()
             },
             game: MatchConfig {

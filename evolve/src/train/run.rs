@@ -21,7 +21,7 @@ use crate::evaluate::{EvalError, Executor, LocalExecutor};
 use crate::files::{atomic_write, remove_stale_temps};
 use crate::genome::{Genome, Provenance};
 use crate::opponents::GenerationOpponents;
-use crate::ranking::{round_robin, RankingMethod};
+use crate::ranking::{round_robin, RankedGeneration, RankingMethod};
 use crate::seeds::{self, stream};
 
 /// How a run ended.
@@ -286,9 +286,6 @@ fn run(
     while state.next_generation < config.generations {
         let g = state.next_generation;
         let t = Instant::now();
-        let mut ranked = config
-            .ranking
-            .rank(&*executor, &state.population, config.seed, g)?;
         let opponents = GenerationOpponents::draw(
             &config.opponents,
             &state.archive,
@@ -296,6 +293,15 @@ fn run(
             config.seed,
             g,
         );
+        // With swiss_weight 0 the Swiss places could only break exact ties of
+        // the opponent scores: the games are not played, generation order breaks them.
+        let mut ranked = if opponents.is_empty() || config.opponents.plays_swiss() {
+            config
+                .ranking
+                .rank(&*executor, &state.population, config.seed, g)?
+        } else {
+            RankedGeneration::unplayed(state.population.len())
+        };
         let mut opponent_games = 0;
         if !opponents.is_empty() {
             let n = state.population.len();
@@ -617,6 +623,34 @@ mod tests {
         for d in [&full.out_dir, &one.out_dir, &part.out_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
+    }
+
+    #[test]
+    fn a_zero_swiss_weight_plays_only_the_opponent_games() {
+        let mut c = small("opp-only", 1);
+        c.generations = 3;
+        c.opponents = crate::opponents::OpponentsConfig {
+            bots: vec![sos_soccer::BotKind::Chase],
+            games: 2,
+            swiss_weight: 0.0,
+            ..Default::default()
+        };
+        c.benchmark.every = 0;
+        let out = train(c.clone(), RunOptions::default()).unwrap();
+        // 7 candidates x 1 bot x 2 games a generation, no Swiss game.
+        assert_eq!(out.games_total, 3 * 7 * 2);
+        let mut last = serde_json::Value::Null;
+        for line in std::fs::read_to_string(out.log_path()).unwrap().lines() {
+            let v: serde_json::Value = serde_json::from_str(line).unwrap();
+            assert_eq!(v["games"], 14);
+            assert_eq!(v["opponent_games"], 14);
+            // The champion's record is its own two games against chase.
+            assert_eq!(v["champion"]["games"], 2);
+            last = v;
+        }
+        // The round-robin equivalent still counts the 21 games it would play.
+        assert_eq!(last["round_robin_games_total"], 3 * (21 + 14));
+        std::fs::remove_dir_all(&c.out_dir).unwrap();
     }
 
     #[test]
