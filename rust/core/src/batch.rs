@@ -10,6 +10,7 @@ use thiserror::Error;
 use crate::config::{ConfigError, MatchConfig};
 use crate::game::{Event, GameResult, Match, StepError};
 use crate::physics::Body;
+use crate::snapshot::BatchSnapshot;
 use crate::units::{ACTION_SIZE, OBS_SIZE};
 
 /// Matches per rayon task: one step of one match is only microseconds.
@@ -105,6 +106,19 @@ pub fn bytes_per_match(config: &MatchConfig) -> usize {
         + 1 // over
         + heap
         + 8 * BLOCK_OVERHEAD
+}
+
+/// A rejected match's error, with its index when the batch has more than one
+/// (one env, one match: the agent's name says it all).
+fn in_batch(matches: usize, index: usize, e: StepError) -> StepError {
+    if matches == 1 {
+        e
+    } else {
+        StepError::InBatch {
+            index,
+            source: Box::new(e),
+        }
+    }
 }
 
 /// A zeroed vector of `len`, or None when the memory cannot be had.
@@ -278,10 +292,7 @@ impl MatchBatch {
             .zip(actions.chunks_exact(per))
             .enumerate()
         {
-            m.validate_actions(a).map_err(|e| StepError::InBatch {
-                index,
-                source: Box::new(e),
-            })?;
+            m.validate_actions(a).map_err(|e| in_batch(n, index, e))?;
         }
         self.matches
             .par_iter_mut()
@@ -337,10 +348,7 @@ impl MatchBatch {
             .enumerate()
         {
             if !m.is_over() {
-                m.validate_actions(a).map_err(|e| StepError::InBatch {
-                    index,
-                    source: Box::new(e),
-                })?;
+                m.validate_actions(a).map_err(|e| in_batch(n, index, e))?;
             }
         }
         self.matches
@@ -384,6 +392,37 @@ impl MatchBatch {
         Ok(())
     }
 
+    /// The whole batch as plain data (see [`crate::snapshot`]).
+    pub fn snapshot(&self) -> BatchSnapshot {
+        BatchSnapshot {
+            config: self.config().clone(),
+            matches: self.matches.iter().map(Match::snapshot).collect(),
+            finished: self.finished.clone(),
+        }
+    }
+
+    /// The batch a [`snapshot`](Self::snapshot) was taken of; it plays on exactly as
+    /// the original would. A snapshot that does not fit its config is rejected.
+    pub fn from_snapshot(snapshot: BatchSnapshot) -> Result<Self, BatchError> {
+        let n = snapshot.matches.len();
+        if snapshot.finished.len() != n {
+            return Err(ConfigError::new(
+                "snapshot.finished",
+                snapshot.finished.len().to_string(),
+                &format!("{n} entries, one per match"),
+            )
+            .into());
+        }
+        let seeds: Vec<u64> = snapshot.matches.iter().map(|m| m.seed).collect();
+        let mut batch = Self::new(snapshot.config.clone(), &seeds)?;
+        for (slot, m) in batch.matches.iter_mut().zip(snapshot.matches) {
+            *slot = Match::from_snapshot(snapshot.config.clone(), m)?;
+        }
+        batch.finished = snapshot.finished;
+        batch.gather();
+        Ok(batch)
+    }
+
     /// The result of match `index`'s most recently finished game under autoreset.
     pub fn last_result(&self, index: usize) -> Option<&GameResult> {
         self.finished.get(index).and_then(Option::as_ref)
@@ -423,6 +462,20 @@ impl MatchBatch {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_a_batch_of_several_matches_names_the_match_of_a_bad_action() {
+        let config = MatchConfig::default();
+        let per = config.num_players() * ACTION_SIZE;
+        for (matches, prefix) in [(1usize, false), (2, true)] {
+            let mut batch = MatchBatch::new(config.clone(), &vec![0; matches]).unwrap();
+            let mut actions = vec![0.0; per * matches];
+            actions[per * (matches - 1) + 4 * 3] = f32::NAN;
+            let e = batch.step(&actions).unwrap_err().to_string();
+            assert!(e.contains("agent home_3 index 0 (dash) is NaN"), "{e}");
+            assert_eq!(e.contains("of the batch"), prefix, "{e}");
+        }
+    }
 
     #[test]
     fn the_bound_per_match_covers_what_a_match_holds() {

@@ -32,6 +32,7 @@ use crate::config::{FieldConfig, MatchConfig, PhysicsConfig};
 use crate::formation::home_formation;
 use crate::geometry::{degrees_of, unit_from_degrees, wrap_degrees};
 use crate::policy::{PolicyError, TeamPolicy};
+use crate::snapshot::RngState;
 use crate::units::{index, ACTION_SIZE, OBS_SIZE, RAW_ACTION_BOUNDS};
 
 /// The built-in scripted teams, weakest first (as calibrated in the README's league).
@@ -125,6 +126,17 @@ impl Bot {
 
     pub fn kind(&self) -> BotKind {
         self.kind
+    }
+
+    /// Where the bot's random stream stands (only `random` draws from it).
+    pub fn rng_state(&self) -> RngState {
+        RngState::of(&self.rng)
+    }
+
+    /// Puts the random stream where [`rng_state`](Self::rng_state) found it, so a
+    /// copy of the bot acts as the original would.
+    pub fn set_rng_state(&mut self, state: &RngState) {
+        self.rng = state.to_rng();
     }
 
     fn check(&self, observations: &[f32], actions: &[f32]) -> Result<usize, PolicyError> {

@@ -128,6 +128,11 @@ pub struct FitnessTracker {
 }
 
 impl FitnessTracker {
+    /// Every recorded kick names team 0 or 1 (a snapshot from outside is checked with this).
+    pub fn is_consistent(&self) -> bool {
+        self.last_kicks.iter().all(|&(team, _)| team < 2)
+    }
+
     pub fn fitness(&self, w: &FitnessConfig) -> [f64; 2] {
         [self.counts[0].fitness(w), self.counts[1].fitness(w)]
     }

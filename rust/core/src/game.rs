@@ -11,6 +11,7 @@ use crate::fitness::{self, FitnessTracker, GuidelineCounts};
 use crate::formation::home_formation;
 use crate::physics::{self, Ball, Body};
 use crate::sensors;
+use crate::snapshot::{MatchSnapshot, RngState};
 use crate::units::{self, ACTION_NAMES, ACTION_SIZE, OBS_SIZE};
 
 /// Team index: 0 = home (attacks +x), 1 = away (attacks -x).
@@ -198,6 +199,79 @@ impl Match {
         self.state = state;
         self.observe();
         Ok(())
+    }
+
+    /// Everything that carries over to the next cycle, as plain data.
+    pub fn snapshot(&self) -> MatchSnapshot {
+        MatchSnapshot {
+            state: self.state.clone(),
+            seed: self.seed,
+            rng: RngState::of(&self.rng),
+            tracker: self.tracker.clone(),
+            rewards: self.rewards.clone(),
+            events: self.events.clone(),
+        }
+    }
+
+    /// The match a [`snapshot`](Self::snapshot) was taken of, in `config` (the config
+    /// the match was playing): it plays on exactly as the original would. A snapshot
+    /// that does not fit the config (player count, cycle, non-finite values) is
+    /// rejected with the field that is wrong.
+    pub fn from_snapshot(
+        config: MatchConfig,
+        snapshot: MatchSnapshot,
+    ) -> Result<Self, ConfigError> {
+        let mut m = Self::new(config, snapshot.seed)?;
+        let n = m.config.num_players();
+        let bodies = format!("{n} bodies (2 x players_per_team)");
+        if snapshot.state.players.len() != n {
+            let got = snapshot.state.players.len().to_string();
+            return Err(ConfigError::new("snapshot.state.players", got, &bodies));
+        }
+        if snapshot.rewards.len() != n {
+            let got = snapshot.rewards.len().to_string();
+            return Err(ConfigError::new(
+                "snapshot.rewards",
+                got,
+                &format!("{n} rewards"),
+            ));
+        }
+        if snapshot.state.cycle > m.config.max_cycles {
+            return Err(ConfigError::new(
+                "snapshot.state.cycle",
+                snapshot.state.cycle.to_string(),
+                &format!("a cycle in 0..={} (max_cycles)", m.config.max_cycles),
+            ));
+        }
+        let s = &snapshot.state;
+        let finite = s
+            .players
+            .iter()
+            .all(|b| b.pos.is_finite() && b.vel.is_finite() && b.dir.is_finite())
+            && s.ball.pos.is_finite()
+            && s.ball.vel.is_finite()
+            && snapshot.rewards.iter().all(|r| r.is_finite());
+        if !finite {
+            return Err(ConfigError::new(
+                "snapshot.state",
+                "a non-finite number".into(),
+                "finite positions, velocities, directions and rewards",
+            ));
+        }
+        if !snapshot.tracker.is_consistent() {
+            return Err(ConfigError::new(
+                "snapshot.tracker",
+                "a kick of team 2 or more".into(),
+                "kicks of team 0 (home) or 1 (away)",
+            ));
+        }
+        m.state = snapshot.state;
+        m.rng = snapshot.rng.to_rng();
+        m.tracker = snapshot.tracker;
+        m.rewards = snapshot.rewards;
+        m.events = snapshot.events;
+        m.observe();
+        Ok(m)
     }
 
     /// Observations of all players, num_players x 13, home first.

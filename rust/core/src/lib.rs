@@ -30,6 +30,7 @@ pub mod render;
 pub mod replay;
 pub mod rules;
 pub mod sensors;
+pub mod snapshot;
 pub mod units;
 pub mod viewer;
 
@@ -43,4 +44,5 @@ pub use physics::{Ball, Body};
 pub use policy::{play, play_observed, policy_seeds, Observer, PlayError, PolicyError, TeamPolicy};
 pub use render::{render_rgb, render_rgb_vec, RenderError};
 pub use replay::{Recorder, Replay, ReplayError, VerifyReport};
+pub use snapshot::{BatchSnapshot, MatchSnapshot, RngState};
 pub use units::{UnitsError, ACTION_NAMES, ACTION_SIZE, OBS_NAMES, OBS_SIZE, RAW_ACTION_BOUNDS};

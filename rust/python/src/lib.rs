@@ -19,8 +19,8 @@ use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use sos_soccer::batch::BatchError;
 use sos_soccer::{
-    units, Autoreset, AutoresetBuffers, MatchBatch, MatchConfig, UnitsError, ACTION_NAMES,
-    ACTION_SIZE, OBS_NAMES, OBS_SIZE,
+    units, Autoreset, AutoresetBuffers, BatchSnapshot, MatchBatch, MatchConfig, UnitsError,
+    ACTION_NAMES, ACTION_SIZE, OBS_NAMES, OBS_SIZE,
 };
 
 pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
@@ -91,6 +91,40 @@ impl Batch {
                 inner: MatchBatch::new(config, &seeds).map_err(batch_error)?,
             })
         })
+    }
+
+    /// The batch rebuilt from `Batch.snapshot_json()`: it plays on exactly as the
+    /// original would (pickling: the match state is plain data).
+    #[staticmethod]
+    fn from_snapshot_json(snapshot_json: &str) -> PyResult<Self> {
+        guarded("Batch.from_snapshot_json", || {
+            let snapshot: BatchSnapshot = serde_json::from_str(snapshot_json)
+                .map_err(|e| value_error(format!("not a batch snapshot: {e}")))?;
+            Ok(Self {
+                inner: MatchBatch::from_snapshot(snapshot).map_err(batch_error)?,
+            })
+        })
+    }
+
+    /// Every match's running state (positions, score, fitness counts, random
+    /// stream) and the config, as JSON.
+    fn snapshot_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.inner.snapshot()).map_err(value_error)
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let rebuild = slf.get_type().getattr("from_snapshot_json")?;
+        Ok((rebuild, (slf.borrow().snapshot_json()?,)))
+    }
+
+    fn __copy__(&self) -> Self {
+        Self {
+            inner: self.inner.clone(),
+        }
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
     }
 
     #[getter]

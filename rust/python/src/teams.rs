@@ -6,7 +6,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use sos_evolve::network::TeamController;
 use sos_soccer::{
-    Bot, BotKind, Match, MatchConfig, PolicyError, TeamPolicy, ACTION_SIZE, OBS_SIZE,
+    Bot, BotKind, Match, MatchConfig, PolicyError, RngState, TeamPolicy, ACTION_SIZE, OBS_SIZE,
 };
 
 use crate::evolve::EvolvedNetwork;
@@ -19,6 +19,8 @@ use crate::{guarded, value_error};
 pub(crate) struct ScriptedTeam {
     bot: Bot,
     players: usize,
+    /// The config it was built for, kept for pickling.
+    config_json: Option<String>,
 }
 
 #[pymethods]
@@ -36,8 +38,42 @@ impl ScriptedTeam {
             Ok(Self {
                 bot: Bot::new(kind, &config),
                 players: config.players_per_team,
+                config_json: config_json.map(str::to_string),
             })
         })
+    }
+
+    /// The team of `ScriptedTeam(name, config_json)` with its random stream at
+    /// `rng_json` (`rng_state_json()`): it acts as the original would.
+    #[staticmethod]
+    #[pyo3(signature = (name, config_json, rng_json))]
+    fn restore(name: &str, config_json: Option<&str>, rng_json: &str) -> PyResult<Self> {
+        let mut team = Self::new(name, config_json)?;
+        let state: RngState = serde_json::from_str(rng_json)
+            .map_err(|e| value_error(format!("not a random stream state: {e}")))?;
+        team.bot.set_rng_state(&state);
+        Ok(team)
+    }
+
+    /// Where the bot's random stream stands, as JSON.
+    fn rng_state_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.bot.rng_state()).map_err(value_error)
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (&'static str, Option<String>, String))> {
+        let rebuild = slf.get_type().getattr("restore")?;
+        let team = slf.borrow();
+        Ok((
+            rebuild,
+            (
+                team.name(),
+                team.config_json.clone(),
+                team.rng_state_json()?,
+            ),
+        ))
     }
 
     #[getter]
