@@ -70,8 +70,10 @@ pub enum GenomeError {
     },
     #[error("{path} is not valid JSON ({message}): the file is damaged or not a genome")]
     Damaged { path: PathBuf, message: String },
-    #[error("{path} is not a sos-evolve genome: expected \"format\": \"{GENOME_FORMAT}\", found {found}")]
+    #[error("{path} is not a sos-evolve genome: expected \"format\": \"{GENOME_FORMAT}\", found {found}; {WHAT_A_GENOME_IS}")]
     Foreign { path: PathBuf, found: String },
+    #[error("{path} is {what}, not a genome file; {WHAT_A_GENOME_IS}")]
+    NotText { path: PathBuf, what: &'static str },
     #[error("{path} has genome file version {found}; this build reads version {GENOME_VERSION}")]
     Version { path: PathBuf, found: String },
     #[error("{path} is a damaged genome: {message}")]
@@ -83,6 +85,10 @@ pub enum GenomeError {
         found: Shape,
     },
 }
+
+/// Said whenever a file is not a genome.
+const WHAT_A_GENOME_IS: &str =
+    "a genome file is the JSON text sos-evolve writes (champion.json, hall_of_fame/gen-*.json)";
 
 /// The on-disk form.
 #[derive(Serialize, Deserialize)]
@@ -264,9 +270,17 @@ impl Genome {
 
     /// Reads a genome file.
     pub fn load(path: &Path) -> Result<Self, GenomeError> {
-        let text = std::fs::read_to_string(path).map_err(|source| GenomeError::Read {
+        let bytes = std::fs::read(path).map_err(|source| GenomeError::Read {
             path: path.to_path_buf(),
             source,
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| GenomeError::NotText {
+            path: path.to_path_buf(),
+            what: if e.as_bytes().starts_with(&[0x1f, 0x8b]) {
+                "gzip-compressed (a replay, .json.gz?)"
+            } else {
+                "a binary file"
+            },
         })?;
         Self::from_json(&text, path)
     }
@@ -323,6 +337,35 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("sos-genome-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         dir.join(name)
+    }
+
+    #[test]
+    fn a_compressed_or_binary_file_is_named_for_what_it_is() {
+        let dir = std::env::temp_dir().join(format!("genome-kinds-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (name, bytes, what) in [
+            (
+                "game.json.gz",
+                vec![0x1f, 0x8b, 8, 0, 0xff, 0xfe],
+                "gzip-compressed",
+            ),
+            ("weights.bin", vec![0, 0xff, 0xfe, 0x80], "a binary file"),
+        ] {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).unwrap();
+            let e = Genome::load(&path).unwrap_err().to_string();
+            assert!(e.contains(what) && e.contains(name), "{e}");
+            assert!(
+                e.contains("champion.json"),
+                "says what a genome file is: {e}"
+            );
+        }
+        let e = Genome::load(&dir.join("missing.json")).unwrap_err();
+        assert!(
+            matches!(&e, GenomeError::Read { source, .. } if source.kind() == std::io::ErrorKind::NotFound),
+            "{e}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

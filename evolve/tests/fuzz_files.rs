@@ -216,17 +216,24 @@ fn fuzz_checkpoints() {
         tally.rejected += 1;
         fell_back.set(fell_back.get() + 1);
         prop_assert_eq!(generation, 2);
-        // One fallback in 32 is resumed for real (each prints its warning):
-        // it must reach the uninterrupted run's champion.
+        // One fallback in 32 is resumed for real (its warning collected, not
+        // printed): it must reach the uninterrupted run's champion.
         if fell_back.get() % 32 == 1 {
             resumed.set(resumed.get() + 1);
+            let warnings = std::sync::Mutex::new(Vec::new());
             let out = train::resume(
                 &case_dir,
                 &ResumeOverrides::default(),
                 None,
-                RunOptions::default(),
+                RunOptions {
+                    warnings: train::Warnings::Collect(&warnings),
+                    ..RunOptions::default()
+                },
             )
             .map_err(|e| TestCaseError::fail(format!("resume failed: {e}")))?;
+            let warnings = warnings.into_inner().unwrap();
+            prop_assert_eq!(warnings.len(), 1);
+            prop_assert!(warnings[0].contains("resuming from the previous checkpoint"));
             prop_assert!(out.finished);
             prop_assert_eq!(
                 fs::read(case_dir.join("champion.json")).unwrap(),

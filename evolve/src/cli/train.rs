@@ -166,6 +166,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
         } else {
             Progress::Auto
         },
+        warnings: train::Warnings::Stderr,
     };
     let result = match &a.resume {
         Some(dir) => {

@@ -109,6 +109,7 @@ pub fn execute_run(
                 stop_after: Some(s),
                 stop: None,
                 progress: Progress::Quiet,
+                warnings: train::Warnings::Stderr,
             };
             match current {
                 None => train::train(tc.clone(), options)?,

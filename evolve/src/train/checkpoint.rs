@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
-use super::report::err_line;
+use super::run::Warnings;
 use super::run_dir::{
     CHAMPION_FILE, CHECKPOINT_FILE, DAMAGED_CHECKPOINT_FILE, PREV_CHECKPOINT_FILE,
 };
@@ -261,6 +261,7 @@ pub(crate) fn restore_previous_checkpoint(
     dir: &Path,
     why: &TrainError,
     generation: u64,
+    warnings: &Warnings,
 ) -> Result<(), TrainError> {
     let path = dir.join(CHECKPOINT_FILE);
     let prev = dir.join(PREV_CHECKPOINT_FILE);
@@ -270,8 +271,8 @@ pub(crate) fn restore_previous_checkpoint(
     }
     let bytes = std::fs::read(&prev).map_err(io_err(&prev))?;
     atomic_write(&path, &bytes).map_err(io_err(&path))?;
-    err_line(format_args!(
-        "warning: {why}\nresuming from the previous checkpoint {} (generation {generation}); {}",
+    warnings.warn(format!(
+        "{why}\nresuming from the previous checkpoint {} (generation {generation}); {}",
         prev.display(),
         if damaged.exists() {
             format!("the damaged one is kept as {}", damaged.display())

@@ -30,7 +30,8 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Worker threads for the games (0 = one per core). Does not change results.
     pub threads: usize,
-    /// The run directory.
+    /// The run directory (`out` in a TOML file too, like the flag `--out`).
+    #[serde(alias = "out")]
     pub out_dir: PathBuf,
     /// Every k-th generation's champion goes into the hall of fame (paper: 10).
     pub hall_of_fame_interval: u64,
@@ -195,5 +196,15 @@ mod tests {
         // The written config reads back.
         let back: TrainConfig = toml::from_str(&c.to_toml()).unwrap();
         assert_eq!(back, c);
+    }
+
+    #[test]
+    fn the_toml_key_out_is_the_flag_out() {
+        let c: TrainConfig = toml::from_str("out = \"runs/x\"\n").unwrap();
+        assert_eq!(c.out_dir, PathBuf::from("runs/x"));
+        let c: TrainConfig = toml::from_str("out_dir = \"runs/y\"\n").unwrap();
+        assert_eq!(c.out_dir, PathBuf::from("runs/y"));
+        // Both at once is one key given twice.
+        assert!(toml::from_str::<TrainConfig>("out = \"a\"\nout_dir = \"b\"\n").is_err());
     }
 }

@@ -37,7 +37,7 @@ pub use log::{champion_stats, diversity, ChampionStats, LogLine};
 pub use report::Progress;
 pub use run::{
     resume, resume_with, train, train_with, ExecutorFactory, ResumeOverrides, RunOptions,
-    TrainOutcome,
+    TrainOutcome, Warnings,
 };
 pub use run_dir::{
     hall_of_fame, hall_of_fame_file, run_match_config, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE,

@@ -12,7 +12,7 @@ use super::checkpoint::{load_checkpoint, restore_previous_checkpoint, write_chec
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
 use super::log::{champion_stats, diversity, LogLine};
-use super::report::{Progress, Reporter};
+use super::report::{err_line, Progress, Reporter};
 use super::run_dir::{
     hall_of_fame_file, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE, DAMAGED_CHECKPOINT_FILE,
     HALL_OF_FAME_DIR, LOG_FILE, PREV_CHECKPOINT_FILE,
@@ -64,6 +64,8 @@ pub struct RunOptions<'a> {
     /// Set by Ctrl-C: checkpoint after the current generation and stop.
     pub stop: Option<&'a AtomicBool>,
     pub progress: Progress,
+    /// Where warnings go (a resume that falls back to the previous checkpoint).
+    pub warnings: Warnings<'a>,
 }
 
 impl Default for RunOptions<'_> {
@@ -73,6 +75,28 @@ impl Default for RunOptions<'_> {
             stop_after: None,
             stop: None,
             progress: Progress::Quiet,
+            warnings: Warnings::Stderr,
+        }
+    }
+}
+
+/// Where a run's warnings go: stderr for a person, a list for a test that
+/// checks them (and keeps the test output clean).
+#[derive(Clone, Copy, Debug, Default)]
+pub enum Warnings<'a> {
+    #[default]
+    Stderr,
+    Collect(&'a std::sync::Mutex<Vec<String>>),
+}
+
+impl Warnings<'_> {
+    pub fn warn(&self, message: String) {
+        match self {
+            Warnings::Stderr => err_line(format_args!("warning: {message}")),
+            Warnings::Collect(list) => list
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .push(message),
         }
     }
 }
@@ -158,7 +182,7 @@ pub fn resume_with(
 ) -> Result<TrainOutcome, TrainError> {
     let loaded = load_checkpoint(dir)?;
     if let Some(why) = &loaded.fallback {
-        restore_previous_checkpoint(dir, why, loaded.next_generation())?;
+        restore_previous_checkpoint(dir, why, loaded.next_generation(), &options.warnings)?;
     }
     let (mut config, state) = loaded.into_run();
     if let Some(now) = changed {
@@ -652,14 +676,25 @@ mod tests {
             checkpoint_generation(&c.out_dir).unwrap(),
             (c.out_dir.join(PREV_CHECKPOINT_FILE), 4)
         );
+        let warnings = std::sync::Mutex::new(Vec::new());
         let out = resume(
             &c.out_dir,
             &ResumeOverrides::default(),
             None,
-            RunOptions::default(),
+            RunOptions {
+                warnings: Warnings::Collect(&warnings),
+                ..Default::default()
+            },
         )
         .unwrap();
         assert!(out.finished);
+        let warnings = warnings.into_inner().unwrap();
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0].contains("checkpoint.json: damaged checkpoint")
+                && warnings[0].contains("resuming from the previous checkpoint"),
+            "{warnings:?}"
+        );
         let damaged = c.out_dir.join(DAMAGED_CHECKPOINT_FILE);
         assert_eq!(std::fs::read(damaged).unwrap(), b"{ not json");
         assert_eq!(

@@ -8,9 +8,10 @@
 use std::path::Path;
 
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use sos_evolve::genome::GenomeError;
 use sos_evolve::network::TeamController;
 use sos_evolve::{CliHooks, ExecutorChoice, ExecutorFactory, Genome};
 use sos_soccer::{ACTION_SIZE, OBS_SIZE};
@@ -180,7 +181,18 @@ impl EvolvedNetwork {
     #[pyo3(signature = (path, players = 11))]
     fn load(path: &str, players: usize) -> PyResult<Self> {
         guarded("EvolvedNetwork.load", || {
-            let genome = Genome::load(Path::new(path)).map_err(value_error)?;
+            let genome = Genome::load(Path::new(path)).map_err(|e| match &e {
+                // A missing file is Python's FileNotFoundError, as open() would raise.
+                GenomeError::Read { source, .. }
+                    if source.kind() == std::io::ErrorKind::NotFound =>
+                {
+                    PyFileNotFoundError::new_err(format!(
+                        "genome file {path} does not exist (a genome is a champion.json or \
+                         hall_of_fame/gen-*.json that sos-evolve train wrote)"
+                    ))
+                }
+                _ => value_error(e),
+            })?;
             Self::build(genome, players)
         })
     }
