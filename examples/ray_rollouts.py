@@ -52,8 +52,8 @@ class RolloutWorker:
             act.append(a)
             rew.append(r)
             term.append(terminated)
-            if "episode" in infos:
-                scores.append(infos["episode"]["score"][infos["_episode"]])
+            if "game" in infos:
+                scores.append(infos["game"]["score"][infos["_game"]])
             self.obs = next_obs
         return {
             "observations": np.stack(obs),

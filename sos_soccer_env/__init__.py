@@ -14,7 +14,12 @@ from sos_soccer_env import _core
 from sos_soccer_env.envs.parallel import SoccerParallelEnv, env, parallel_env, raw_env
 from sos_soccer_env.envs.spaces import ACTION_NAMES, OBS_NAMES
 from sos_soccer_env.envs.team import SoccerTeamEnv
-from sos_soccer_env.envs.vector import SoccerVectorEnv, vector_env
+from sos_soccer_env.envs.vector import (
+    SoccerAgentVectorEnv,
+    SoccerVectorEnv,
+    agent_vector_env,
+    vector_env,
+)
 from sos_soccer_env.teams.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
 
 __version__ = _core.__version__
@@ -25,10 +30,12 @@ __all__ = [
     "OBS_NAMES",
     "ChaseBot",
     "RandomBot",
+    "SoccerAgentVectorEnv",
     "SoccerParallelEnv",
     "SoccerTeamEnv",
     "SoccerVectorEnv",
     "StillBot",
+    "agent_vector_env",
     "env",
     "make_bot",
     "parallel_env",

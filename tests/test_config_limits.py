@@ -153,8 +153,9 @@ def test_every_accepted_config_plays_a_whole_game_finitely(options, seed, action
     assert cycles == options["max_cycles"]
     for agent, o in obs.items():
         assert env.observation_space(agent).contains(o), (agent, o)
-    final = infos[env.possible_agents[0]]
+    final = env.result()
     assert all(math.isfinite(f) and f >= 0 for f in final["fitness"].values()), final
+    assert np.isfinite(infos[env.possible_agents[0]]["fitness"]).all()
 
 
 @pytest.mark.parametrize(

@@ -38,7 +38,10 @@ def test_whole_game_is_deterministic():
     for x, y in zip(flatten(a), flatten(b)):
         np.testing.assert_array_equal(x, y)
     for x, y in zip(a[1:], b[1:]):
-        assert x[4] == y[4], "identical infos"
+        for agent in x[4]:
+            assert x[4][agent].keys() == y[4][agent].keys()
+            for key, value in x[4][agent].items():
+                np.testing.assert_array_equal(value, y[4][agent][key], err_msg="identical infos")
         assert x[2] == y[2] and x[3] == y[3]
     assert a[-1][4]["home_0"]["cycles"] == 300
 
@@ -53,17 +56,20 @@ def test_other_seed_with_jitter_gives_another_start():
 
 
 def test_final_whistle_is_a_termination_with_results():
-    env = sos_soccer_env.parallel_env(max_cycles=25)
+    # The paper's game (no jitter): the formation is exactly mirrored.
+    env = sos_soccer_env.parallel_env(max_cycles=25, start_jitter=0.0)
     env.reset(seed=0)
     for _ in range(24):
         _, _, term, trunc, info = env.step({a: np.zeros(4) for a in env.agents})
         assert not any(term.values()) and not any(trunc.values())
-        assert "score" not in info["home_0"]
+        assert set(info["home_0"]) == {"team", "score", "fitness", "cycles"}
     _, _, term, trunc, info = env.step({a: np.zeros(4) for a in env.agents})
     assert all(term.values()) and not any(trunc.values())
     assert env.agents == []
-    final = info["away_2"]
-    assert final["team"] == "away"
+    assert info["away_2"]["team"] == 1 and info["away_2"]["cycles"] == 25
+    np.testing.assert_array_equal(info["away_2"]["fitness"], [32.0, 32.0])
+    # The full summary: result(), after the final whistle until the next reset.
+    final = env.result()
     assert final["score"] == {"home": 0, "away": 0}
     assert set(final["guidelines"]["home"]) >= {"coverage", "near_ball", "kicks", "goals"}
     # One coverage sample at cycle 25: the mirrored formation splits the 64 checkpoints.
@@ -83,7 +89,8 @@ def test_fitness_rewards_sum_to_fitness_over_goal_weight():
         obs, rew, _, _, info = env.step(actions)
         total["home"] += rew["home_0"]
         total["away"] += rew["away_0"]
-    final = info["home_0"]
+    final = env.result()
+    np.testing.assert_array_equal(info["home_0"]["fitness"], list(final["fitness"].values()))
     for team in ("home", "away"):
         assert total[team] == pytest.approx(final["fitness"][team] / 1e7, abs=1e-5)
     # Chasing and kicking at the goal beats standing still, on guideline points at least.

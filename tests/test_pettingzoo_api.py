@@ -16,6 +16,11 @@ from pettingzoo.test import (
 import sos_soccer_env
 
 
+def plain(info):
+    """An info with its arrays as lists, to compare with ==."""
+    return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
+
+
 def test_parallel_api():
     parallel_api_test(sos_soccer_env.parallel_env(), num_cycles=400)
 
@@ -74,7 +79,8 @@ def test_agents_spaces_and_metadata():
     np.testing.assert_array_equal(norm.action_space("home_0").low, [-1, -1, -1, -1])
     np.testing.assert_array_equal(norm.observation_space("home_0").high[[0, 1, 8]], [1, 1, 1])
     obs, infos = env.reset(seed=3)
-    assert infos["home_4"] == {"team": "home"} and infos["away_0"] == {"team": "away"}
+    assert plain(infos["home_4"]) == {"team": 0, "score": [0, 0], "fitness": [0, 0], "cycles": 0}
+    assert plain(infos["away_0"])["team"] == 1
     for agent, o in obs.items():
         assert env.observation_space(agent).contains(o)
     state = env.state()
@@ -138,7 +144,7 @@ def test_team_sizes(n):
     assert env.agents == names and list(obs) == names and list(infos) == names
     for agent in names:
         assert obs[agent].shape == (13,) and obs[agent].dtype == np.float32
-        assert infos[agent] == {"team": agent.split("_")[0]}
+        assert plain(infos[agent])["team"] == ("home", "away").index(agent.split("_")[0])
 
     # state(): (x, y, vx, vy, dir) per player, ball (x, y, vx, vy), cycle, home and away score.
     state = env.state()
@@ -177,7 +183,7 @@ def test_team_sizes(n):
         assert all(t == (cycle == 3) for t in terms.values())
         assert not any(truncs.values())
     assert env.agents == []
-    assert infos["home_0"]["cycles"] == 3 and infos["away_0"]["team"] == "away"
+    assert infos["home_0"]["cycles"] == 3 and infos["away_0"]["team"] == 1
     moved = env.state()[: 2 * n * 5].reshape(2 * n, 5)
     np.testing.assert_allclose(moved[:n, 0] - home_spots[:, 0], 2.376, atol=1e-4)
     np.testing.assert_allclose(moved[n:, 0] + home_spots[:, 0], -2.376, atol=1e-4)
@@ -185,3 +191,74 @@ def test_team_sizes(n):
     np.testing.assert_allclose(moved[:n, 2], 0.4 * 0.936, atol=1e-5)
     np.testing.assert_allclose(moved[n:, 2], -0.4 * 0.936, atol=1e-5)
     assert env.state()[-3] == 3
+
+
+def test_space_methods_keep_no_env_alive_and_follow_the_dicts():
+    import gc
+    import weakref
+
+    env = sos_soccer_env.parallel_env(players_per_team=2)
+    env.observation_space("home_0")
+    env.action_space("away_1")
+    ref = weakref.ref(env)
+    del env
+    gc.collect()
+    assert ref() is None, "a cache on the space methods keeps every env alive"
+    env = sos_soccer_env.parallel_env(players_per_team=2)
+    before = env.observation_space("home_1")
+    env.max_cycles = 50
+    for a in env.possible_agents:
+        assert env.observation_space(a) is env.observation_spaces[a]
+        assert env.action_space(a) is env.action_spaces[a]
+    assert env.observation_space("home_1") is before, "the setter keeps the (seeded) spaces"
+
+
+def test_seeds_matter_by_default_and_the_papers_game_is_one_option_away():
+    env = sos_soccer_env.parallel_env()
+    a, _ = env.reset(seed=123)
+    b, _ = env.reset(seed=124)
+    assert not np.array_equal(a["home_3"], b["home_3"]), "seeds 123 and 124 start alike"
+    assert env.config["start_jitter"] == 1.0 and env.config["noise"] is False
+    paper = sos_soccer_env.parallel_env(start_jitter=0.0)
+    a, _ = paper.reset(seed=123)
+    b, _ = paper.reset(seed=124)
+    np.testing.assert_array_equal(a["home_3"], b["home_3"])
+    # The other envs share the default.
+    team = sos_soccer_env.SoccerTeamEnv(opponent="still")
+    assert not np.array_equal(team.reset(seed=123)[0], team.reset(seed=124)[0])
+    vec = sos_soccer_env.vector_env(1)
+    assert not np.array_equal(vec.reset(seed=123)[0], vec.reset(seed=124)[0])
+
+
+def test_infos_are_numbers_and_arrays_that_stack_every_step():
+    # What tensor libraries (TorchRL's PettingZooWrapper) need: the same keys every
+    # step, each a number or a fixed-shape numeric array.
+    env = sos_soccer_env.parallel_env(players_per_team=2, max_cycles=5)
+    _, infos = env.reset(seed=0)
+    keys = {a: set(infos[a]) for a in infos}
+    steps = [infos]
+    while env.agents:
+        *_, infos = env.step({a: env.action_space(a).sample() for a in env.agents})
+        steps.append(infos)
+    for agent in env.possible_agents:
+        for info in steps:
+            assert set(info[agent]) == keys[agent]
+            for key, value in info[agent].items():
+                array = np.asarray(value)
+                assert array.dtype.kind in "biuf", (agent, key, value)
+        stacked = {k: np.stack([np.asarray(s[agent][k]) for s in steps]) for k in keys[agent]}
+        assert stacked["score"].shape == (6, 2) and stacked["cycles"].tolist() == list(range(6))
+
+
+def test_torchrl_pettingzoo_wrapper_rolls_out():
+    torchrl = pytest.importorskip("torchrl")
+    from torchrl.envs.libs.pettingzoo import PettingZooWrapper
+    from torchrl.envs.utils import check_env_specs
+
+    del torchrl
+    env = PettingZooWrapper(
+        sos_soccer_env.parallel_env(players_per_team=2, max_cycles=8), use_mask=True
+    )
+    check_env_specs(env)
+    rollout = env.rollout(8)
+    assert rollout.batch_size[0] == 8

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import sys
 
@@ -152,11 +153,31 @@ def test_human_mode_opens_a_window_and_closes_it(headless_pygame):
 
 
 def test_human_mode_without_pygame_says_what_to_install(monkeypatch):
+    from gymnasium.error import DependencyNotInstalled
+
     monkeypatch.setitem(sys.modules, "pygame", None)  # makes `import pygame` fail
-    with pytest.raises(ImportError, match=r"sos-soccer\[human\]"):
-        sos_soccer_env.parallel_env(render_mode="human")
-    with pytest.raises(ImportError, match="rgb_array"):
-        SoccerTeamEnv(render_mode="human")
+    # As Gymnasium's own envs: the env is made, render() (here called by reset) raises.
+    env = sos_soccer_env.parallel_env(render_mode="human")
+    assert env.metadata["render_modes"] == ["rgb_array"], "only what works is listed"
+    with pytest.raises(DependencyNotInstalled, match=r"sos-soccer\[human\]"):
+        env.reset(seed=0)
+    team = SoccerTeamEnv(render_mode="human")
+    with pytest.raises(DependencyNotInstalled, match="rgb_array"):
+        team.reset(seed=0)
+
+
+def test_checkers_pass_on_an_install_without_pygame(monkeypatch):
+    # Gymnasium's check_env and PettingZoo's render_test try every listed render mode.
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+
+    monkeypatch.setitem(sys.modules, "pygame", None)
+    check_env(gym.make(sos_soccer_env.GYMNASIUM_ID, max_cycles=30).unwrapped)
+    render_test(lambda render_mode=None: sos_soccer_env.env(render_mode=render_mode))
+    # With pygame (where installed), "human" is listed again.
+    monkeypatch.delitem(sys.modules, "pygame")
+    if importlib.util.find_spec("pygame") is not None:
+        assert "human" in sos_soccer_env.parallel_env().metadata["render_modes"]
 
 
 # -- training plots (sos_soccer_env.media.plots): pictures of a run --------------------------

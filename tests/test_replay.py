@@ -63,8 +63,9 @@ def test_the_wrapper_writes_a_replay_at_the_final_whistle(game):
     assert r.meta["home"] == "chase" and r.meta["away"] == "random"
     assert r.config == env.unwrapped.config
     assert r.seed == env.unwrapped.seed_used
-    final = infos["home_0"]
+    final = env.unwrapped.result()
     assert r.result["score"] == [final["score"]["home"], final["score"]["away"]]
+    assert r.result["score"] == infos["home_0"]["score"].tolist()
     assert list(r.score[-1]) == r.result["score"]
     assert r.result["counts"][0] == final["guidelines"]["home"]
     assert any(e["kind"] == "kick" for e in r.events)

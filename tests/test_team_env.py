@@ -22,7 +22,8 @@ def test_registered_and_shapes():
     env = gym.make(sos_soccer_env.GYMNASIUM_ID, opponent="still")
     obs, info = env.reset(seed=0)
     assert obs.shape == (11, 13) and env.action_space.shape == (11, 4)
-    assert info["team"] == "home"
+    assert info["team"] == 0 and info["cycles"] == 0
+    np.testing.assert_array_equal(info["score"], [0, 0])
     env.close()
 
 
@@ -53,7 +54,9 @@ def test_policy_object_as_opponent_and_final_info():
         steps += 1
         assert not truncated
     assert steps == 20 and policy.calls == 20 and policy.resets == 2
-    assert info["score"]["home"] >= 0 and "guidelines" in info
+    assert set(info) == {"team", "score", "fitness", "cycles"} and info["cycles"] == 20
+    final = env.result()
+    assert list(final["score"].values()) == info["score"].tolist() and "guidelines" in final
     with pytest.raises(ValueError, match="game is over"):
         env.step(np.zeros((11, 4)))
     # A new game after the final whistle plays normally.

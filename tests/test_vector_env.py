@@ -55,9 +55,9 @@ def test_autoreset(mode):
     terms = [r[2][0] for r in results]
     assert terms == [False, False, True, False, False]
     ended = results[2][4]
-    assert ended["_episode"].all()
-    assert ended["episode"]["cycles"][0] == 3
-    assert ended["episode"]["score"].shape == (2, 2)
+    assert ended["_game"].all()
+    assert ended["game"]["cycles"][0] == 3
+    assert ended["game"]["score"].shape == (2, 2)
     if mode == "next_step":
         # The step after the end is the reset: reward 0, first observation of the next game.
         assert (results[3][1] == 0).all()
@@ -94,3 +94,71 @@ def test_copy_false_reuses_buffers_and_bad_input():
         sos_soccer_env.vector_env(1, autoreset_mode="disabled")
     with pytest.raises(ValueError, match="seed list has 1 seeds, expected 2"):
         env.reset(seed=[1])
+
+
+# -- Gymnasium's vector wrappers -------------------------------------------------------------
+
+
+def test_gymnasium_vector_wrappers_refuse_the_match_batch_with_a_clear_message():
+    # The match batch has a reward per player, not one per sub-env: not a VectorEnv.
+    from gymnasium.vector import VectorEnv
+    from gymnasium.wrappers.vector import NormalizeReward, RecordEpisodeStatistics
+
+    env = sos_soccer_env.vector_env(2, players_per_team=2)
+    assert not isinstance(env, VectorEnv)
+    for wrapper in (RecordEpisodeStatistics, NormalizeReward):
+        with pytest.raises(TypeError, match="Expected env to be a `gymnasium.vector.VectorEnv`"):
+            wrapper(env)
+
+
+@pytest.mark.parametrize("mode", ["next_step", "same_step"])
+def test_the_agent_vector_env_works_under_record_episode_statistics_and_normalize_reward(mode):
+    from gymnasium.vector import VectorEnv
+    from gymnasium.wrappers.vector import NormalizeReward, RecordEpisodeStatistics
+
+    matches, n, cycles = 3, 2, 6
+    raw = sos_soccer_env.agent_vector_env(
+        matches, autoreset_mode=mode, players_per_team=n, max_cycles=cycles, reward_mode="goals"
+    )
+    assert isinstance(raw, VectorEnv) and raw.num_envs == matches * 2 * n
+    assert raw.single_observation_space.shape == (13,) and raw.action_space.shape == (12, 4)
+    env = NormalizeReward(RecordEpisodeStatistics(raw))
+    obs, infos = env.reset(seed=0)
+    assert obs.shape == (12, 13) and infos == {}
+    chase = sos_soccer_env.make_bot("chase")
+    returns = np.zeros(raw.num_envs)
+    for _ in range(cycles):
+        actions = np.concatenate([chase.act(o) for o in obs.reshape(matches, 2 * n, 13)])
+        obs, rewards, terminated, truncated, infos = env.step(actions)
+        assert rewards.shape == terminated.shape == truncated.shape == (raw.num_envs,)
+        returns += raw.matches._rewards.reshape(-1)  # the unscaled rewards of this step
+    assert terminated.all() and not truncated.any()
+    # RecordEpisodeStatistics' own "episode" key: one entry per sub-env, no collision.
+    assert infos["_episode"].all()
+    np.testing.assert_array_equal(infos["episode"]["l"], np.full(raw.num_envs, cycles))
+    np.testing.assert_allclose(infos["episode"]["r"], returns)
+    if mode == "same_step":
+        assert infos["final_obs"].shape == (12, 13) and infos["_final_obs"].all()
+
+
+def test_reset_mask_resets_only_the_masked_matches():
+    env = sos_soccer_env.vector_env(3, players_per_team=2, max_cycles=20)
+    env.reset(seed=1)
+    dash = np.zeros(env.action_space.shape, np.float32)
+    dash[..., 0] = 100
+    for _ in range(4):
+        obs, *_ = env.step(dash)
+    fresh, _ = env.reset(seed=1, options={"reset_mask": np.array([False, True, False])})
+    start, _ = sos_soccer_env.vector_env(3, players_per_team=2, max_cycles=20).reset(seed=1)
+    np.testing.assert_array_equal(fresh[1], start[1])  # match 1 starts over (seed 1 + 1)
+    np.testing.assert_array_equal(fresh[[0, 2]], obs[[0, 2]])  # the others play on
+    assert [env._batch.cycle(i) for i in range(3)] == [4, 0, 4]
+    with pytest.raises(ValueError, match=r"reset_mask must be a bool array of shape \(3,\)"):
+        env.reset(options={"reset_mask": [1, 0, 0]})
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"mask": None})
+    agents = sos_soccer_env.agent_vector_env(2, players_per_team=1)
+    agents.reset(seed=0)
+    agents.reset(options={"reset_mask": np.array([True, True, False, False])})
+    with pytest.raises(ValueError, match="only some players of match 1"):
+        agents.reset(options={"reset_mask": np.array([True, True, False, True])})

@@ -15,6 +15,12 @@ from sos_soccer_env import _core
 
 DEFAULTS: dict[str, Any] = json.loads(_core.default_config_json())
 
+#: Where the envs' defaults differ from the simulator's (the paper's game, SPEC 1
+#: "Defaults"): each player's start spot is jittered by up to 1 m, so that
+#: ``reset(seed=123)`` and ``reset(seed=124)`` start different games. The paper's
+#: noiseless, jitter-free game is ``start_jitter=0.0``.
+ENV_DEFAULTS: dict[str, Any] = {"start_jitter": 1.0}
+
 #: Top-level options and the Python types they take.
 _SCALARS: dict[str, tuple[type, ...]] = {
     "players_per_team": (numbers.Integral,),
@@ -74,3 +80,8 @@ def build_config(**options: Any) -> dict[str, Any]:
         return json.loads(_core.validate_config_json(json.dumps(config)))
     except ValueError as err:
         raise ValueError(str(err)) from None
+
+
+def build_env_config(**options: Any) -> dict[str, Any]:
+    """``build_config`` with the envs' defaults (``ENV_DEFAULTS``) under the options."""
+    return build_config(**{**ENV_DEFAULTS, **options})

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import json
 from typing import Any
 
@@ -14,7 +13,7 @@ from pettingzoo.utils import BaseWrapper, OrderEnforcingWrapper, parallel_to_aec
 from sos_soccer_env import _core
 from sos_soccer_env.envs import render as soccer_render
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.envs.config import build_config, build_env_config
 from sos_soccer_env.teams.policies import Policy
 
 #: Floats per player in ``state()``: x, y, vx, vy, body direction.
@@ -63,7 +62,18 @@ class SoccerParallelEnv(ParallelEnv):
     Options other than ``render_mode`` go to the simulator's MatchConfig:
     ``max_cycles, players_per_team, normalize, reward_mode, noise,
     start_jitter, max_distance, cycle_ms`` and the sections ``field``,
-    ``physics`` and ``fitness`` (dicts).
+    ``physics`` and ``fitness`` (dicts). Unlike the simulator, the env
+    defaults to ``start_jitter=1.0`` so that seeds matter; ``start_jitter=0.0``
+    is the paper's game.
+
+    Infos hold numbers and arrays only, the same keys every step (so that
+    tensor libraries such as TorchRL can stack them): ``team`` (0 home, 1 away),
+    ``score`` (int64, home and away), ``fitness`` (float64, home and away) and
+    ``cycles``. The full summary with guideline counts is ``result()``, at any
+    time and after the final whistle until the next reset.
+
+    The env pickles and deep-copies with its match: a copy made mid-game plays
+    on exactly as the original would.
     """
 
     metadata = {
@@ -79,9 +89,14 @@ class SoccerParallelEnv(ParallelEnv):
         #: (width, height) of rendered frames; change it at any time.
         self.render_size = soccer_render.DEFAULT_SIZE
         self._window = None
-        self._build(build_config(**options))
-        # Real-time playback follows the config's cycle length.
-        self.metadata = {**type(self).metadata, "render_fps": 1000 / self.config["cycle_ms"]}
+        self._build(build_env_config(**options))
+        # Real-time playback follows the config's cycle length; "human" is listed
+        # only where pygame is installed (see render.available_render_modes).
+        self.metadata = {
+            **type(self).metadata,
+            "render_fps": 1000 / self.config["cycle_ms"],
+            "render_modes": soccer_render.available_render_modes(),
+        }
         self._rng = np.random.default_rng()
         self.agents: list[str] = []
 
@@ -93,7 +108,8 @@ class SoccerParallelEnv(ParallelEnv):
         self.players_per_team = n
         self.possible_agents = [f"home_{i}" for i in range(n)] + [f"away_{i}" for i in range(n)]
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
-        self._team = {a: ("home" if i < n else "away") for i, a in enumerate(self.possible_agents)}
+        # 0 home, 1 away: the team index of the simulator's results and events.
+        self._team = {a: int(i >= n) for i, a in enumerate(self.possible_agents)}
         self._batch = _core.Batch(json.dumps(config), [0])
         normalize = config["normalize"]
         obs_space = soccer_spaces.observation_space(normalize, config["max_distance"])
@@ -116,18 +132,20 @@ class SoccerParallelEnv(ParallelEnv):
 
     @max_cycles.setter
     def max_cycles(self, value: int) -> None:
-        """Takes effect at the next reset."""
+        """Takes effect at the next reset. The spaces stay the same objects."""
         if value != self.config["max_cycles"]:
+            spaces = (self.observation_spaces, self.action_spaces)
             self._build(build_config(**{**self.config, "max_cycles": value}))
+            self.observation_spaces, self.action_spaces = spaces
             self.agents = []
 
     # -- spaces ---------------------------------------------------------------------
 
-    @functools.cache  # noqa: B019 - spaces are fixed per env
+    # Plain lookups in the per-instance dicts (a functools.cache here would keep
+    # every env ever asked alive, and go stale when the dicts are replaced).
     def observation_space(self, agent: str) -> gym_spaces.Box:
         return self.observation_spaces[self._check_agent(agent)]
 
-    @functools.cache  # noqa: B019
     def action_space(self, agent: str) -> gym_spaces.Box:
         return self.action_spaces[self._check_agent(agent)]
 
@@ -156,7 +174,7 @@ class SoccerParallelEnv(ParallelEnv):
         self._batch.observations_into(obs)
         if self.render_mode == "human":
             self.render()
-        return self._obs_dict(obs[0]), {a: self._base_info(a) for a in self.agents}
+        return self._obs_dict(obs[0]), self._infos(self.agents)
 
     def step(self, actions: dict[str, Any]):
         if not self._started:
@@ -184,12 +202,9 @@ class SoccerParallelEnv(ParallelEnv):
         rew_d = {a: float(r) for a, r in zip(self.agents, rewards[0])}
         term_d = dict.fromkeys(self.agents, over)
         trunc_d = dict.fromkeys(self.agents, False)
+        info_d = self._infos(self.agents)
         if over:
-            final = self.result()
-            info_d = {a: {**self._base_info(a), **final} for a in self.agents}
             self.agents = []
-        else:
-            info_d = {a: self._base_info(a) for a in self.agents}
         if self.render_mode == "human":
             self.render()
         return obs_d, rew_d, term_d, trunc_d, info_d
@@ -197,11 +212,24 @@ class SoccerParallelEnv(ParallelEnv):
     def _obs_dict(self, obs: np.ndarray) -> dict[str, np.ndarray]:
         return dict(zip(self.possible_agents, obs))
 
-    def _base_info(self, agent: str) -> dict[str, Any]:
-        return {"team": self._team[agent]}
+    def _infos(self, agents: list[str]) -> dict[str, dict[str, Any]]:
+        """The infos of a step: numbers and arrays only, the same keys every step."""
+        r = json.loads(self._batch.result_json(0))
+        score = np.asarray(r["score"], dtype=np.int64)
+        fitness = np.asarray(r["fitness"], dtype=np.float64)
+        return {
+            a: {
+                "team": self._team[a],
+                "score": score.copy(),
+                "fitness": fitness.copy(),
+                "cycles": r["cycles"],
+            }
+            for a in agents
+        }
 
     def result(self) -> dict[str, Any]:
-        """Score, fitness and guideline counts of the game so far, by team."""
+        """Score, fitness and guideline counts of the game so far, by team (after the
+        final whistle: of the finished game, until the next reset)."""
         r = json.loads(self._batch.result_json(0))
         return {
             "score": {"home": r["score"][0], "away": r["score"][1]},
@@ -228,19 +256,15 @@ class SoccerParallelEnv(ParallelEnv):
         ``human``: shows it in a pygame window and returns None. No render mode: None."""
         return soccer_render.render_env(self)
 
-    def __reduce__(self):
-        # Vectorizing wrappers (SuperSuit, SB3 subprocesses) copy envs with pickle: a copy
-        # is a fresh env of the same config (the Rust match itself is not pickled).
-        return (_rebuild_parallel_env, (self.render_mode, self.config))
+    def __getstate__(self) -> dict[str, Any]:
+        # The match pickles as plain data (_core.Batch), so a copy goes on with the
+        # same game; a pygame window does not travel (the copy opens its own).
+        return {**self.__dict__, "_window": None}
 
     def close(self) -> None:
         if self._window is not None:
             self._window.close()
             self._window = None
-
-
-def _rebuild_parallel_env(render_mode, config):
-    return SoccerParallelEnv(render_mode=render_mode, **config)
 
 
 def _copy_box(box: gym_spaces.Box) -> gym_spaces.Box:
@@ -282,9 +306,10 @@ def env(render_mode: str | None = None, **options: Any):
 
 def play_game(home: Policy, away: Policy, seed: int = 0, **options) -> dict:
     """Plays one game between two policies through the simulator's one game loop (the
-    trainer's and ``sos-evolve play``'s); returns the final info of the ParallelEnv's
-    agents (team, score, fitness, guidelines, cycles). ``options`` are the env options;
-    the policies are reset with the seeds ``_core.policy_seeds(seed)`` (home, away)."""
+    trainer's and ``sos-evolve play``'s); returns the game's summary (team "home",
+    score, fitness, guidelines, cycles, by team). ``options`` are the env options, with
+    the simulator's defaults (the paper's game: no start jitter, unlike the envs); the
+    policies are reset with the seeds ``_core.policy_seeds(seed)`` (home, away)."""
     config = build_config(**options)
     r = json.loads(
         _core.play_game(_rust_team(home), _rust_team(away), int(seed), json.dumps(config))

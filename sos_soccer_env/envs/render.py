@@ -9,18 +9,40 @@ a millisecond at the default 640 x 440. The window needs the optional extra
 
 from __future__ import annotations
 
+import importlib.util
 import os
 from typing import Any
 
 import numpy as np
+from gymnasium.error import DependencyNotInstalled
 
 from sos_soccer_env import _core
 
 #: Default frame size (width, height): the field with its margin fills it.
 DEFAULT_SIZE: tuple[int, int] = tuple(_core.RENDER_SIZE)
 
-#: Render modes of the envs.
+#: Render modes of the envs ("human" needs pygame: see ``available_render_modes``).
 RENDER_MODES = ("human", "rgb_array")
+
+#: What to do when "human" is asked for without pygame.
+PYGAME_HINT = (
+    "render_mode='human' opens a window with pygame, which is not installed: "
+    "pip install 'sos-soccer[human]' (or pip install pygame), or use "
+    "render_mode='rgb_array' for frames as arrays"
+)
+
+
+def available_render_modes() -> list[str]:
+    """The render modes an env lists in ``metadata["render_modes"]``: "rgb_array"
+    always, "human" only where pygame can be imported, so that checkers that try
+    every listed mode (Gymnasium's ``check_env``, PettingZoo's ``render_test``)
+    pass on a plain install. ``render_mode="human"`` is still accepted without
+    pygame; ``render()`` then raises ``DependencyNotInstalled`` with the hint."""
+    try:
+        found = importlib.util.find_spec("pygame") is not None
+    except (ImportError, ValueError):  # a broken or hidden pygame
+        found = False
+    return list(RENDER_MODES) if found else ["rgb_array"]
 
 
 def render_frame(batch: Any, index: int = 0, size: tuple[int, int] = DEFAULT_SIZE) -> np.ndarray:
@@ -41,14 +63,12 @@ def check_size(size: Any) -> tuple[int, int]:
 
 
 def check_render_mode(render_mode: str | None, allowed: tuple[str, ...] | list[str]) -> None:
-    """Raises a ValueError naming the allowed modes; checks pygame for "human" up front."""
+    """Raises a ValueError naming the allowed modes (pygame is only needed by render())."""
     if render_mode is not None and render_mode not in allowed:
         raise ValueError(
             f"render_mode {render_mode!r} is not supported; allowed: None"
             + "".join(f", {m!r}" for m in allowed)
         )
-    if render_mode == "human":
-        _require_pygame()
 
 
 def _require_pygame():
@@ -56,11 +76,7 @@ def _require_pygame():
     try:
         import pygame
     except ImportError as e:
-        raise ImportError(
-            "render_mode='human' opens a window with pygame, which is not installed: "
-            "pip install 'sos-soccer[human]' (or pip install pygame), or use "
-            "render_mode='rgb_array' for frames as arrays"
-        ) from e
+        raise DependencyNotInstalled(PYGAME_HINT) from e
     return pygame
 
 
@@ -73,6 +89,7 @@ def render_env(env: Any) -> np.ndarray | None:
     if env.render_mode == "rgb_array":
         return frame
     if env._window is None:
+        # Imports pygame here, not at construction (Gymnasium's envs do the same).
         env._window = HumanWindow("sos-soccer", env.metadata["render_fps"])
     env._window.show(frame)
     return None
@@ -110,4 +127,11 @@ class HumanWindow:
             self._screen = None
 
 
-__all__ = ["DEFAULT_SIZE", "RENDER_MODES", "HumanWindow", "check_render_mode", "render_frame"]
+__all__ = [
+    "DEFAULT_SIZE",
+    "RENDER_MODES",
+    "HumanWindow",
+    "available_render_modes",
+    "check_render_mode",
+    "render_frame",
+]

@@ -12,7 +12,7 @@ import numpy as np
 from sos_soccer_env import _core
 from sos_soccer_env.envs import render as soccer_render
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.envs.config import build_env_config
 from sos_soccer_env.teams.bots import BOTS, Bot, make_bot
 
 TEAMS = ("home", "away")
@@ -29,6 +29,13 @@ class SoccerTeamEnv(gym.Env):
     ``opponent`` is a built-in bot name (``"still"``, ``"random"``, ``"chase"``)
     or any object with ``act(observations) -> actions`` on (players, 13) ->
     (players, 4) arrays in this env's units, and optionally ``reset()``.
+
+    The options are the ParallelEnv's, with the same defaults (``start_jitter=1.0``:
+    seeds matter; ``start_jitter=0.0`` is the paper's game). Infos hold numbers and
+    arrays only, the same keys every step: ``team`` (0 home, 1 away), ``score``
+    (int64, home and away), ``fitness`` (float64) and ``cycles``; ``result()`` has
+    the full summary. The env pickles and deep-copies mid-game (a bot opponent
+    included): the copy plays on the same game.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 5}
@@ -47,8 +54,12 @@ class SoccerTeamEnv(gym.Env):
         #: (width, height) of rendered frames; change it at any time.
         self.render_size = soccer_render.DEFAULT_SIZE
         self._window = None
-        self.config = build_config(**options)
-        self.metadata = {**type(self).metadata, "render_fps": 1000 / self.config["cycle_ms"]}
+        self.config = build_env_config(**options)
+        self.metadata = {
+            **type(self).metadata,
+            "render_fps": 1000 / self.config["cycle_ms"],
+            "render_modes": soccer_render.available_render_modes(),
+        }
         normalize = self.config["normalize"]
         if isinstance(opponent, str):
             opponent = make_bot(
@@ -96,7 +107,7 @@ class SoccerTeamEnv(gym.Env):
         self._started = True
         if self.render_mode == "human":
             self.render()
-        return self._obs[0, self._mine].copy(), {"team": self.team}
+        return self._obs[0, self._mine].copy(), self._info()
 
     def step(self, action):
         if not self._started:
@@ -131,22 +142,40 @@ class SoccerTeamEnv(gym.Env):
         self._obs = obs
         terminated = bool(self._over[0])
         reward = float(self._rewards[0, self._mine.start])
-        info: dict[str, Any] = {"team": self.team}
-        if terminated:
-            r = json.loads(self._batch.result_json(0))
-            info.update(
-                score={"home": r["score"][0], "away": r["score"][1]},
-                fitness={"home": r["fitness"][0], "away": r["fitness"][1]},
-                guidelines={"home": r["counts"][0], "away": r["counts"][1]},
-            )
+        info = self._info()
         if self.render_mode == "human":
             self.render()
         return obs[0, self._mine].copy(), reward, terminated, False, info
+
+    def _info(self) -> dict[str, Any]:
+        """Numbers and arrays only, the same keys every step."""
+        r = json.loads(self._batch.result_json(0))
+        return {
+            "team": TEAMS.index(self.team),
+            "score": np.asarray(r["score"], dtype=np.int64),
+            "fitness": np.asarray(r["fitness"], dtype=np.float64),
+            "cycles": r["cycles"],
+        }
+
+    def result(self) -> dict[str, Any]:
+        """Score, fitness and guideline counts of the game so far, by team (after the
+        final whistle: of the finished game, until the next reset)."""
+        r = json.loads(self._batch.result_json(0))
+        return {
+            "score": {"home": r["score"][0], "away": r["score"][1]},
+            "fitness": {"home": r["fitness"][0], "away": r["fitness"][1]},
+            "guidelines": {"home": r["counts"][0], "away": r["counts"][1]},
+            "cycles": r["cycles"],
+        }
 
     def render(self):
         """``rgb_array``: the whole field as uint8 (height, width, 3) of ``render_size``.
         ``human``: shows it in a pygame window and returns None. No render mode: None."""
         return soccer_render.render_env(self)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The match and a bot opponent pickle as plain data; a window does not travel.
+        return {**self.__dict__, "_window": None}
 
     def close(self):
         if self._window is not None:
