@@ -1,5 +1,6 @@
 """Evolved teams in Python: the sos-evolve CLI, EvolvedTeam, and the same game in both."""
 
+import gzip
 import json
 import subprocess
 import sys
@@ -108,8 +109,21 @@ def test_bad_genomes_and_shapes(run_dir, tmp_path):
     bad.write_text('{"format": "sos-soccer-genome", "version": 1, "shape": ')
     with pytest.raises(ValueError, match="bad.json"):
         EvolvedTeam.load(bad)
-    with pytest.raises(ValueError):
+    with pytest.raises(FileNotFoundError, match="missing.json does not exist"):
         EvolvedTeam.load(tmp_path / "missing.json")
+    # A replay, or any binary file, is named for what it is, with what a genome file is.
+    gz = tmp_path / "game.json.gz"
+    gz.write_bytes(gzip.compress(b'{"format": "sos-soccer-replay"}'))
+    with pytest.raises(ValueError, match=r"game.json.gz is gzip-compressed .*champion.json"):
+        EvolvedTeam.load(gz)
+    raw = tmp_path / "model.zip"
+    raw.write_bytes(bytes(range(256)))
+    with pytest.raises(ValueError, match=r"model.zip is a binary file, not a genome file"):
+        EvolvedTeam.load(raw)
+    replay = tmp_path / "game.json"
+    replay.write_text('{"format": "sos-soccer-replay", "version": 2}')
+    with pytest.raises(ValueError, match=r"not a sos-evolve genome.*a genome file is the JSON"):
+        EvolvedTeam.load(replay)
     team = EvolvedTeam.load(run_dir / "champion.json")
     with pytest.raises(ValueError, match=r"expected \(11, 13\)"):
         team.act(np.zeros((10, 13), np.float32))

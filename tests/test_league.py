@@ -123,3 +123,26 @@ def test_league_with_a_ppo_participant(tmp_path):
     )  # fmt: skip
     assert {row["name"] for row in data["table"]} == {"ppo", "chase"}
     assert data["games_played"] == 2
+
+
+def test_league_without_matplotlib_writes_the_table_and_says_how_to_get_the_png(
+    tmp_path, capsys, monkeypatch
+):
+    # A plain install has no matplotlib: hide it (and its submodules) from import.
+    import sys
+
+    for name in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    code = league.main(
+        ["chase", "still", "--seeds", "1", "--max-cycles", "20", "--bootstrap", "10",
+         "--out", str(tmp_path)]
+    )  # fmt: skip
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    assert (tmp_path / "league.md").read_text().startswith("| # | team |")
+    assert json.loads((tmp_path / "league.json").read_text())["games_played"] == 2
+    assert not (tmp_path / "league.png").exists()
+    assert "| # | team |" in out.out and "Traceback" not in out.err
+    last = out.out.strip().splitlines()[-1]
+    assert "league.png" in last and "pip install 'sos-soccer[plots]'" in last

@@ -132,4 +132,32 @@ def test_a_screenshot_is_not_blank(page, tmp_path):
     red = ((px[:, 0] > 190) & (px[:, 1] < 80) & (px[:, 2] < 80)).sum()
     blue = ((px[:, 2] > 190) & (px[:, 0] < 70)).sum()
     green = ((px[:, 1] > 120) & (px[:, 0] < 90) & (px[:, 2] < 90)).sum()
-    assert red > 500 and blue > 500 and green > 0.3 * len(px)
+    # (11 discs of about 10 px radius each, less outlines, numbers and heading ticks.)
+    assert red > 300 and blue > 300 and green > 0.3 * len(px)
+
+
+def test_players_are_numbered_like_agents_and_the_margin_is_on_screen(page):
+    replay, path = page
+    state, _, console = _dump(f"{path.as_uri()}#cycle=5")
+    assert console == []
+    players = state["players"]
+    n = len(players) // 2
+    # Numbered 0..n-1 in each team, as agents (home_0) and events (player 0) are.
+    assert [p["number"] for p in players] == list(range(n)) * 2
+    assert [p["agent"] for p in players][n] == "away_0"
+    view = state["view"]
+    field = replay.config["field"]
+    # A player standing at the margin's edge is drawn whole, heading tick included.
+    assert view["margin"] == field["player_margin"] == 5
+    assert view["half_length"] >= field["length"] / 2 + view["margin"] + view["player_reach"]
+    assert view["half_width"] >= field["width"] / 2 + view["margin"] + view["player_reach"]
+
+
+@pytest.mark.parametrize("size", ["1200,800", "1366,768", "1920,1080"])
+def test_the_controls_are_on_screen_on_a_laptop_window(page, size):
+    _, path = page
+    state, _, console = _dump(path.as_uri(), f"--window-size={size}")
+    assert console == []
+    height = int(size.split(",")[1])
+    assert 0 < state["window_height"] <= height
+    assert state["controls_bottom"] <= state["window_height"], state

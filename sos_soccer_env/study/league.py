@@ -373,11 +373,23 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / "league.json").write_text(json.dumps(league, indent=2) + "\n")
     (out / "league.md").write_text(markdown(league))
+    drew = False
+    note = ""
     if not args.no_plot:
-        plot(league, out / "league.png")
+        try:
+            plot(league, out / "league.png")
+            drew = True
+        except ImportError:
+            # The table is the result; the picture is an extra (plain installs lack matplotlib).
+            note = (
+                f"no {out / 'league.png'}: drawing it needs matplotlib "
+                "(pip install 'sos-soccer[plots]')"
+            )
     print(markdown(league), end="")
     print(f"wrote {out / 'league.md'}, {out / 'league.json'}"
-          + ("" if args.no_plot else f", {out / 'league.png'}"))  # fmt: skip
+          + (f", {out / 'league.png'}" if drew else ""))  # fmt: skip
+    if note:
+        print(note)
     return 0
 
 

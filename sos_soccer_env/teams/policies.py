@@ -59,8 +59,9 @@ class EvolvedTeam:
     def load(
         cls, path: str | Path, players: int = 11, normalize: bool = False, max_distance=140.0
     ) -> EvolvedTeam:
-        """Loads a genome file (``champion.json``, a hall-of-fame entry). A damaged file or
-        one of another shape is a ValueError naming the file."""
+        """Loads a genome file (``champion.json``, a hall-of-fame entry). A missing file is
+        a FileNotFoundError; a damaged one, one that is not a genome (a replay, a binary
+        file) or one of another shape is a ValueError naming the file and what it is."""
         network = _core.EvolvedNetwork.load(str(path), players)
         return cls(network, normalize, max_distance, name=f"evolved:{path}")
 
