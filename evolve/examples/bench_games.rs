@@ -3,13 +3,15 @@
 //!
 //! `cargo run --release -p sos-evolve --example bench_games [GAMES] [REPEATS] [HIDDEN]`
 //! prints each repeat and the median. A baseline with zero actions (simulator
-//! only) is printed too, so the network's share is visible.
+//! only) is printed too, so the network's share is visible, and for each bot
+//! of the ladder its own cost per team-cycle and the games/s of a network
+//! against it (the opponent games of `train --opponents`).
 
 use std::time::Instant;
 
 use rand::SeedableRng;
-use sos_evolve::{GaConfig, Genome, Player, Shape};
-use sos_soccer::{Match, MatchConfig, ACTION_SIZE};
+use sos_evolve::{Executor, GaConfig, GameSpec, Genome, LocalExecutor, Player, Shape};
+use sos_soccer::{Bot, BotKind, Match, MatchConfig, TeamPolicy, ACTION_SIZE};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.partial_cmp(b).unwrap());
@@ -80,6 +82,47 @@ fn main() {
     println!(
         "median: {net:.0} full games/s/core with networks (hidden {hidden}); \
          simulator alone (zero actions): {sim:.0} games/s; \
-         networks alone: {nets:.0} games' worth/s; checksum {checksum:.0}"
+         networks alone: {nets:.0} games' worth/s"
     );
+
+    // Each bot: its own cost per team-cycle (11 players, mid-game inputs of
+    // both teams alternately, so `positional`'s localisation sees real
+    // views), and full games of a network against it on one core (an
+    // opponent game of `train --opponents BOT`).
+    let both = game.observations().to_vec();
+    let half = 11 * sos_soccer::OBS_SIZE;
+    let executor = LocalExecutor::new(MatchConfig::default(), 1).unwrap();
+    let specs: Vec<GameSpec> = (0..games as u64)
+        .map(|k| GameSpec::new(k as usize % 16, 16, k | ((k % 2) << 63)))
+        .collect();
+    for kind in BotKind::ALL {
+        let mut bot = Bot::new(kind, &MatchConfig::default());
+        bot.reset(1);
+        let mut rates = Vec::new();
+        for _ in 0..repeats {
+            let t = Instant::now();
+            for c in 0..games * 300 {
+                let o = &both[(c % 2) * half..(c % 2 + 1) * half];
+                bot.act(o, &mut act).unwrap();
+            }
+            checksum += act[0] as f64;
+            rates.push(t.elapsed().as_secs_f64() * 1e9 / (games * 300) as f64);
+        }
+        let ns = median(rates);
+        let mut rates = Vec::new();
+        for _ in 0..repeats {
+            let t = Instant::now();
+            let results = executor.play_games(&teams, &[kind], &specs).unwrap();
+            checksum += results[0].fitness[0];
+            rates.push(games as f64 / t.elapsed().as_secs_f64());
+        }
+        println!(
+            "bot {:<10} {:>6.0} ns a team-cycle; network vs {}: {:.0} full games/s/core",
+            kind.name(),
+            ns,
+            kind.name(),
+            median(rates)
+        );
+    }
+    println!("checksum {checksum:.0}");
 }
