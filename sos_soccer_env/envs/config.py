@@ -11,6 +11,8 @@ import json
 import numbers
 from typing import Any
 
+import numpy as np
+
 from sos_soccer_env import _core
 
 DEFAULTS: dict[str, Any] = json.loads(_core.default_config_json())
@@ -20,14 +22,59 @@ _SCALARS: dict[str, tuple[type, ...]] = {
     "players_per_team": (numbers.Integral,),
     "max_cycles": (numbers.Integral,),
     "cycle_ms": (numbers.Integral,),
-    "noise": (bool,),
+    "noise": (bool, np.bool_),
     "start_jitter": (numbers.Real,),
     "max_distance": (numbers.Real,),
-    "normalize": (bool,),
+    "normalize": (bool, np.bool_),
     "reward_mode": (str,),
 }
 _SECTIONS = ("field", "physics", "fitness")
 OPTIONS = tuple(_SCALARS) + _SECTIONS
+
+
+def _section_kinds(default: Any) -> tuple[type, ...]:
+    if isinstance(default, bool):
+        return (bool, np.bool_)
+    return (numbers.Integral,) if isinstance(default, int) else (numbers.Real,)
+
+
+def _scalar(option: str, value: Any, kinds: tuple[type, ...]) -> Any:
+    """``value`` as the plain Python bool, int, float or str that ``kinds`` allows
+    (numpy scalars included), or a ValueError naming ``option``."""
+    is_bool = isinstance(value, (bool, np.bool_))
+    takes_bool = bool in kinds
+    if not isinstance(value, kinds) or (is_bool and not takes_bool):
+        allowed = " or ".join(
+            {"Integral": "int", "Real": "float", "bool_": "numpy.bool_"}.get(k.__name__, k.__name__)
+            for k in kinds
+        )
+        raise ValueError(
+            f"option {option} must be {allowed}, got {value!r} ({type(value).__name__})"
+        )
+    if is_bool:
+        return bool(value)
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    return value
+
+
+#: Seeds the envs take: what the match's 64-bit seed holds.
+MAX_SEED = 2**64 - 1
+
+
+def check_seed(seed: Any) -> int | None:
+    """``seed`` as a Python int in 0..=2**64-1 (numpy integers too), or None; otherwise a
+    ValueError naming ``seed`` (checked before anything is reset or reseeded)."""
+    if seed is None:
+        return None
+    if isinstance(seed, numbers.Integral) and not isinstance(seed, (bool, np.bool_)):
+        if 0 <= int(seed) <= MAX_SEED:
+            return int(seed)
+    raise ValueError(
+        f"seed must be None or an int in 0..2**64-1, got {seed!r} ({type(seed).__name__})"
+    )
 
 
 def build_config(**options: Any) -> dict[str, Any]:
@@ -39,19 +86,7 @@ def build_config(**options: Any) -> dict[str, Any]:
     config: dict[str, Any] = {}
     for name, value in options.items():
         if name in _SCALARS:
-            kinds = _SCALARS[name]
-            is_bool = isinstance(value, bool)
-            if not isinstance(value, kinds) or (is_bool and bool not in kinds):
-                allowed = " or ".join(k.__name__ for k in kinds).replace("Integral", "int")
-                allowed = allowed.replace("Real", "float")
-                raise ValueError(
-                    f"option {name!r} must be {allowed}, got {value!r} ({type(value).__name__})"
-                )
-            if isinstance(value, numbers.Integral) and not is_bool:
-                value = int(value)
-            elif isinstance(value, numbers.Real) and not is_bool:
-                value = float(value)
-            config[name] = value
+            config[name] = _scalar(repr(name), value, _SCALARS[name])
         elif name in _SECTIONS:
             if not isinstance(value, dict):
                 raise ValueError(
@@ -62,7 +97,11 @@ def build_config(**options: Any) -> dict[str, Any]:
                 raise ValueError(
                     f"unknown {name} setting(s) {unknown}; allowed: {sorted(DEFAULTS[name])}"
                 )
-            config[name] = dict(value)
+            # Typed like the defaults, numpy scalars as Python numbers (JSON has no float32).
+            config[name] = {
+                key: _scalar(f"{name}[{key!r}]", v, _section_kinds(DEFAULTS[name][key]))
+                for key, v in value.items()
+            }
         else:
             raise ValueError(f"unknown option {name!r}; allowed: {', '.join(OPTIONS)}")
     if "reward_mode" in config and config["reward_mode"] not in ("fitness", "zero_sum", "goals"):

@@ -14,7 +14,8 @@ from pettingzoo.utils import BaseWrapper, OrderEnforcingWrapper, parallel_to_aec
 from sos_soccer_env import _core
 from sos_soccer_env.envs import render as soccer_render
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.envs.config import build_config, check_seed
+from sos_soccer_env.envs.guard import OneCallerAtATime
 from sos_soccer_env.teams.policies import Policy
 
 #: Floats per player in ``state()``: x, y, vx, vy, body direction.
@@ -79,6 +80,7 @@ class SoccerParallelEnv(ParallelEnv):
         #: (width, height) of rendered frames; change it at any time.
         self.render_size = soccer_render.DEFAULT_SIZE
         self._window = None
+        self._guard = OneCallerAtATime()
         self._build(build_config(**options))
         # Real-time playback follows the config's cycle length.
         self.metadata = {**type(self).metadata, "render_fps": 1000 / self.config["cycle_ms"]}
@@ -143,6 +145,10 @@ class SoccerParallelEnv(ParallelEnv):
     # -- the game -------------------------------------------------------------------
 
     def reset(self, seed: int | None = None, options: dict | None = None):
+        with self._guard:
+            return self._reset_locked(check_seed(seed))
+
+    def _reset_locked(self, seed: int | None):
         if seed is not None:
             self._rng = np.random.default_rng(seed)
             match_seed = int(seed) & 0xFFFF_FFFF_FFFF_FFFF
@@ -159,6 +165,10 @@ class SoccerParallelEnv(ParallelEnv):
         return self._obs_dict(obs[0]), {a: self._base_info(a) for a in self.agents}
 
     def step(self, actions: dict[str, Any]):
+        with self._guard:
+            return self._step_locked(actions)
+
+    def _step_locked(self, actions: dict[str, Any]):
         if not self._started:
             raise ValueError("step() called before reset(): call reset(seed=...) first")
         if not self.agents:
@@ -261,15 +271,30 @@ class CheckedAECWrapper(BaseWrapper):
     """Checks each agent's action when it is given, so a bad action is a ValueError at
     once (not when the cycle's last agent acts) and the game goes on after it."""
 
+    def __init__(self, env):
+        super().__init__(env)
+        self._guard = OneCallerAtATime()
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        with self._guard:
+            super().reset(seed=check_seed(seed), options=options)
+
     def step(self, action):
-        try:
-            agent = self.agent_selection
-        except AttributeError:  # before reset: PettingZoo's own error
-            return super().step(action)
-        live = not (self.terminations.get(agent) or self.truncations.get(agent))
-        if action is not None and live:
-            action = check_action(agent, action)
-        super().step(action)
+        with self._guard:
+            try:
+                agent = self.agent_selection
+            except AttributeError:  # before reset: PettingZoo's own error
+                return super().step(action)
+            live = not (self.terminations.get(agent) or self.truncations.get(agent))
+            if live:
+                if action is None:
+                    raise ValueError(
+                        f"action of agent {agent!r} is None, but {agent} is still playing: "
+                        "give 4 numbers [dash, turn, kick_power, kick_direction] "
+                        "(None is only for agents that are done)"
+                    )
+                action = check_action(agent, action)
+            super().step(action)
 
 
 def env(render_mode: str | None = None, **options: Any):

@@ -12,7 +12,8 @@ import numpy as np
 from sos_soccer_env import _core
 from sos_soccer_env.envs import render as soccer_render
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.envs.config import build_config, check_seed
+from sos_soccer_env.envs.guard import OneCallerAtATime
 from sos_soccer_env.teams.bots import BOTS, Bot, make_bot
 
 TEAMS = ("home", "away")
@@ -47,6 +48,7 @@ class SoccerTeamEnv(gym.Env):
         #: (width, height) of rendered frames; change it at any time.
         self.render_size = soccer_render.DEFAULT_SIZE
         self._window = None
+        self._guard = OneCallerAtATime()
         self.config = build_config(**options)
         self.metadata = {**type(self).metadata, "render_fps": 1000 / self.config["cycle_ms"]}
         normalize = self.config["normalize"]
@@ -80,6 +82,10 @@ class SoccerTeamEnv(gym.Env):
         self._started = False
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        with self._guard:
+            return self._reset_locked(check_seed(seed))
+
+    def _reset_locked(self, seed: int | None):
         super().reset(seed=seed)
         match_seed = int(self.np_random.integers(0, 2**63))
         self._batch.reset([match_seed])
@@ -99,6 +105,10 @@ class SoccerTeamEnv(gym.Env):
         return self._obs[0, self._mine].copy(), {"team": self.team}
 
     def step(self, action):
+        with self._guard:
+            return self._step_locked(action)
+
+    def _step_locked(self, action):
         if not self._started:
             raise ValueError("step() called before reset(): call reset(seed=...) first")
         if self._over[0]:

@@ -17,7 +17,8 @@ from gymnasium.vector.utils import batch_space
 
 from sos_soccer_env import _core
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.envs.config import build_config, check_seed
+from sos_soccer_env.envs.guard import OneCallerAtATime
 
 _MODES = {
     "next_step": AutoresetMode.NEXT_STEP,
@@ -86,24 +87,35 @@ class SoccerVectorEnv(VectorEnv):
         self._reset = np.zeros(num_envs, bool)
         self._truncated = np.zeros(num_envs, bool)
         self._started = False
+        self._guard = OneCallerAtATime()
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
         """Resets every match. ``seed``: an int (match i gets seed + i), a list of one
         seed per match, or None (fresh seeds from the env's generator)."""
+        with self._guard:
+            return self._reset_locked(seed)
+
+    def _reset_locked(self, seed: int | list[int] | None):
         if seed is None:
             seeds = [int(s) for s in np.random.default_rng().integers(0, 2**63, self.num_envs)]
-        elif isinstance(seed, (int, np.integer)):
-            seeds = [int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = [int(s) for s in seed]
+        elif isinstance(seed, (list, tuple, np.ndarray)):
+            seeds = [check_seed(s) for s in seed]
+            if None in seeds:
+                raise ValueError("seed list holds None: give one int seed per match")
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed list has {len(seeds)} seeds, expected {self.num_envs}")
+        else:
+            seeds = [check_seed(seed) + i for i in range(self.num_envs)]
         self._batch.reset([s & 0xFFFF_FFFF_FFFF_FFFF for s in seeds])
         self._batch.observations_into(self._obs)
         self._started = True
         return self._out(self._obs), {}
 
     def step(self, actions):
+        with self._guard:
+            return self._step_locked(actions)
+
+    def _step_locked(self, actions):
         if not self._started:
             raise ValueError("step() called before reset(): call reset(seed=...) first")
         try:
