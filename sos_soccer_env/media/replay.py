@@ -11,8 +11,8 @@ Record any game of the envs with a wrapper; the env itself is unchanged::
     env = RecordReplay(sos_soccer_env.parallel_env(), "game.replay.json.gz")
     ...  # play as usual: the file is written at the final whistle (and on close())
 
-    replay = load("game.replay.json.gz")
-    replay.verify()                    # raises ValueError naming the first cycle that differs
+    replay = load("game.replay.json.gz")  # re-simulated: a ValueError if any cycle differs
+    replay.verify()                    # again, returning the report
     replay.write_html("game.html")     # the self-contained web viewer
     replay.save_video("game.gif")      # or .mp4 (the 'video' extra)
     frame = replay.render(120)         # an RGB frame of cycle 120
@@ -50,15 +50,18 @@ class Replay:
         self.path = path
 
     @classmethod
-    def load(cls, path: str | Path) -> Replay:
-        """Reads a replay; a damaged or foreign file is a ValueError saying what is wrong,
-        a missing one an OSError."""
+    def load(cls, path: str | Path, verify: bool = True) -> Replay:
+        """Reads a replay and re-simulates it: a damaged or foreign file, or one whose
+        game does not reproduce bit for bit, is a ValueError saying what is wrong, a
+        missing one an OSError. ``verify=False`` skips the re-simulation (only for files
+        you made yourself: what such a replay shows may not be the game it claims)."""
         path = Path(path)
-        return cls(_core.ReplayFile.load(path), path)
+        return cls(_core.ReplayFile.load(path, verify=bool(verify)), path)
 
     @classmethod
-    def from_bytes(cls, data: bytes) -> Replay:
-        return cls(_core.ReplayFile.from_bytes(data))
+    def from_bytes(cls, data: bytes, verify: bool = True) -> Replay:
+        """A replay from file contents, re-simulated unless ``verify=False`` (see ``load``)."""
+        return cls(_core.ReplayFile.from_bytes(data, verify=bool(verify)))
 
     # -- what it holds ----------------------------------------------------------
 
@@ -184,14 +187,14 @@ class Replay:
         return f"<Replay{where}: {self.cycles} cycles, {s[0]} - {s[1]}, seed {self.seed}>"
 
 
-def load(path: str | Path) -> Replay:
-    """Reads and checks a replay file."""
-    return Replay.load(path)
+def load(path: str | Path, verify: bool = True) -> Replay:
+    """Reads a replay file and re-simulates it (see ``Replay.load``)."""
+    return Replay.load(path, verify=verify)
 
 
 def verify(path: str | Path) -> dict[str, Any]:
-    """Loads a replay and re-simulates it (see ``Replay.verify``)."""
-    return load(path).verify()
+    """Reads a replay and re-simulates it once; returns the report (``Replay.verify``)."""
+    return load(path, verify=False).verify()
 
 
 def write_html(replay: Replay | str | Path, out: str | Path) -> Path:
@@ -389,6 +392,16 @@ def record_game(
 # -- command line -----------------------------------------------------------------
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m sos_soccer_env.media.replay",
@@ -415,7 +428,7 @@ def main(argv: list[str] | None = None) -> int:
     m.add_argument("--fps", type=float, default=None, help="default: real time (1000 / cycle_ms)")
     m.add_argument("--width", type=int, default=640)
     m.add_argument("--height", type=int, default=440)
-    m.add_argument("--every", type=int, default=1, help="keep every n-th cycle")
+    m.add_argument("--every", type=_positive_int, default=1, help="keep every n-th cycle")
     a = p.parse_args(argv)
     try:
         if a.command == "record":

@@ -15,6 +15,7 @@ A replay file straight to a video: ``sos_soccer_env.media.replay.save_video(path
 
 from __future__ import annotations
 
+import numbers
 import os
 from collections.abc import Iterable
 from pathlib import Path
@@ -56,13 +57,14 @@ def save_video(
             f"save_video takes a Replay or RGB frames, not the file name {str(source)!r}: "
             "for a replay file use sos_soccer_env.media.replay.save_video(path, out)"
         )
+    if not isinstance(every, numbers.Integral) or isinstance(every, bool) or every < 1:
+        raise ValueError(f"every must be an integer >= 1, got {every!r}")
+    every = int(every)
     if hasattr(source, "iter_frames"):  # a Replay
         if fps is None:
             fps = 1000.0 / source.config["cycle_ms"] / every
         frames: Iterable[np.ndarray] = source.iter_frames(width, height, every)
     else:
-        if every < 1:
-            raise ValueError(f"every must be >= 1, got {every}")
         frames = (f for k, f in enumerate(source) if k % every == 0)
     fps = 5.0 if fps is None else float(fps)
     if not (fps > 0 and np.isfinite(fps)):

@@ -370,11 +370,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"sos-league: {err}", file=sys.stderr)
         return 2
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "league.json").write_text(json.dumps(league, indent=2) + "\n")
-    (out / "league.md").write_text(markdown(league))
-    if not args.no_plot:
-        plot(league, out / "league.png")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "league.json").write_text(json.dumps(league, indent=2) + "\n")
+        (out / "league.md").write_text(markdown(league))
+        if not args.no_plot:
+            plot(league, out / "league.png")
+    except OSError as err:
+        # e.g. --out under a file, or a read-only folder: one line, not a traceback.
+        where = err.filename or out
+        print(f"sos-league: cannot write {where}: {err.strerror or err}", file=sys.stderr)
+        return 2
     print(markdown(league), end="")
     print(f"wrote {out / 'league.md'}, {out / 'league.json'}"
           + ("" if args.no_plot else f", {out / 'league.png'}"))  # fmt: skip

@@ -10,6 +10,7 @@ pub mod args;
 mod failure;
 mod games;
 mod hooks;
+mod interrupt;
 mod play;
 mod print;
 mod replay;

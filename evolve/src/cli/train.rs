@@ -2,8 +2,7 @@
 //! `--plot`, the hall-of-fame tournament and the plots at the end.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Once;
+use std::sync::atomic::Ordering;
 
 use clap::CommandFactory;
 
@@ -11,28 +10,13 @@ use super::args::Preset;
 use super::args::{Cli, ExecutorKind, TournamentArgs, TrainArgs};
 use super::failure::Failure;
 use super::hooks::{CliHooks, ExecutorChoice};
-use super::print::{errln, outln};
+use super::interrupt::{CtrlC, STOP};
+use super::print::outln;
 use super::tournament::tournament;
 use crate::train::{
     self, Progress, ResumeOverrides, RunOptions, TrainConfig, TrainOutcome, CHAMPION_FILE,
     HALL_OF_FAME_DIR, LOG_FILE,
 };
-
-/// Set by Ctrl-C while `train` runs.
-static STOP: AtomicBool = AtomicBool::new(false);
-static HANDLER: Once = Once::new();
-
-fn install_ctrlc() {
-    HANDLER.call_once(|| {
-        let _ = ctrlc::set_handler(|| {
-            if STOP.swap(true, Ordering::SeqCst) {
-                errln!("\ninterrupted twice: exiting without a new checkpoint");
-                std::process::exit(130);
-            }
-            errln!("\ninterrupted: finishing this generation, then writing a checkpoint (Ctrl-C again to quit now)");
-        });
-    });
-}
 
 /// The executor flags, checked: `--address` and `--games-per-task` only go with `--executor ray`.
 fn executor_choice(a: &TrainArgs) -> Result<ExecutorChoice, Failure> {
@@ -155,8 +139,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
         hooks.check_plot()?;
     }
     let factory = hooks.executor(&choice)?;
-    install_ctrlc();
-    STOP.store(false, Ordering::SeqCst);
+    let ctrl_c = CtrlC::install();
     let options = RunOptions {
         force: a.force,
         stop_after: a.stop_after,
@@ -196,6 +179,8 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
         }
         None => train::train_with(config, options, factory.as_deref()),
     };
+    // The host's own Ctrl-C handling is back from here on (the plots included).
+    drop(ctrl_c);
     let outcome = result.map_err(|e| e.to_string())?;
     print_outcome(&outcome);
     if outcome.stopped && STOP.load(Ordering::SeqCst) {
