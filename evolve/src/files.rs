@@ -3,7 +3,7 @@
 //! And [`bad_field`], which names the field of a damaged file.
 
 use std::fs;
-use std::io::{self, Write};
+use std::io::{self, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
@@ -77,9 +77,21 @@ pub fn bad_field(
     walk(good, "", suspect, ok)
 }
 
+/// The file a temp file of [`atomic_write`] was for: `.NAME.tmp-PID-N` gives
+/// `NAME`; any other name gives None.
+pub fn temp_target(temp_name: &str) -> Option<&str> {
+    let rest = temp_name.strip_prefix('.')?;
+    let (target, tail) = rest.rsplit_once(".tmp-")?;
+    let (pid, n) = tail.split_once('-')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    (digits(pid) && digits(n) && !target.is_empty()).then_some(target)
+}
+
 /// Removes the temp files that writes of other, killed processes left in
-/// `dir` (`.NAME.tmp-PID-N`; this process's own are never left behind).
-pub fn remove_stale_temps(dir: &Path) {
+/// `dir` (this process's own are never left behind): only those of
+/// [`atomic_write`]'s pattern whose target `owned` says is one of the caller's
+/// files, so a user's own `.x.tmp-1` stays.
+pub fn remove_stale_temps(dir: &Path, owned: &dyn Fn(&str) -> bool) {
     let Ok(entries) = fs::read_dir(dir) else {
         return;
     };
@@ -87,9 +99,57 @@ pub fn remove_stale_temps(dir: &Path) {
     for e in entries.flatten() {
         let name = e.file_name();
         let name = name.to_string_lossy();
-        if name.starts_with('.') && name.contains(".tmp-") && !name.contains(&own) {
+        let stale = temp_target(&name).is_some_and(owned) && !name.contains(&own);
+        if stale && e.file_type().is_ok_and(|t| t.is_file()) {
             let _ = fs::remove_file(e.path());
         }
+    }
+}
+
+/// Why [`read_bounded`] gave no bytes.
+#[derive(Debug)]
+pub enum BoundedReadError {
+    Io(io::Error),
+    /// The file holds more than `limit` bytes.
+    TooLarge {
+        limit: u64,
+    },
+}
+
+/// The bytes of `path`, or [`BoundedReadError::TooLarge`] once more than
+/// `limit` are read: a huge file (or one that grows) costs at most `limit`
+/// bytes of memory, and is refused before it is parsed.
+pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, BoundedReadError> {
+    let file = fs::File::open(path).map_err(BoundedReadError::Io)?;
+    if file
+        .metadata()
+        .is_ok_and(|m| m.is_file() && m.len() > limit)
+    {
+        return Err(BoundedReadError::TooLarge { limit });
+    }
+    let mut bytes = Vec::new();
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(BoundedReadError::Io)?;
+    if bytes.len() as u64 > limit {
+        return Err(BoundedReadError::TooLarge { limit });
+    }
+    Ok(bytes)
+}
+
+/// A byte count for messages: 1.5 MiB, 3 GiB.
+pub fn size(bytes: u64) -> String {
+    const UNITS: [&str; 4] = ["bytes", "KiB", "MiB", "GiB"];
+    let mut value = bytes as f64;
+    let mut unit = 0;
+    while value >= 1024.0 && unit + 1 < UNITS.len() {
+        value /= 1024.0;
+        unit += 1;
+    }
+    if unit == 0 {
+        format!("{bytes} bytes")
+    } else {
+        format!("{value:.1} {}", UNITS[unit])
     }
 }
 
@@ -109,11 +169,51 @@ mod tests {
         assert_eq!(names.len(), 1);
         // A write into a missing folder fails and creates nothing.
         assert!(atomic_write(&dir.join("missing/b.json"), b"x").is_err());
-        // A killed writer's temp file goes, other files stay.
+        // A killed writer's temp file goes; a user's look-alike and a
+        // temp of a file the caller does not own stay.
         fs::write(dir.join(".a.json.tmp-999999999-0"), b"half").unwrap();
-        remove_stale_temps(&dir);
-        let names: Vec<_> = fs::read_dir(&dir).unwrap().collect();
-        assert_eq!(names.len(), 1);
+        fs::write(dir.join(".x.tmp-1"), b"user").unwrap();
+        fs::write(dir.join(".b.json.tmp-999999999-0"), b"not ours").unwrap();
+        remove_stale_temps(&dir, &|target| target == "a.json");
+        let mut names: Vec<String> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names, [".b.json.tmp-999999999-0", ".x.tmp-1", "a.json"]);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn temp_names_and_bounded_reads() {
+        assert_eq!(
+            temp_target(".gen-000004.json.tmp-12-3"),
+            Some("gen-000004.json")
+        );
+        for other in [
+            ".x.tmp-1",
+            "a.json.tmp-1-2",
+            ".a.tmp-1-x",
+            "..tmp-1-2",
+            ".a.tmp--2",
+        ] {
+            assert_eq!(temp_target(other), None, "{other}");
+        }
+        let dir = std::env::temp_dir().join(format!("sos-bounded-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("f");
+        fs::write(&p, [7u8; 100]).unwrap();
+        assert_eq!(read_bounded(&p, 100).unwrap().len(), 100);
+        assert!(matches!(
+            read_bounded(&p, 99),
+            Err(BoundedReadError::TooLarge { limit: 99 })
+        ));
+        assert!(matches!(
+            read_bounded(&dir.join("missing"), 9),
+            Err(BoundedReadError::Io(_))
+        ));
+        assert_eq!(size(512), "512 bytes");
+        assert_eq!(size(3 << 29), "1.5 GiB");
         fs::remove_dir_all(&dir).unwrap();
     }
 

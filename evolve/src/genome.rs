@@ -18,13 +18,36 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::files::{atomic_write, bad_field};
-use crate::network::{Shape, ShapeError, TeamController};
+use crate::files::{atomic_write, bad_field, read_bounded, size, BoundedReadError};
+use crate::network::{Shape, ShapeError, TeamController, MAX_HIDDEN};
 
 /// The `format` tag of a genome file.
 pub const GENOME_FORMAT: &str = "sos-evolve-genome";
 /// The file version this build writes and reads.
 pub const GENOME_VERSION: u32 = 1;
+
+/// Most JSON bytes one gene may take in a file (pretty-printed: indentation,
+/// the number, a comma and a newline; a compact f32 takes at most 16).
+const BYTES_PER_GENE: u64 = 64;
+/// Room for the keys, the shape and the provenance of one genome.
+const BYTES_PER_GENOME: u64 = 4 << 10;
+
+/// The most JSON bytes a genome of `shape` may take (whitespace included).
+pub fn max_genome_bytes(shape: Shape) -> u64 {
+    BYTES_PER_GENOME + BYTES_PER_GENE * shape.genes() as u64
+}
+
+/// The largest genome file [`Genome::load`] reads: one of the largest network
+/// (hidden = [`MAX_HIDDEN`]) with generous whitespace, about 360 KiB. A larger
+/// file is refused before it is parsed, so a huge file costs no memory.
+pub fn max_genome_file_bytes() -> u64 {
+    let largest = Shape {
+        inputs: sos_soccer::units::OBS_SIZE,
+        hidden: MAX_HIDDEN,
+        outputs: sos_soccer::units::ACTION_SIZE,
+    };
+    max_genome_bytes(largest)
+}
 
 /// Where a genome came from.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -67,6 +90,12 @@ pub enum GenomeError {
         path: PathBuf,
         #[source]
         source: std::io::Error,
+    },
+    #[error("{path} is {found} bytes ({}), more than any genome file holds ({limit} bytes at most); is it a genome?", size(*found))]
+    TooLarge {
+        path: PathBuf,
+        found: u64,
+        limit: u64,
     },
     #[error("{path} is not valid JSON ({message}): the file is damaged or not a genome")]
     Damaged { path: PathBuf, message: String },
@@ -264,11 +293,27 @@ impl Genome {
 
     /// Reads a genome file.
     pub fn load(path: &Path) -> Result<Self, GenomeError> {
-        let text = std::fs::read_to_string(path).map_err(|source| GenomeError::Read {
-            path: path.to_path_buf(),
-            source,
+        let limit = max_genome_file_bytes();
+        let bytes = read_bounded(path, limit).map_err(|e| match e {
+            BoundedReadError::Io(source) => GenomeError::Read {
+                path: path.to_path_buf(),
+                source,
+            },
+            BoundedReadError::TooLarge { limit } => GenomeError::TooLarge {
+                path: path.to_path_buf(),
+                found: std::fs::metadata(path).map_or(limit + 1, |m| m.len()),
+                limit,
+            },
         })?;
-        Self::from_json(&text, path)
+        let text = std::str::from_utf8(&bytes).map_err(|e| GenomeError::Damaged {
+            path: path.to_path_buf(),
+            message: if bytes.starts_with(&[0x1f, 0x8b]) {
+                "gzip-compressed data; genome files are plain JSON".into()
+            } else {
+                format!("not UTF-8 text: {e}")
+            },
+        })?;
+        Self::from_json(text, path)
     }
 
     /// Reads a genome file that must have `expected` shape.

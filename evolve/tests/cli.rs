@@ -291,3 +291,91 @@ fn ray_and_plots_need_the_python_package() {
         assert!(!out.exists(), "train --plot trained without a way to plot");
     }
 }
+
+/// Issue 15: two trainers on one `--out` (the second gets a clear error while
+/// the first runs, and the run ends as one run), and an `--out` holding a
+/// user's own files that is not a run.
+#[test]
+fn two_trainers_on_one_out_and_a_folder_that_is_not_a_run() {
+    let out = tmp("busy");
+    let dir = out.to_str().unwrap();
+    let flags = [
+        "--population",
+        "6",
+        "--hidden",
+        "1",
+        "--checkpoint-interval",
+        "1",
+        "-q",
+    ];
+    let mut first = Command::new(env!("CARGO_BIN_EXE_sos-evolve"));
+    first
+        .args(["train", "--generations", "100000", "--out", dir])
+        .args(flags)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null());
+    let mut first = first.spawn().unwrap();
+    // Wait for its first checkpoint, so the second sees a run.
+    let start = std::time::Instant::now();
+    while !out.join("checkpoint.json").exists() {
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "the first trainer never wrote"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let busy = format!("another sos-evolve is using {dir}");
+    for args in [
+        vec!["train", "--resume", dir],
+        vec!["train", "--out", dir, "--force"],
+        vec!["train", "--out", dir],
+    ] {
+        let o = sos_evolve(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&busy), "{args:?}: {}", stderr(&o));
+    }
+    first.kill().unwrap();
+    first.wait().unwrap();
+    // The lock went with the killed process: the run resumes, as one run.
+    let text = std::fs::read_to_string(out.join("checkpoint.json")).unwrap();
+    let checkpoint: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let done = checkpoint["next_generation"].as_u64().unwrap();
+    let more = (done + 2).to_string();
+    let o = sos_evolve(&["train", "--resume", dir, "--generations", &more, "-q"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let log = std::fs::read_to_string(out.join("log.jsonl")).unwrap();
+    assert_eq!(log.lines().count() as u64, done + 2);
+    std::fs::remove_dir_all(&out).unwrap();
+
+    // A folder with the user's champion.json and config.toml, no log or checkpoint.
+    let mine = tmp("mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("champion.json"), "my champion").unwrap();
+    std::fs::write(mine.join("config.toml"), "# my notes").unwrap();
+    let m = mine.to_str().unwrap();
+    let o = sos_evolve(&[
+        "train",
+        "--generations",
+        "2",
+        "--out",
+        m,
+        "--population",
+        "4",
+        "-q",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("holds files but no run (champion.json, config.toml)"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(mine.join("champion.json")).unwrap(),
+        "my champion"
+    );
+    assert_eq!(
+        std::fs::read_to_string(mine.join("config.toml")).unwrap(),
+        "# my notes"
+    );
+    std::fs::remove_dir_all(&mine).unwrap();
+}

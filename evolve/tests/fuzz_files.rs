@@ -50,6 +50,7 @@ fn fuzz_genome_files() {
     let valid: serde_json::Value = serde_json::from_str(&genome.to_json()).unwrap();
     let mut player = Player::new(tiny_game()).unwrap();
     let tally = RefCell::new(Tally::default());
+    let too_large = Cell::new(0u64);
     let mut r = runner(3000, 3);
     r.run(&json_case(), |case| {
         let mut tally = tally.borrow_mut();
@@ -74,7 +75,14 @@ fn fuzz_genome_files() {
                     "no path in: {}",
                     msg
                 );
-                check_message(&mut tally, &msg, &touched, case.byte_ops.is_empty())?;
+                if msg.contains("more than any genome file holds") {
+                    // Grown past the largest genome (a 20 000-element array, a
+                    // 100 000-character string): refused by its size, unparsed.
+                    tally.rejected += 1;
+                    too_large.set(too_large.get() + 1);
+                } else {
+                    check_message(&mut tally, &msg, &touched, case.byte_ops.is_empty())?;
+                }
             }
         }
         Ok(())
@@ -82,6 +90,10 @@ fn fuzz_genome_files() {
     .unwrap();
     player.play(&genome, &genome, 0).unwrap();
     tally.borrow().report("genome JSON");
+    eprintln!(
+        "fuzz genome JSON: {} of the rejections were by size",
+        too_large.get()
+    );
     fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -2,9 +2,12 @@
 //! `checkpoint.prev.json`), and reading it back, falling back to the previous
 //! one when it is missing or damaged.
 
+use std::cell::RefCell;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
+use serde::de::{self, IgnoredAny, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
@@ -12,12 +15,15 @@ use super::report::err_line;
 use super::run_dir::{
     CHAMPION_FILE, CHECKPOINT_FILE, DAMAGED_CHECKPOINT_FILE, PREV_CHECKPOINT_FILE,
 };
-use crate::files::{atomic_write, bad_field};
-use crate::genome::Genome;
+use crate::files::{atomic_write, bad_field, read_bounded, size, BoundedReadError};
+use crate::genome::{max_genome_bytes, Genome};
 
 /// Format tag and version of `checkpoint.json`.
 pub const CHECKPOINT_FORMAT: &str = "sos-evolve-checkpoint";
 pub const CHECKPOINT_VERSION: u32 = 1;
+/// JSON bytes read before `config` and `next_generation` (which bound the
+/// rest: see [`max_checkpoint_bytes`]); sos-evolve writes them first.
+pub const MAX_CHECKPOINT_HEAD_BYTES: u64 = 1 << 20;
 
 /// The saved state between generations.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -73,10 +79,23 @@ pub(crate) fn write_checkpoint(
     };
     let path = config.out_dir.join(CHECKPOINT_FILE);
     let text = serde_json::to_string(&cp).expect("a checkpoint always serializes");
-    // Keep the one it replaces: resume falls back to it if this one is ever damaged.
-    if let Ok(old) = std::fs::read(&path) {
-        let prev = config.out_dir.join(PREV_CHECKPOINT_FILE);
-        atomic_write(&prev, &old).map_err(io_err(&prev))?;
+    // Keep the one it replaces: resume falls back to it if this one is ever
+    // damaged. Only a checkpoint that reads back whole may replace the
+    // previous one; a damaged one (changed on disk since it was written) is
+    // moved aside and the previous one stays.
+    let prev = config.out_dir.join(PREV_CHECKPOINT_FILE);
+    match read_checkpoint_bytes(&path).and_then(|old| parse_checkpoint(&old, &path).map(|_| old)) {
+        Ok(old) => atomic_write(&prev, &old).map_err(io_err(&prev))?,
+        Err(_) if !path.exists() => {}
+        Err(why) => {
+            let damaged = config.out_dir.join(DAMAGED_CHECKPOINT_FILE);
+            std::fs::rename(&path, &damaged).map_err(io_err(&damaged))?;
+            err_line(format_args!(
+                "warning: {why}\nit was damaged since it was written: kept as {}; {} is not replaced by it",
+                damaged.display(),
+                prev.display()
+            ));
+        }
     }
     atomic_write(&path, text.as_bytes()).map_err(io_err(&path))?;
     // Before generation 0 is ranked there is no champion yet.
@@ -155,17 +174,118 @@ pub fn checkpoint_generation(dir: &Path) -> Result<(PathBuf, u64), TrainError> {
     load_checkpoint(dir).map(|l| (l.path.clone(), l.next_generation()))
 }
 
+/// Most JSON bytes a checkpoint of `config` at `next_generation` may hold:
+/// the head, the population and the champion, and the hall-of-fame archive
+/// (at most one champion a ranked generation, and only with hall-of-fame
+/// opponents), each genome with generous whitespace.
+pub fn max_checkpoint_bytes(config: &TrainConfig, next_generation: u64) -> u64 {
+    let archive = if config.opponents.hall_of_fame > 0 {
+        next_generation
+    } else {
+        0
+    };
+    let genomes = (config.population as u64 + 1).saturating_add(archive);
+    MAX_CHECKPOINT_HEAD_BYTES
+        .saturating_add(genomes.saturating_mul(max_genome_bytes(config.shape())))
+}
+
 /// Reads one checkpoint file: its config, the population to rank next and the counters.
 fn load_checkpoint_file(
     path: &Path,
 ) -> Result<(Checkpoint, Vec<Genome>, Genome, Vec<Genome>), TrainError> {
-    let path = path.to_path_buf();
-    let text = std::fs::read_to_string(&path).map_err(|e| TrainError::Checkpoint {
-        path: path.clone(),
+    let bytes = read_checkpoint_bytes(path)?;
+    parse_checkpoint(&bytes, path)
+}
+
+/// The bytes of a checkpoint file, bounded by what a checkpoint of its own
+/// config can hold: a file past its first [`MAX_CHECKPOINT_HEAD_BYTES`] is read
+/// only once its `config` and `next_generation` say how large it may be, so a
+/// huge file is refused (memory stays proportional to the bound), never an abort.
+fn read_checkpoint_bytes(path: &Path) -> Result<Vec<u8>, TrainError> {
+    let cannot_read = |e: std::io::Error| TrainError::Checkpoint {
+        path: path.to_path_buf(),
         message: format!("cannot read the checkpoint ({e}); is this a run directory?"),
-    })?;
+    };
+    let damaged = |message: String| TrainError::Checkpoint {
+        path: path.to_path_buf(),
+        message: format!("damaged checkpoint: {message}"),
+    };
+    let mut head = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_CHECKPOINT_HEAD_BYTES + 1).read_to_end(&mut head))
+        .map_err(cannot_read)?;
+    let limit = if head.len() as u64 <= MAX_CHECKPOINT_HEAD_BYTES {
+        MAX_CHECKPOINT_HEAD_BYTES
+    } else {
+        head.truncate(MAX_CHECKPOINT_HEAD_BYTES as usize);
+        let (config, next_generation) = checkpoint_head(&head).map_err(damaged)?;
+        config
+            .validate()
+            .map_err(|e| damaged(format!("its config has {e}")))?;
+        max_checkpoint_bytes(&config, next_generation)
+    };
+    read_bounded(path, limit).map_err(|e| match e {
+        BoundedReadError::Io(e) => cannot_read(e),
+        BoundedReadError::TooLarge { limit } => damaged(format!(
+            "{} is more than any checkpoint of its run can hold ({} at most); is it a checkpoint?",
+            std::fs::metadata(path).map_or("the file".into(), |m| size(m.len())),
+            size(limit)
+        )),
+    })
+}
+
+/// `config` and `next_generation` from the start of a checkpoint (they come
+/// first in the files sos-evolve writes).
+fn checkpoint_head(head: &[u8]) -> Result<(TrainConfig, u64), String> {
+    const FOUND: &str = "sos-evolve: checkpoint head found";
+    struct Head<'a>(&'a RefCell<Option<(TrainConfig, u64)>>);
+    impl<'de> Visitor<'de> for Head<'_> {
+        type Value = ();
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a checkpoint (a JSON object)")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
+            let (mut config, mut next) = (None, None);
+            while let Some(key) = map.next_key::<String>()? {
+                match key.as_str() {
+                    "config" => config = Some(map.next_value::<TrainConfig>()?),
+                    "next_generation" => next = Some(map.next_value::<u64>()?),
+                    _ => {
+                        map.next_value::<IgnoredAny>()?;
+                    }
+                }
+                if let (Some(c), Some(n)) = (&config, next) {
+                    *self.0.borrow_mut() = Some((c.clone(), n));
+                    // Stop here: the rest is bounded by what was found.
+                    return Err(de::Error::custom(FOUND));
+                }
+            }
+            Ok(())
+        }
+    }
+    let found = RefCell::new(None);
+    let result = serde_json::Deserializer::from_slice(head).deserialize_map(Head(&found));
+    if let Some(head) = found.into_inner() {
+        return Ok(head);
+    }
+    Err(match result {
+        Err(e) if e.is_eof() => format!(
+            "its `config` and `next_generation` are not within its first {} (sos-evolve writes them first)",
+            size(MAX_CHECKPOINT_HEAD_BYTES)
+        ),
+        Err(e) => format!("not valid JSON: {e}"),
+        Ok(()) => "no `config` or `next_generation`".into(),
+    })
+}
+
+/// Parses and checks a checkpoint's bytes (`path` names it in errors).
+fn parse_checkpoint(
+    bytes: &[u8],
+    path: &Path,
+) -> Result<(Checkpoint, Vec<Genome>, Genome, Vec<Genome>), TrainError> {
+    let path = path.to_path_buf();
     let value: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| TrainError::Checkpoint {
+        serde_json::from_slice(bytes).map_err(|e| TrainError::Checkpoint {
             path: path.clone(),
             message: format!("damaged checkpoint (not valid JSON: {e})"),
         })?;
@@ -213,6 +333,17 @@ fn load_checkpoint_file(
         path: path.clone(),
         message: format!("damaged checkpoint: its config has {e}"),
     })?;
+    // The trainer never goes past its generations (a resume that lowers
+    // them is refused), so more is damage, not a finished run.
+    if cp.next_generation > cp.config.generations {
+        return Err(TrainError::Checkpoint {
+            path: path.clone(),
+            message: format!(
+                "damaged checkpoint: next_generation {} is past the run's {} generations",
+                cp.next_generation, cp.config.generations
+            ),
+        });
+    }
     let shape = cp.config.shape();
     // Errors name the genome inside the file: `checkpoint.json#population[3]`.
     let inside = |what: String| PathBuf::from(format!("{}#{what}", path.display()));

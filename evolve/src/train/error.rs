@@ -27,6 +27,12 @@ pub enum TrainError {
     RunExists { path: PathBuf },
     #[error("{path}: {message}")]
     Checkpoint { path: PathBuf, message: String },
+    #[error("another sos-evolve is using {path} (it holds the lock on {}); wait for it to finish, or choose another `--out`", path.join(super::run_dir::LOCK_FILE).display())]
+    Busy { path: PathBuf },
+    #[error("{path} holds files but no run ({}): a new run would overwrite them; start over with `--force` (it deletes only the files sos-evolve writes), or choose another `--out`", files.join(", "))]
+    NotARun { path: PathBuf, files: Vec<String> },
+    #[error("{path}: {message}")]
+    Log { path: PathBuf, message: String },
     #[error(
         "`{option}` cannot change when resuming: the run was started with {was}, asked for {now}"
     )]

@@ -91,3 +91,169 @@ pub struct LogLine {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub benchmark: Option<std::collections::BTreeMap<String, crate::benchmark::Record>>,
 }
+
+/// What a resume keeps of `log.jsonl`, and what it had to drop.
+#[derive(Debug, PartialEq)]
+pub(crate) struct LogRepair {
+    /// The lines of generations 0..next_generation, one each, in order.
+    pub(crate) kept: String,
+    /// Lines that were dropped although they were not past the checkpoint:
+    /// garbage and repeated generations (1-based line numbers and why).
+    pub(crate) dropped: Vec<String>,
+}
+
+/// Checks `log.jsonl` against the checkpoint a run resumes from (it ranks
+/// `next_generation` next, with these game counters), and says what to keep.
+///
+/// - Lines of generations at or past `next_generation` are dropped: they will
+///   be ranked again. So is a last line cut short (a kill during its write).
+/// - Garbage lines and repeated generations are dropped and reported (the
+///   caller warns and keeps the old log aside): the first line of each
+///   generation counts.
+/// - A missing generation, or game counters that do not add up to the
+///   checkpoint's, is an error: the log and the checkpoint are not of one run
+///   (two trainers wrote here, or a file was replaced), and no repair is right.
+pub(crate) fn check_log(
+    text: &str,
+    next_generation: u64,
+    games_total: u64,
+    round_robin_games_total: u64,
+) -> Result<LogRepair, String> {
+    let mut kept = String::new();
+    let mut dropped = Vec::new();
+    let mut expected = 0u64;
+    let (mut games, mut round_robin) = (0u64, 0u64);
+    let raw: Vec<&str> = text.split_inclusive('\n').collect();
+    for (i, raw_line) in raw.iter().enumerate() {
+        let number = i + 1;
+        let line = raw_line.trim_end_matches(['\n', '\r']);
+        let cut_short = i + 1 == raw.len() && !raw_line.ends_with('\n');
+        let parsed = serde_json::from_str::<LogLine>(line);
+        let entry = match parsed {
+            Ok(entry) => entry,
+            Err(_) if cut_short => continue,
+            Err(e) => {
+                dropped.push(format!("line {number}: not a log line ({e})"));
+                continue;
+            }
+        };
+        let g = entry.generation;
+        if g >= next_generation {
+            continue;
+        }
+        if g < expected {
+            dropped.push(format!("line {number}: generation {g} again"));
+            continue;
+        }
+        if g > expected {
+            return Err(missing(expected, g, next_generation));
+        }
+        // Each line's totals are the previous line's plus its own games.
+        games += entry.games;
+        round_robin = entry.round_robin_games_total;
+        if entry.games_total != games {
+            return Err(format!(
+                "line {number} (generation {g}) says games_total {}, but the lines before it add up to {games}: the log is not of one run",
+                entry.games_total
+            ));
+        }
+        kept.push_str(line);
+        kept.push('\n');
+        expected += 1;
+    }
+    if expected < next_generation {
+        return Err(missing(expected, next_generation, next_generation));
+    }
+    if (games, round_robin) != (games_total, round_robin_games_total) && next_generation > 0 {
+        return Err(format!(
+            "its generations 0..{next_generation} played {games} games (round robin: {round_robin}), the checkpoint says {games_total} ({round_robin_games_total}): they are not of one run"
+        ));
+    }
+    Ok(LogRepair { kept, dropped })
+}
+
+fn missing(from: u64, to: u64, next_generation: u64) -> String {
+    let which = if to - from == 1 {
+        format!("generation {from}")
+    } else {
+        format!("generations {from}..{}", to - 1)
+    };
+    format!(
+        "it has no line for {which}, but the checkpoint has done {next_generation} generations: the log and the checkpoint are not of one run (two trainers on one directory, or a file replaced or cut)"
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(g: u64, games: u64, total: u64) -> String {
+        let l = LogLine {
+            generation: g,
+            games,
+            games_total: total,
+            round_robin_games_total: 10 * (g + 1),
+            saving: 0.0,
+            wall_s: 0.0,
+            generation_s: 0.0,
+            champion: ChampionStats::default(),
+            diversity: 0.0,
+            opponent_games: 0,
+            opponents: vec![],
+            benchmark: None,
+        };
+        serde_json::to_string(&l).unwrap() + "\n"
+    }
+
+    /// Generations 0..n with 3 games each.
+    fn log(n: u64) -> Vec<String> {
+        (0..n).map(|g| line(g, 3, 3 * (g + 1))).collect()
+    }
+
+    #[test]
+    fn a_clean_log_is_kept_and_lines_past_the_checkpoint_go() {
+        let all = log(5).concat();
+        let r = check_log(&all, 5, 15, 50).unwrap();
+        assert_eq!((r.kept.as_str(), r.dropped.len()), (all.as_str(), 0));
+        // Resuming from generation 3: lines 3 and 4 are ranked again.
+        let r = check_log(&all, 3, 9, 30).unwrap();
+        assert_eq!(r.kept, log(3).concat());
+        assert!(r.dropped.is_empty());
+        // A last line cut by a kill is no damage.
+        let cut = log(3).concat() + &line(3, 3, 12)[..20];
+        assert_eq!(check_log(&cut, 3, 9, 30).unwrap().dropped.len(), 0);
+        assert_eq!(check_log("", 0, 0, 0).unwrap().kept, "");
+    }
+
+    #[test]
+    fn garbage_and_repeats_are_dropped_and_reported() {
+        let l = log(3);
+        let text = [l[0].as_str(), "garbage\n", &l[1], &l[1], "\n", &l[2]].concat();
+        let r = check_log(&text, 3, 9, 30).unwrap();
+        assert_eq!(r.kept, l.concat());
+        assert_eq!(r.dropped.len(), 3, "{:?}", r.dropped);
+        assert!(r.dropped[0].starts_with("line 2: not a log line"));
+        assert_eq!(r.dropped[1], "line 4: generation 1 again");
+        assert!(r.dropped[2].starts_with("line 5: not a log line"));
+    }
+
+    #[test]
+    fn missing_lines_or_other_counters_are_errors() {
+        let l = log(4);
+        let gap = [l[0].as_str(), &l[2], &l[3]].concat();
+        let e = check_log(&gap, 4, 12, 40).unwrap_err();
+        assert!(e.contains("no line for generation 1,"), "{e}");
+        let short = log(2).concat();
+        let e = check_log(&short, 4, 12, 40).unwrap_err();
+        assert!(e.contains("generations 2..3"), "{e}");
+        // The checkpoint of another run (more games than the log played).
+        let e = check_log(&l.concat(), 4, 99, 40).unwrap_err();
+        assert!(e.contains("checkpoint says 99"), "{e}");
+        // A line whose totals do not follow from the ones before it.
+        let odd = [l[0].as_str(), &line(1, 3, 7)].concat();
+        let e = check_log(&odd, 2, 7, 20).unwrap_err();
+        assert!(e.contains("add up to 6"), "{e}");
+        // The 10^18 checkpoint: no log can back it.
+        assert!(check_log(&l.concat(), 1_000_000_000_000_000_000, 12, 40).is_err());
+    }
+}

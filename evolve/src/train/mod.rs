@@ -17,6 +17,14 @@
 //!   before generation 0 too, so a run killed at any moment can `--resume`)
 //! - `checkpoint.prev.json`: the checkpoint before it; `--resume` falls back to
 //!   it when `checkpoint.json` is damaged (moved aside to `checkpoint.damaged.json`)
+//! - `.sos-evolve.lock`: held with an OS lock while a trainer runs here, so a
+//!   second one on the same directory is refused
+//! - `log.damaged.jsonl`: the log as it was before a resume dropped damaged or
+//!   repeated lines from it
+//!
+//! `--resume` checks the log against the checkpoint (one line per generation
+//! done, counters that add up); `--force` deletes only these files (and the
+//! hall of fame's `gen-NNNNNN.json`), never through a symlink.
 //!
 //! Every random stream is derived from the run seed and the generation (see
 //! [`crate::seeds`]), so a checkpoint holds the population and counters but no

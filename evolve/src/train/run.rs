@@ -11,10 +11,11 @@ use rand_chacha::ChaCha8Rng;
 use super::checkpoint::{load_checkpoint, restore_previous_checkpoint, write_checkpoint, RunState};
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
-use super::log::{champion_stats, diversity, LogLine};
-use super::report::{Progress, Reporter};
+use super::log::{champion_stats, check_log, diversity, LogLine};
+use super::report::{err_line, Progress, Reporter};
 use super::run_dir::{
-    hall_of_fame_file, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE, DAMAGED_CHECKPOINT_FILE,
+    hall_of_fame_file, is_hall_of_fame_file, is_trainer_file, lock_run_dir, remove_trainer_files,
+    trainer_files, RunLock, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE, DAMAGED_LOG_FILE,
     HALL_OF_FAME_DIR, LOG_FILE, PREV_CHECKPOINT_FILE,
 };
 use crate::evaluate::{EvalError, Executor, LocalExecutor};
@@ -156,15 +157,31 @@ pub fn resume_with(
     options: RunOptions,
     executor: Option<&ExecutorFactory>,
 ) -> Result<TrainOutcome, TrainError> {
-    let loaded = load_checkpoint(dir)?;
-    if let Some(why) = &loaded.fallback {
-        restore_previous_checkpoint(dir, why, loaded.next_generation())?;
+    if !dir.is_dir() {
+        // The usual "cannot read the checkpoint ... is this a run directory?".
+        load_checkpoint(dir)?;
     }
+    // Held until the run ends: no other trainer reads or writes here meanwhile.
+    let lock = lock_run_dir(dir)?;
+    let mut loaded = load_checkpoint(dir)?;
+    let checkpoint_path = loaded.path.clone();
+    // Why checkpoint.json was not used, when this is the previous one.
+    let fallback = loaded.fallback.take();
     let (mut config, state) = loaded.into_run();
     if let Some(now) = changed {
         check_resume(&config, now)?;
     }
     if let Some(g) = overrides.generations {
+        if g < state.next_generation {
+            return Err(TrainError::Option {
+                option: "generations".into(),
+                value: g.to_string(),
+                allowed: format!(
+                    "at least {} when resuming: the run has done {} generations",
+                    state.next_generation, state.next_generation
+                ),
+            });
+        }
         config.generations = g;
     }
     if let Some(t) = overrides.threads {
@@ -178,20 +195,51 @@ pub fn resume_with(
     }
     config.out_dir = dir.to_path_buf();
     config.validate()?;
-    // Log lines past the checkpoint belong to generations that will be ranked again.
+    // The log must hold exactly the generations the checkpoint has done; it
+    // is checked before anything is changed.
     let log = dir.join(LOG_FILE);
-    if let Ok(text) = std::fs::read_to_string(&log) {
-        let kept: String = text
-            .lines()
-            .filter(|l| {
-                serde_json::from_str::<LogLine>(l)
-                    .is_ok_and(|x| x.generation < state.next_generation)
+    let text = match std::fs::read_to_string(&log) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => {
+            return Err(TrainError::Log {
+                path: log,
+                message: format!("cannot read the log: {e}"),
             })
-            .map(|l| format!("{l}\n"))
-            .collect();
-        atomic_write(&log, kept.as_bytes()).map_err(io_err(&log))?;
+        }
+    };
+    let repair = check_log(
+        &text,
+        state.next_generation,
+        state.games_total,
+        state.round_robin_games_total,
+    )
+    .map_err(|message| TrainError::Log {
+        path: log.clone(),
+        message: format!(
+            "{message}; checkpoint: {}; start over with `train --force`",
+            checkpoint_path.display()
+        ),
+    })?;
+    if let Some(why) = &fallback {
+        restore_previous_checkpoint(dir, why, state.next_generation)?;
     }
-    run(config, state, options, executor)
+    if !repair.dropped.is_empty() {
+        let damaged = dir.join(DAMAGED_LOG_FILE);
+        atomic_write(&damaged, text.as_bytes()).map_err(io_err(&damaged))?;
+        err_line(format_args!(
+            "warning: {}: dropped {} damaged or repeated line(s) ({}); the log as it was is kept as {}",
+            log.display(),
+            repair.dropped.len(),
+            repair.dropped.join("; "),
+            damaged.display()
+        ));
+    }
+    // Lines past the checkpoint belong to generations that will be ranked again.
+    if text.len() != repair.kept.len() {
+        atomic_write(&log, repair.kept.as_bytes()).map_err(io_err(&log))?;
+    }
+    run(config, state, options, executor, lock)
 }
 
 /// Starts a new run in `config.out_dir`.
@@ -207,24 +255,21 @@ pub fn train_with(
 ) -> Result<TrainOutcome, TrainError> {
     config.validate()?;
     let dir = config.out_dir.clone();
-    if [CHECKPOINT_FILE, PREV_CHECKPOINT_FILE, LOG_FILE]
+    // Held until the run ends: two trainers on one --out get a clear error.
+    let lock = lock_run_dir(&dir)?;
+    if options.force {
+        remove_trainer_files(&dir)?;
+    } else if [CHECKPOINT_FILE, PREV_CHECKPOINT_FILE, LOG_FILE]
         .iter()
         .any(|f| dir.join(f).exists())
     {
-        if !options.force {
-            return Err(TrainError::RunExists { path: dir });
+        return Err(TrainError::RunExists { path: dir });
+    } else {
+        // A user's own champion.json or config.toml is not overwritten unasked.
+        let files = trainer_files(&dir);
+        if !files.is_empty() {
+            return Err(TrainError::NotARun { path: dir, files });
         }
-        for f in [
-            CHECKPOINT_FILE,
-            PREV_CHECKPOINT_FILE,
-            DAMAGED_CHECKPOINT_FILE,
-            LOG_FILE,
-            CHAMPION_FILE,
-            "tournament.json",
-        ] {
-            let _ = std::fs::remove_file(dir.join(f));
-        }
-        let _ = std::fs::remove_dir_all(dir.join(HALL_OF_FAME_DIR));
     }
     let mut rng =
         ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::INITIAL_POPULATION]));
@@ -241,7 +286,7 @@ pub fn train_with(
         wall_before: 0.0,
         archive: vec![],
     };
-    run(config, state, options, executor)
+    run(config, state, options, executor, lock)
 }
 
 fn run(
@@ -249,17 +294,22 @@ fn run(
     mut state: RunState,
     options: RunOptions,
     make_executor: Option<&ExecutorFactory>,
+    _lock: RunLock,
 ) -> Result<TrainOutcome, TrainError> {
     let dir = config.out_dir.clone();
     let hof = dir.join(HALL_OF_FAME_DIR);
-    std::fs::create_dir_all(&hof).map_err(io_err(&hof))?;
-    remove_stale_temps(&dir);
-    remove_stale_temps(&hof);
-    let cfg_path = dir.join(CONFIG_FILE);
-    atomic_write(&cfg_path, config.to_toml().as_bytes()).map_err(io_err(&cfg_path))?;
-    // Checkpointed before the first generation, a run killed at any moment can resume.
+    remove_stale_temps(&dir, &|target| is_trainer_file(target, false));
+    // Checkpointed before anything else is written, a run killed at any moment
+    // can resume (and a new run never finds only a config.toml of its own).
     if state.next_generation == 0 {
         write_checkpoint(&config, &state, state.wall_before)?;
+    }
+    let cfg_path = dir.join(CONFIG_FILE);
+    atomic_write(&cfg_path, config.to_toml().as_bytes()).map_err(io_err(&cfg_path))?;
+    std::fs::create_dir_all(&hof).map_err(io_err(&hof))?;
+    // Never through a symlink: its target is not the run's to clean.
+    if !std::fs::symlink_metadata(&hof).is_ok_and(|m| m.file_type().is_symlink()) {
+        remove_stale_temps(&hof, &is_hall_of_fame_file);
     }
     let executor: Box<dyn Executor + '_> = match make_executor {
         Some(make) => make(&config)?,
@@ -429,7 +479,9 @@ mod tests {
     use super::*;
     use crate::ranking::{swiss, Ranking};
     use crate::train::checkpoint::checkpoint_generation;
-    use crate::train::run_dir::hall_of_fame;
+    use crate::train::run_dir::{
+        hall_of_fame, lock_run_dir, DAMAGED_CHECKPOINT_FILE, DAMAGED_LOG_FILE, LOCK_FILE,
+    };
     use sos_soccer::MatchConfig;
 
     fn tmp(name: &str) -> PathBuf {
@@ -677,6 +729,310 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("damaged"), "{e}");
+        std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    fn resume_plain(dir: &Path) -> Result<TrainOutcome, TrainError> {
+        resume(
+            dir,
+            &ResumeOverrides::default(),
+            None,
+            RunOptions::default(),
+        )
+    }
+
+    fn stopped_at(name: &str, generations: u64) -> TrainConfig {
+        let c = small(name, 1);
+        train(
+            c.clone(),
+            RunOptions {
+                stop_after: Some(generations),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        c
+    }
+
+    #[test]
+    fn a_locked_run_directory_is_a_clear_error_and_is_not_touched() {
+        let c = stopped_at("locked", 3);
+        let before = std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap();
+        let held = lock_run_dir(&c.out_dir).unwrap();
+        let busy = format!("another sos-evolve is using {}", c.out_dir.display());
+        let e = resume_plain(&c.out_dir).unwrap_err();
+        assert!(e.to_string().contains(&busy), "{e}");
+        let forced = RunOptions {
+            force: true,
+            ..Default::default()
+        };
+        let e = train(c.clone(), forced).unwrap_err();
+        assert!(e.to_string().contains(&busy), "{e}");
+        assert_eq!(
+            std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap(),
+            before
+        );
+        // Released (as when the other trainer ends or is killed): usable again.
+        drop(held);
+        assert!(resume_plain(&c.out_dir).unwrap().finished);
+        assert!(c.out_dir.join(LOCK_FILE).exists());
+        std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    #[test]
+    fn a_directory_of_other_files_is_refused_and_force_deletes_only_the_trainers_files() {
+        let c = small("not-a-run", 1);
+        let hof = c.out_dir.join(HALL_OF_FAME_DIR);
+        std::fs::create_dir_all(&hof).unwrap();
+        std::fs::write(c.out_dir.join(CHAMPION_FILE), b"my champion").unwrap();
+        std::fs::write(c.out_dir.join(CONFIG_FILE), b"mine = 1").unwrap();
+        std::fs::write(c.out_dir.join("notes.txt"), b"keep").unwrap();
+        std::fs::write(hof.join("README"), b"keep").unwrap();
+        let e = train(c.clone(), RunOptions::default()).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("holds files but no run (champion.json, config.toml)"),
+            "{msg}"
+        );
+        assert!(msg.contains("--force"), "{msg}");
+        assert_eq!(
+            std::fs::read(c.out_dir.join(CHAMPION_FILE)).unwrap(),
+            b"my champion"
+        );
+        // Files of an empty or foreign folder that a run does not write do not count.
+        let other = small("other-files", 1);
+        std::fs::create_dir_all(&other.out_dir).unwrap();
+        std::fs::write(other.out_dir.join("notes.txt"), b"keep").unwrap();
+        train(other.clone(), RunOptions::default()).unwrap();
+        assert_eq!(
+            std::fs::read(other.out_dir.join("notes.txt")).unwrap(),
+            b"keep"
+        );
+        // --force: the run's files go (and come back new), the user's stay.
+        let forced = || RunOptions {
+            force: true,
+            ..Default::default()
+        };
+        train(c.clone(), forced()).unwrap();
+        train(c.clone(), forced()).unwrap();
+        assert_eq!(std::fs::read(c.out_dir.join("notes.txt")).unwrap(), b"keep");
+        assert_eq!(std::fs::read(hof.join("README")).unwrap(), b"keep");
+        assert_eq!(hall_of_fame(&c.out_dir).unwrap().len(), 3);
+        // A hall_of_fame symlink: --force removes the link, never what it points to.
+        #[cfg(unix)]
+        {
+            let elsewhere = tmp("hof-target");
+            std::fs::create_dir_all(&elsewhere).unwrap();
+            for f in ["gen-000000.json", ".x.tmp-1", ".gen-000002.json.tmp-1-2"] {
+                std::fs::write(elsewhere.join(f), b"theirs").unwrap();
+            }
+            std::fs::remove_dir_all(&hof).unwrap();
+            std::os::unix::fs::symlink(&elsewhere, &hof).unwrap();
+            // A resume writes through it but cleans nothing there.
+            let ext = resume(
+                &c.out_dir,
+                &ResumeOverrides {
+                    generations: Some(7),
+                    ..Default::default()
+                },
+                None,
+                RunOptions::default(),
+            )
+            .unwrap();
+            assert!(ext.finished);
+            assert!(elsewhere.join(".gen-000002.json.tmp-1-2").exists());
+            train(c.clone(), forced()).unwrap();
+            let mut left: Vec<String> = std::fs::read_dir(&elsewhere)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            left.sort();
+            // The resume's champion of generation 6 went there too; --force leaves it.
+            assert_eq!(
+                left,
+                [
+                    ".gen-000002.json.tmp-1-2",
+                    ".x.tmp-1",
+                    "gen-000000.json",
+                    "gen-000006.json"
+                ]
+            );
+            assert_eq!(
+                std::fs::read(elsewhere.join("gen-000000.json")).unwrap(),
+                b"theirs"
+            );
+            assert!(!std::fs::symlink_metadata(&hof)
+                .unwrap()
+                .file_type()
+                .is_symlink());
+            std::fs::remove_dir_all(&elsewhere).unwrap();
+        }
+        for d in [&c.out_dir, &other.out_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn rotation_keeps_the_previous_checkpoint_when_the_newest_was_damaged_meanwhile() {
+        let c = stopped_at("rotation", 3);
+        let prev = std::fs::read(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
+        // Damaged while the run goes on: the next rotation must not copy it
+        // over the good previous one.
+        let mut state_cp: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap())
+                .unwrap();
+        state_cp["population"][0]["weights"] = serde_json::json!("garbage");
+        let mut loaded = load_checkpoint(&c.out_dir).unwrap();
+        loaded.fallback.take();
+        let (config, state) = loaded.into_run();
+        std::fs::write(c.out_dir.join(CHECKPOINT_FILE), state_cp.to_string()).unwrap();
+        write_checkpoint(&config, &state, 0.0).unwrap();
+        assert_eq!(
+            std::fs::read(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap(),
+            prev
+        );
+        let damaged = std::fs::read(c.out_dir.join(DAMAGED_CHECKPOINT_FILE)).unwrap();
+        assert_eq!(damaged, state_cp.to_string().into_bytes());
+        // And the newest is whole again.
+        assert_eq!(checkpoint_generation(&c.out_dir).unwrap().1, 3);
+        std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    #[test]
+    fn absurd_or_inconsistent_checkpoints_are_refused() {
+        let c = stopped_at("absurd", 4);
+        let cp_path = c.out_dir.join(CHECKPOINT_FILE);
+        let good = std::fs::read(&cp_path).unwrap();
+        let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+            let mut v: serde_json::Value = serde_json::from_slice(&good).unwrap();
+            f(&mut v);
+            std::fs::write(&cp_path, v.to_string()).unwrap();
+        };
+        std::fs::remove_file(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
+        edit(&|v| v["next_generation"] = serde_json::json!(1_000_000_000_000_000_000u64));
+        let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+        assert!(e.contains("is past the run's 6 generations"), "{e}");
+        // Within the run's generations, but ahead of the log.
+        edit(&|v| v["next_generation"] = serde_json::json!(5));
+        let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+        assert!(
+            e.contains("log.jsonl") && e.contains("no line for generation 4"),
+            "{e}"
+        );
+        // The game counters of another run.
+        edit(&|v| v["games_total"] = serde_json::json!(7));
+        let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+        assert!(e.contains("the checkpoint says 7"), "{e}");
+        // Nothing was changed by the refusals.
+        std::fs::write(&cp_path, &good).unwrap();
+        let log_before = std::fs::read(c.out_dir.join(LOG_FILE)).unwrap();
+        let e = resume(
+            &c.out_dir,
+            &ResumeOverrides {
+                generations: Some(3),
+                ..Default::default()
+            },
+            None,
+            RunOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("at least 4 when resuming"), "{e}");
+        assert_eq!(std::fs::read(c.out_dir.join(LOG_FILE)).unwrap(), log_before);
+        assert!(resume_plain(&c.out_dir).unwrap().finished);
+        std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    #[test]
+    fn a_damaged_log_is_repaired_with_a_copy_kept_or_refused_when_lines_are_missing() {
+        let c = stopped_at("log", 4);
+        let whole = train(small("log-whole", 1), RunOptions::default()).unwrap();
+        let log = c.out_dir.join(LOG_FILE);
+        let text = std::fs::read_to_string(&log).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let damaged = format!(
+            "{}\n{{garbage\n{}\n{}\n{}\n{}\n",
+            lines[0], lines[1], lines[1], lines[2], lines[3]
+        );
+        std::fs::write(&log, &damaged).unwrap();
+        assert!(resume_plain(&c.out_dir).unwrap().finished);
+        assert_eq!(
+            std::fs::read_to_string(c.out_dir.join(DAMAGED_LOG_FILE)).unwrap(),
+            damaged
+        );
+        let strip = |p: &Path| -> Vec<String> {
+            std::fs::read_to_string(p)
+                .unwrap()
+                .lines()
+                .map(|l| {
+                    serde_json::from_str::<LogLine>(l)
+                        .unwrap()
+                        .generation
+                        .to_string()
+                })
+                .collect()
+        };
+        assert_eq!(strip(&log), strip(&whole.log_path()));
+        // A missing line cannot be repaired: a clear error, nothing changed.
+        let c2 = stopped_at("log-missing", 4);
+        let log2 = c2.out_dir.join(LOG_FILE);
+        let text = std::fs::read_to_string(&log2).unwrap();
+        let cut: String = text.lines().take(2).map(|l| format!("{l}\n")).collect();
+        std::fs::write(&log2, &cut).unwrap();
+        let e = resume_plain(&c2.out_dir).unwrap_err().to_string();
+        assert!(e.contains("no line for generations 2..3"), "{e}");
+        assert!(e.contains("--force"), "{e}");
+        assert_eq!(std::fs::read_to_string(&log2).unwrap(), cut);
+        for d in [&c.out_dir, &whole.run_dir, &c2.out_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn huge_checkpoints_and_genomes_are_refused_before_they_are_parsed() {
+        let c = stopped_at("huge", 3);
+        let cp_path = c.out_dir.join(CHECKPOINT_FILE);
+        std::fs::remove_file(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
+        let good: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&cp_path).unwrap()).unwrap();
+        // The head as sos-evolve writes it, then 64 MiB of genes: far more
+        // than 7 genomes of hidden 2 can take.
+        let head = format!(
+            "{{\"format\":\"sos-evolve-checkpoint\",\"version\":1,\"config\":{},\"next_generation\":3,\"population\":[",
+            good["config"]
+        );
+        let mut bomb = head.into_bytes();
+        bomb.extend(std::iter::repeat_n(b"0.5,".as_slice(), 16 << 20).flatten());
+        bomb.extend(b"0]}");
+        std::fs::write(&cp_path, &bomb).unwrap();
+        let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+        assert!(
+            e.contains("64.0 MiB is more than any checkpoint of its run can hold"),
+            "{e}"
+        );
+        // The config after a huge array: no bound yet, so no read past 1 MiB.
+        let mut late = b"{\"population\":[".to_vec();
+        late.extend(std::iter::repeat_n(b"0.5,".as_slice(), 1 << 20).flatten());
+        late.extend(format!("0],\"config\":{},\"next_generation\":3}}", good["config"]).bytes());
+        std::fs::write(&cp_path, &late).unwrap();
+        let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+        assert!(e.contains("are not within its first 1.0 MiB"), "{e}");
+        // A genome file: bounded by the largest network.
+        let g = c.out_dir.join("big.json");
+        let mut big = b"{\"format\":\"sos-evolve-genome\",\"weights\":[".to_vec();
+        big.extend(std::iter::repeat_n(b"0.5,".as_slice(), 1 << 20).flatten());
+        std::fs::write(&g, &big).unwrap();
+        let e = Genome::load(&g).unwrap_err().to_string();
+        assert!(
+            e.contains("bytes (4.0 MiB), more than any genome file holds"),
+            "{e}"
+        );
+        std::fs::write(&g, [0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3, 0xff]).unwrap();
+        let e = Genome::load(&g).unwrap_err().to_string();
+        assert!(
+            e.contains("gzip-compressed data; genome files are plain JSON"),
+            "{e}"
+        );
         std::fs::remove_dir_all(&c.out_dir).unwrap();
     }
 }

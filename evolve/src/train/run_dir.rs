@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use sos_soccer::MatchConfig;
 
 use super::config::TrainConfig;
-use super::error::TrainError;
+use super::error::{io_err, TrainError};
 use crate::genome::Genome;
 
 pub const CONFIG_FILE: &str = "config.toml";
@@ -51,4 +51,133 @@ pub fn run_match_config(dir: &Path) -> Result<MatchConfig, TrainError> {
     } else {
         Ok(MatchConfig::default())
     }
+}
+
+/// The lock file of a run directory (held with an OS lock while a trainer runs).
+pub const LOCK_FILE: &str = ".sos-evolve.lock";
+/// `log.jsonl` as it was before a resume repaired it.
+pub const DAMAGED_LOG_FILE: &str = "log.damaged.jsonl";
+/// Written by `sos-evolve tournament` into a run directory.
+pub const TOURNAMENT_FILE: &str = "tournament.json";
+
+/// Whether `name` is a hall-of-fame file the trainer writes: `gen-NNNNNN.json`.
+pub fn is_hall_of_fame_file(name: &str) -> bool {
+    name.strip_prefix("gen-")
+        .and_then(|r| r.strip_suffix(".json"))
+        .is_some_and(|d| d.len() >= 6 && d.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Whether `name` (in the run directory, or in `hall_of_fame/` when
+/// `in_hall_of_fame`) is a file sos-evolve writes there.
+pub fn is_trainer_file(name: &str, in_hall_of_fame: bool) -> bool {
+    if in_hall_of_fame {
+        return is_hall_of_fame_file(name);
+    }
+    [
+        CONFIG_FILE,
+        LOG_FILE,
+        DAMAGED_LOG_FILE,
+        CHAMPION_FILE,
+        CHECKPOINT_FILE,
+        PREV_CHECKPOINT_FILE,
+        DAMAGED_CHECKPOINT_FILE,
+        TOURNAMENT_FILE,
+    ]
+    .contains(&name)
+}
+
+/// An exclusive OS lock (flock) on a run directory, held until dropped (or the
+/// process dies: the OS releases it, so a killed trainer never leaves a stale lock).
+#[derive(Debug)]
+pub struct RunLock {
+    _file: std::fs::File,
+}
+
+/// Creates `dir` if needed and locks it, or [`TrainError::Busy`] when another
+/// trainer holds it.
+pub fn lock_run_dir(dir: &Path) -> Result<RunLock, TrainError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let path = dir.join(LOCK_FILE);
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        // A read-only directory that already has one: a shared fd locks too.
+        .or_else(|e| std::fs::File::open(&path).map_err(|_| e))
+        .map_err(io_err(&path))?;
+    // Called as a trait function: std's File::try_lock (Rust 1.89) is newer
+    // than this crate's rust-version.
+    match fs4::FileExt::try_lock(&file) {
+        Ok(()) => Ok(RunLock { _file: file }),
+        Err(fs4::TryLockError::WouldBlock) => Err(TrainError::Busy {
+            path: dir.to_path_buf(),
+        }),
+        Err(fs4::TryLockError::Error(source)) => Err(TrainError::Io { path, source }),
+    }
+}
+
+/// The trainer's files in `dir` that a new run would overwrite or leave
+/// inconsistent (its hall-of-fame genomes as `hall_of_fame/gen-...`).
+pub fn trainer_files(dir: &Path) -> Vec<String> {
+    let names = |d: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .map(|r| {
+                r.flatten()
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default();
+        v.sort();
+        v
+    };
+    let mut found: Vec<String> = names(dir)
+        .into_iter()
+        .filter(|n| is_trainer_file(n, false))
+        .collect();
+    found.extend(
+        names(&dir.join(HALL_OF_FAME_DIR))
+            .into_iter()
+            .filter(|n| is_hall_of_fame_file(n))
+            .map(|n| format!("{HALL_OF_FAME_DIR}/{n}")),
+    );
+    found
+}
+
+/// `--force`: deletes the files sos-evolve wrote in `dir` and nothing else:
+/// not a user's other files, not other files in `hall_of_fame/`, and never
+/// through a `hall_of_fame` symlink (the link itself goes, its target stays).
+pub fn remove_trainer_files(dir: &Path) -> Result<(), TrainError> {
+    let remove = |p: &Path| match std::fs::remove_file(p) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(io_err(p)(e)),
+    };
+    let hof = dir.join(HALL_OF_FAME_DIR);
+    match std::fs::symlink_metadata(&hof) {
+        Ok(m) if m.file_type().is_symlink() => remove(&hof)?,
+        Ok(m) if m.is_dir() => {
+            for e in std::fs::read_dir(&hof).map_err(io_err(&hof))?.flatten() {
+                let name = e.file_name().to_string_lossy().into_owned();
+                let own = is_hall_of_fame_file(&name)
+                    || crate::files::temp_target(&name).is_some_and(is_hall_of_fame_file);
+                if own && e.file_type().is_ok_and(|t| t.is_file()) {
+                    remove(&e.path())?;
+                }
+            }
+            // Empty now unless it holds the user's files.
+            let _ = std::fs::remove_dir(&hof);
+        }
+        _ => {}
+    }
+    for e in std::fs::read_dir(dir).map_err(io_err(dir))?.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let own = is_trainer_file(&name, false)
+            || crate::files::temp_target(&name).is_some_and(|t| is_trainer_file(t, false));
+        if own && e.file_type().is_ok_and(|t| t.is_file()) {
+            remove(&e.path())?;
+        }
+    }
+    Ok(())
 }
