@@ -29,7 +29,8 @@ from gymnasium.vector.utils import batch_space
 
 from sos_soccer_env import _core
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_env_config
+from sos_soccer_env.envs.config import build_env_config, check_seed
+from sos_soccer_env.envs.guard import OneCallerAtATime
 
 _MODES = {
     "next_step": AutoresetMode.NEXT_STEP,
@@ -106,30 +107,40 @@ class SoccerVectorEnv:
         self._reset = np.zeros(num_envs, bool)
         self._truncated = np.zeros(num_envs, bool)
         self._started = False
+        self._guard = OneCallerAtATime()
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
         """Resets the matches. ``seed``: an int (match i gets seed + i; later unseeded
         resets draw from a generator seeded with it), a list of one seed per match, or
         None. ``options={"reset_mask": mask}`` (bool, num_envs) resets only the
-        matches where mask is True; the others keep playing."""
+        matches where mask is True; the others keep playing. A rejected call changes
+        nothing, the seed generator included."""
+        with self._guard:
+            return self._reset_locked(seed, options)
+
+    def _reset_locked(self, seed, options):
         mask = self._reset_mask(options)
+        if mask is not None and not self._started:
+            raise ValueError(
+                "reset(options={'reset_mask': ...}) before the first full reset(): "
+                "call reset() without a mask first"
+            )
         if seed is None:
             seeds = [int(s) for s in self._rng.integers(0, 2**63, self.num_envs)]
-        elif isinstance(seed, (int, np.integer)):
-            self._rng = np.random.default_rng(int(seed))
-            seeds = [int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = [int(s) for s in seed]
+        elif isinstance(seed, (list, tuple, np.ndarray)):
+            seeds = [check_seed(s) for s in seed]
+            if None in seeds:
+                raise ValueError("seed list holds None: give one int seed per match")
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed list has {len(seeds)} seeds, expected {self.num_envs}")
+        else:
+            first = check_seed(seed)
+            seeds = [first + i for i in range(self.num_envs)]
+            # Only a valid seed reseeds the generator.
+            self._rng = np.random.default_rng(first)
         if mask is None:
             self._batch.reset([s & _SEED_MASK for s in seeds])
         else:
-            if not self._started:
-                raise ValueError(
-                    "reset(options={'reset_mask': ...}) before the first full reset(): "
-                    "call reset() without a mask first"
-                )
             for i in np.flatnonzero(mask):
                 self._batch.reset_one(int(i), seeds[i] & _SEED_MASK)
         self._batch.observations_into(self._obs)
@@ -151,6 +162,10 @@ class SoccerVectorEnv:
         return mask
 
     def step(self, actions):
+        with self._guard:
+            return self._step_locked(actions)
+
+    def _step_locked(self, actions):
         if not self._started:
             raise ValueError("step() called before reset(): call reset(seed=...) first")
         try:
