@@ -124,3 +124,15 @@ def build_config(**options: Any) -> dict[str, Any]:
 def build_env_config(**options: Any) -> dict[str, Any]:
     """``build_config`` with the envs' defaults (``ENV_DEFAULTS``) under the options."""
     return build_config(**{**ENV_DEFAULTS, **options})
+
+
+def result_by_team(result_json: str) -> dict[str, Any]:
+    """A game result from the core (score, fitness, counts as [home, away]) keyed by team:
+    the summary ``result()`` and ``play_game`` return."""
+    r = json.loads(result_json)
+    return {
+        "score": {"home": r["score"][0], "away": r["score"][1]},
+        "fitness": {"home": r["fitness"][0], "away": r["fitness"][1]},
+        "guidelines": {"home": r["counts"][0], "away": r["counts"][1]},
+        "cycles": r["cycles"],
+    }

@@ -13,7 +13,12 @@ from pettingzoo.utils import BaseWrapper, OrderEnforcingWrapper, parallel_to_aec
 from sos_soccer_env import _core
 from sos_soccer_env.envs import render as soccer_render
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_config, build_env_config, check_seed
+from sos_soccer_env.envs.config import (
+    build_config,
+    build_env_config,
+    check_seed,
+    result_by_team,
+)
 from sos_soccer_env.envs.guard import OneCallerAtATime
 from sos_soccer_env.teams.policies import Policy
 
@@ -240,13 +245,7 @@ class SoccerParallelEnv(ParallelEnv):
     def result(self) -> dict[str, Any]:
         """Score, fitness and guideline counts of the game so far, by team (after the
         final whistle: of the finished game, until the next reset)."""
-        r = json.loads(self._batch.result_json(0))
-        return {
-            "score": {"home": r["score"][0], "away": r["score"][1]},
-            "fitness": {"home": r["fitness"][0], "away": r["fitness"][1]},
-            "guidelines": {"home": r["counts"][0], "away": r["counts"][1]},
-            "cycles": r["cycles"],
-        }
+        return result_by_team(self._batch.result_json(0))
 
     def state(self) -> np.ndarray:
         """Global state: (x, y, vx, vy, dir) per player, ball (x, y, vx, vy), cycle, score."""
@@ -336,16 +335,8 @@ def play_game(home: Policy, away: Policy, seed: int = 0, **options) -> dict:
     the simulator's defaults (the paper's game: no start jitter, unlike the envs); the
     policies are reset with the seeds ``_core.policy_seeds(seed)`` (home, away)."""
     config = build_config(**options)
-    r = json.loads(
-        _core.play_game(_rust_team(home), _rust_team(away), int(seed), json.dumps(config))
-    )
-    return {
-        "team": "home",
-        "score": {"home": r["score"][0], "away": r["score"][1]},
-        "fitness": {"home": r["fitness"][0], "away": r["fitness"][1]},
-        "guidelines": {"home": r["counts"][0], "away": r["counts"][1]},
-        "cycles": r["cycles"],
-    }
+    played = _core.play_game(_rust_team(home), _rust_team(away), int(seed), json.dumps(config))
+    return {"team": "home", **result_by_team(played)}
 
 
 def _rust_team(policy: Policy):

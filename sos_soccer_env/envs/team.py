@@ -12,7 +12,7 @@ import numpy as np
 from sos_soccer_env import _core
 from sos_soccer_env.envs import render as soccer_render
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_env_config, check_seed
+from sos_soccer_env.envs.config import build_env_config, check_seed, result_by_team
 from sos_soccer_env.envs.guard import OneCallerAtATime
 from sos_soccer_env.teams.bots import BOTS, Bot, make_bot
 
@@ -170,13 +170,7 @@ class SoccerTeamEnv(gym.Env):
     def result(self) -> dict[str, Any]:
         """Score, fitness and guideline counts of the game so far, by team (after the
         final whistle: of the finished game, until the next reset)."""
-        r = json.loads(self._batch.result_json(0))
-        return {
-            "score": {"home": r["score"][0], "away": r["score"][1]},
-            "fitness": {"home": r["fitness"][0], "away": r["fitness"][1]},
-            "guidelines": {"home": r["counts"][0], "away": r["counts"][1]},
-            "cycles": r["cycles"],
-        }
+        return result_by_team(self._batch.result_json(0))
 
     def render(self):
         """``rgb_array``: the whole field as uint8 (height, width, 3) of ``render_size``.

@@ -42,6 +42,17 @@ _MODES = {
 _SEED_MASK = 0xFFFF_FFFF_FFFF_FFFF
 
 
+def _actions_array(actions, shape: tuple[int, ...], layout: str) -> np.ndarray:
+    """The actions as a C-contiguous float32 array of ``shape``, or a ValueError saying why."""
+    try:
+        a = np.ascontiguousarray(actions, dtype=np.float32)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"actions are not a numeric array: {err}") from None
+    if a.shape != shape:
+        raise ValueError(f"actions have shape {a.shape}, expected {shape} {layout}")
+    return a
+
+
 class SoccerVectorEnv:
     """``num_envs`` matches of one config, stepped together: the multi-agent batch.
 
@@ -168,15 +179,7 @@ class SoccerVectorEnv:
     def _step_locked(self, actions):
         if not self._started:
             raise ValueError("step() called before reset(): call reset(seed=...) first")
-        try:
-            a = np.ascontiguousarray(actions, dtype=np.float32)
-        except (TypeError, ValueError) as err:
-            raise ValueError(f"actions are not a numeric array: {err}") from None
-        if a.shape != self.action_space.shape:
-            raise ValueError(
-                f"actions have shape {a.shape}, expected {self.action_space.shape} "
-                "(num_envs, players, 4)"
-            )
+        a = _actions_array(actions, self.action_space.shape, "(num_envs, players, 4)")
         self._batch.step_autoreset(
             a,
             self._mode,
@@ -303,15 +306,7 @@ class SoccerAgentVectorEnv(VectorEnv):
         return per_match[:, 0].copy()
 
     def step(self, actions):
-        try:
-            a = np.asarray(actions, dtype=np.float32)
-        except (TypeError, ValueError) as err:
-            raise ValueError(f"actions are not a numeric array: {err}") from None
-        if a.shape != self.action_space.shape:
-            raise ValueError(
-                f"actions have shape {a.shape}, expected {self.action_space.shape} "
-                "(num_envs = matches x players, 4)"
-            )
+        a = _actions_array(actions, self.action_space.shape, "(num_envs = matches x players, 4)")
         obs, rewards, terminated, truncated, match_infos = self.matches.step(
             a.reshape(self.num_matches, self.players, -1)
         )
