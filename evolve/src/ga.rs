@@ -63,6 +63,15 @@ pub struct GaConfig {
     /// team stuck running backwards at dash bias -1 000). Default 1e6 (only
     /// overflow guarded); the `chase` preset uses 360.
     pub bias_limit: f64,
+    /// Islands the population is bred in (1: one population, the paper's).
+    /// The generation is still ranked as a whole; each island (a contiguous
+    /// range of equal size) breeds only from its own members, so a run
+    /// explores `islands` basins at once instead of all converging on the
+    /// first one found (a team running backwards into the ball, say).
+    pub islands: usize,
+    /// Every k generations each island's best replaces the last genome of
+    /// the next island (a ring); 0: never.
+    pub migration_interval: u64,
 }
 
 impl Default for GaConfig {
@@ -81,6 +90,8 @@ impl Default for GaConfig {
             weight_range: 0.1,
             bias_range: 100.0,
             bias_limit: 1e6,
+            islands: 1,
+            migration_interval: 50,
         }
     }
 }
@@ -185,6 +196,13 @@ impl GaConfig {
                     allowed: "a finite number > 0",
                 });
             }
+        }
+        if !(1..=1024).contains(&self.islands) {
+            return Err(GaConfigError {
+                option: "islands",
+                value: self.islands.to_string(),
+                allowed: "an integer in 1..=1024 that divides the population",
+            });
         }
         if self.bias_limit < self.bias_range {
             return Err(GaConfigError {
@@ -310,6 +328,46 @@ impl GaConfig {
 
     /// The next generation from `ranked` (best first), ordered elite,
     /// selected, mutants, children, fresh. Provenance is cleared.
+    /// The next population bred in islands, one random stream each (`rngs`,
+    /// as many as `islands`): island i is `population[i*m..(i+1)*m]`, bred by
+    /// [`Self::next_generation`] from its members in the generation's order
+    /// (`order`: indices, best first) into the same range; then, if
+    /// `generation + 1` is a multiple of `migration_interval`, each island's
+    /// best (its first elite) replaces the last genome of island i+1 (mod
+    /// islands).
+    pub fn next_generation_islands<R: Rng>(
+        &self,
+        population: &[Genome],
+        order: &[usize],
+        generation: u64,
+        rngs: &mut [R],
+    ) -> Vec<Genome> {
+        let islands = rngs.len();
+        let m = population.len() / islands;
+        assert_eq!(
+            m * islands,
+            population.len(),
+            "islands must divide the population"
+        );
+        let mut next = Vec::with_capacity(population.len());
+        for (island, rng) in rngs.iter_mut().enumerate() {
+            let members = island * m..(island + 1) * m;
+            let ranked: Vec<&Genome> = order
+                .iter()
+                .filter(|i| members.contains(i))
+                .map(|&i| &population[i])
+                .collect();
+            next.extend(self.next_generation(&ranked, rng));
+        }
+        if self.migration_interval > 0 && (generation + 1).is_multiple_of(self.migration_interval) {
+            let bests: Vec<Genome> = (0..islands).map(|i| next[i * m].clone()).collect();
+            for (i, best) in bests.into_iter().enumerate() {
+                next[((i + 1) % islands) * m + m - 1] = best;
+            }
+        }
+        next
+    }
+
     pub fn next_generation<R: Rng>(&self, ranked: &[&Genome], rng: &mut R) -> Vec<Genome> {
         let n = ranked.len();
         assert!(n >= 1, "an empty population");
@@ -501,6 +559,53 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn islands_breed_from_their_own_members_and_migrate_in_a_ring() {
+        let ga = GaConfig {
+            islands: 2,
+            migration_interval: 5,
+            ..GaConfig::default()
+        };
+        ga.validate().unwrap();
+        let shape = Shape::new(1).unwrap();
+        // Island 0 holds genomes whose every gene is 1, island 1 genomes of -1:
+        // breeding inside an island (crossover, selection, elites) keeps the
+        // sign of every unmutated gene, and mutation changes only a few.
+        let population: Vec<Genome> = (0..20)
+            .map(|i| {
+                let v = if i < 10 { 1.0 } else { -1.0 };
+                Genome::from_genes(shape, vec![v; shape.genes()]).unwrap()
+            })
+            .collect();
+        // The generation's order interleaves the islands: 19, 0, 18, 1, ...
+        let order: Vec<usize> = (0..10).flat_map(|i| [19 - i, i]).collect();
+        let sign = |g: &Genome| g.genes.iter().map(|&x| x.signum()).sum::<f32>();
+        let mut rngs = [ChaCha8Rng::seed_from_u64(1), ChaCha8Rng::seed_from_u64(2)];
+        // Not a migration generation (3 + 1 is not a multiple of 5).
+        let next = ga.next_generation_islands(&population, &order, 3, &mut rngs);
+        assert_eq!(next.len(), 20);
+        let genes = shape.genes() as f32;
+        // Fresh genomes (the last one of each island) are random: skip them.
+        for (i, g) in next.iter().enumerate().filter(|(i, _)| i % 10 != 9) {
+            let expected = if i < 10 { 1.0 } else { -1.0 };
+            assert!(
+                sign(g) * expected > 0.5 * genes,
+                "genome {i}: {:?}",
+                g.genes
+            );
+        }
+        // Island 1's elite is its best in the order: genome 19 (all -1).
+        assert!(next[10].genes.iter().all(|&x| x == -1.0));
+        // A migration generation: island 0's best lands last in island 1 and back.
+        let mut rngs = [ChaCha8Rng::seed_from_u64(1), ChaCha8Rng::seed_from_u64(2)];
+        let migrated = ga.next_generation_islands(&population, &order, 4, &mut rngs);
+        assert_eq!(migrated[19].genes, migrated[0].genes);
+        assert_eq!(migrated[9].genes, migrated[10].genes);
+        assert!(migrated[19].genes.iter().all(|&x| x == 1.0));
+        // Otherwise the same streams breed the same islands.
+        assert_eq!(migrated[..9], next[..9]);
     }
 
     #[test]

@@ -165,6 +165,14 @@ impl TrainConfig {
             return Err(bad(option, value, allowed));
         }
         self.ga.validate()?;
+        let islands = self.ga.islands;
+        if !self.population.is_multiple_of(islands) || self.population / islands < 4 {
+            return Err(bad(
+                "ga.islands",
+                islands,
+                "a divisor of the population that leaves at least 4 genomes an island",
+            ));
+        }
         self.game.validate()?;
         if self.game.normalize {
             return Err(bad(

@@ -439,10 +439,19 @@ fn run(
             }
         }
         // Breed the next generation from the ranked one.
-        let mut rng = ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::GA, g]));
-        let ranked_refs: Vec<&Genome> =
-            ranked.order.iter().map(|&i| &state.population[i]).collect();
-        state.population = config.ga.next_generation(&ranked_refs, &mut rng);
+        state.population = if config.ga.islands == 1 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::GA, g]));
+            let ranked_refs: Vec<&Genome> =
+                ranked.order.iter().map(|&i| &state.population[i]).collect();
+            config.ga.next_generation(&ranked_refs, &mut rng)
+        } else {
+            let mut rngs: Vec<ChaCha8Rng> = (0..config.ga.islands as u64)
+                .map(|i| ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::GA, g, i])))
+                .collect();
+            config
+                .ga
+                .next_generation_islands(&state.population, &ranked.order, g, &mut rngs)
+        };
         state.champion = champion;
         state.next_generation = g + 1;
         reporter.report(&line, config.generations, &latest_benchmark);
@@ -697,6 +706,51 @@ mod tests {
         assert_eq!(benchmarked, vec![1, 3, 5]);
         assert_eq!(lines[1]["benchmark"]["chase"]["games"], 4);
         for d in [&full.out_dir, &one.out_dir, &part.out_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn islands_are_deterministic_and_survive_resume() {
+        let mut full = small("islands-full", 2);
+        full.population = 8;
+        full.ga.islands = 2;
+        full.ga.migration_interval = 2;
+        let whole = train(full.clone(), RunOptions::default()).unwrap();
+        let mut one = full.clone();
+        one.threads = 1;
+        one.out_dir = tmp("islands-one");
+        assert_eq!(
+            bits(&train(one.clone(), RunOptions::default()).unwrap().champion),
+            bits(&whole.champion)
+        );
+        let mut part = full.clone();
+        part.out_dir = tmp("islands-part");
+        let stop = RunOptions {
+            stop_after: Some(3),
+            ..Default::default()
+        };
+        assert!(train(part.clone(), stop).unwrap().stopped);
+        let resumed = resume(
+            &part.out_dir,
+            &ResumeOverrides::default(),
+            None,
+            RunOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(bits(&resumed.champion), bits(&whole.champion));
+        // One island is not two: the breeding differs.
+        let mut single = full.clone();
+        single.ga.islands = 1;
+        single.out_dir = tmp("islands-single");
+        let other = train(single.clone(), RunOptions::default()).unwrap();
+        assert_ne!(bits(&other.champion), bits(&whole.champion));
+        // Islands must divide the population into islands of 4 or more.
+        let mut bad = full.clone();
+        bad.ga.islands = 3;
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("ga.islands") && e.contains("divisor"), "{e}");
+        for d in [&full.out_dir, &one.out_dir, &part.out_dir, &single.out_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
     }
