@@ -59,8 +59,8 @@ pub struct GaConfig {
     pub bias_range: f64,
     /// Mutated biases stay in [-bias_limit, bias_limit]. A bias far past the
     /// output range (dash +-100, angles +-180) is saturated: it drifts without
-    /// effect and a later mutation can no longer flip the output's sign (a
-    /// team stuck running backwards at dash bias -1 000). Default 1e6 (only
+    /// effect and a later mutation can no longer flip the output's sign (one
+    /// run's dash bias drifted to -1 100). Default 1e6 (only
     /// overflow guarded); the `chase` preset uses 360.
     pub bias_limit: f64,
     /// Islands the population is bred in (1: one population, the paper's).
