@@ -1153,7 +1153,7 @@ mod tests {
         std::fs::write(&g, [0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3, 0xff]).unwrap();
         let e = Genome::load(&g).unwrap_err().to_string();
         assert!(
-            e.contains("gzip-compressed data; genome files are plain JSON"),
+            e.contains("is gzip-compressed (a replay, .json.gz?), not a genome file"),
             "{e}"
         );
         std::fs::remove_dir_all(&c.out_dir).unwrap();
