@@ -666,22 +666,7 @@ mod tests {
         assert_eq!(whole.games_total, 6 * swiss + 7 * 2 * 2 + 5 * 7 * 3 * 2);
         let mut part = full.clone();
         part.out_dir = tmp("opp-part");
-        let first = train(
-            part.clone(),
-            RunOptions {
-                stop_after: Some(3),
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        assert!(first.stopped);
-        let second = resume(
-            &part.out_dir,
-            &ResumeOverrides::default(),
-            None,
-            RunOptions::default(),
-        )
-        .unwrap();
+        let second = stopped_then_resumed(&part, 3);
         assert_eq!(bits(&second.champion), bits(&whole.champion));
         let strip = |p: &Path| -> Vec<serde_json::Value> {
             std::fs::read_to_string(p)
@@ -726,18 +711,7 @@ mod tests {
         );
         let mut part = full.clone();
         part.out_dir = tmp("islands-part");
-        let stop = RunOptions {
-            stop_after: Some(3),
-            ..Default::default()
-        };
-        assert!(train(part.clone(), stop).unwrap().stopped);
-        let resumed = resume(
-            &part.out_dir,
-            &ResumeOverrides::default(),
-            None,
-            RunOptions::default(),
-        )
-        .unwrap();
+        let resumed = stopped_then_resumed(&part, 3);
         assert_eq!(bits(&resumed.champion), bits(&whole.champion));
         // One island is not two: the breeding differs.
         let mut single = full.clone();
@@ -853,6 +827,16 @@ mod tests {
         .unwrap_err();
         assert!(e.to_string().contains("damaged"), "{e}");
         std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    /// Trains `c` until it stops after `at` generations, then resumes it to the end.
+    fn stopped_then_resumed(c: &TrainConfig, at: u64) -> TrainOutcome {
+        let stop = RunOptions {
+            stop_after: Some(at),
+            ..Default::default()
+        };
+        assert!(train(c.clone(), stop).unwrap().stopped);
+        resume_plain(&c.out_dir).unwrap()
     }
 
     fn resume_plain(dir: &Path) -> Result<TrainOutcome, TrainError> {
