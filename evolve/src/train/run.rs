@@ -548,6 +548,20 @@ mod tests {
         }
     }
 
+    /// A run's log lines with the wall-clock fields zeroed: what two runs must share.
+    fn log_without_timings(p: &Path) -> Vec<serde_json::Value> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+                v["wall_s"] = 0.into();
+                v["generation_s"] = 0.into();
+                v
+            })
+            .collect()
+    }
+
     fn bits(g: &Genome) -> Vec<u32> {
         g.genes.iter().map(|x| x.to_bits()).collect()
     }
@@ -558,20 +572,11 @@ mod tests {
         let b = train(small("t2", 2), RunOptions::default()).unwrap();
         assert_eq!(bits(&a.champion), bits(&b.champion));
         assert_eq!(a.games_total, 6 * swiss::games(7) as u64);
-        let strip = |p: &Path| -> Vec<String> {
-            std::fs::read_to_string(p)
-                .unwrap()
-                .lines()
-                .map(|l| {
-                    let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-                    v["wall_s"] = 0.into();
-                    v["generation_s"] = 0.into();
-                    v.to_string()
-                })
-                .collect()
-        };
-        assert_eq!(strip(&a.log_path()), strip(&b.log_path()));
-        assert_eq!(strip(&a.log_path()).len(), 6);
+        assert_eq!(
+            log_without_timings(&a.log_path()),
+            log_without_timings(&b.log_path())
+        );
+        assert_eq!(log_without_timings(&a.log_path()).len(), 6);
         let hof = hall_of_fame(&a.run_dir).unwrap();
         let gens: Vec<u64> = hof
             .iter()
@@ -668,20 +673,8 @@ mod tests {
         part.out_dir = tmp("opp-part");
         let second = stopped_then_resumed(&part, 3);
         assert_eq!(bits(&second.champion), bits(&whole.champion));
-        let strip = |p: &Path| -> Vec<serde_json::Value> {
-            std::fs::read_to_string(p)
-                .unwrap()
-                .lines()
-                .map(|l| {
-                    let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-                    v["wall_s"] = 0.into();
-                    v["generation_s"] = 0.into();
-                    v
-                })
-                .collect()
-        };
-        let lines = strip(&second.log_path());
-        assert_eq!(lines, strip(&whole.log_path()));
+        let lines = log_without_timings(&second.log_path());
+        assert_eq!(lines, log_without_timings(&whole.log_path()));
         // The log names the opponents and holds the benchmark every 2 generations.
         assert_eq!(lines[0]["opponents"], serde_json::json!(["chase", "still"]));
         assert_eq!(lines[1]["opponents"][0], "hall-of-fame:0");
