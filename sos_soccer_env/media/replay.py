@@ -281,7 +281,20 @@ class _Recording:
         self._recorder = None
 
 
-class RecordReplay(BaseParallelWrapper):
+class _RecordingAccess:
+    """What both recording wrappers offer: the files written and the game so far."""
+
+    _rec: _Recording
+
+    @property
+    def saved(self) -> list[Path]:
+        return self._rec.saved
+
+    def replay(self) -> Replay | None:
+        return self._rec.replay()
+
+
+class RecordReplay(_RecordingAccess, BaseParallelWrapper):
     """Records every game of a sos-soccer ParallelEnv to a replay file.
 
     ``path`` may contain ``{episode}`` (0, 1, ...) to keep one file per game;
@@ -293,13 +306,6 @@ class RecordReplay(BaseParallelWrapper):
     def __init__(self, env: Any, path: str | Path, meta: dict[str, str] | None = None):
         super().__init__(env)
         self._rec = _Recording(env, path, meta)
-
-    @property
-    def saved(self) -> list[Path]:
-        return self._rec.saved
-
-    def replay(self) -> Replay | None:
-        return self._rec.replay()
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         out = self.env.reset(seed=seed, options=options)
@@ -316,19 +322,12 @@ class RecordReplay(BaseParallelWrapper):
         self.env.close()
 
 
-class RecordTeamReplay(gym.Wrapper):
+class RecordTeamReplay(_RecordingAccess, gym.Wrapper):
     """``RecordReplay`` for the Gymnasium ``SoccerTeamEnv``: both teams' actions are recorded."""
 
     def __init__(self, env: gym.Env, path: str | Path, meta: dict[str, str] | None = None):
         super().__init__(env)
         self._rec = _Recording(env, path, meta)
-
-    @property
-    def saved(self) -> list[Path]:
-        return self._rec.saved
-
-    def replay(self) -> Replay | None:
-        return self._rec.replay()
 
     def reset(self, **kwargs):
         out = self.env.reset(**kwargs)
