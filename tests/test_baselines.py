@@ -202,10 +202,11 @@ def test_shared_team_vec_env_is_seeded_and_matches_the_team_env():
 
 def test_shared_team_rewards_use_the_given_fitness_weights():
     need("stable_baselines3")
-    from sos_soccer_env.rl.baselines import SHAPED_FITNESS
     from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
-    env = SharedTeamVecEnv(2, opponent="still", seed=0, max_cycles=60, fitness=SHAPED_FITNESS)
+    weights = {"coverage_weight": 0.001, "near_ball_weight": 0.01, "kick_weight": 0.05,
+               "ball_towards_goal_weight": 0.02, "goal_weight": 1.0}  # fmt: skip
+    env = SharedTeamVecEnv(2, opponent="still", seed=0, max_cycles=60, fitness=weights)
     chase = load_policy("chase", normalize=True)
     obs = env.reset()
     total = np.zeros(22)
@@ -243,7 +244,19 @@ def test_short_ppo_run_saves_a_model_that_loads_as_a_policy(ppo_model, genome):
 
     run = json.loads((ppo_model / "run.json").read_text())
     assert run["timesteps"] >= 600 and run["env_options"]["normalize"] is True
-    assert run["env_options"]["fitness"]["goal_weight"] == 1.0
+    # The default reward preset: goals plus shaping with the learner's discount.
+    assert run["reward"] == "progress" and run["env_options"]["reward_mode"] == "goals"
+    assert run["env_options"]["shaping"]["gamma"] == run["ppo"]["gamma"] == 0.99
+    # A one-opponent run: the fixed opponent, no self-play stage.
+    assert run["schedule"]["stage"] == "chase" and not run["schedule"]["promotions"]
+    # The curves: an evaluation at the start and at the end against every ladder bot.
+    curves = [json.loads(x) for x in (ppo_model / "curves.jsonl").read_text().splitlines()]
+    assert {r["opponent"] for r in curves} == {"still", "random", "chase", "positional",
+                                               "passing"}  # fmt: skip
+    assert sorted({r["timesteps"] for r in curves})[0] < 600 <= curves[-1]["timesteps"]
+    assert all(r["games"] == 2 * 10 and 0 <= r["win_rate"] <= 1 for r in curves)
+    assert (ppo_model / "curves.png").stat().st_size > 10_000
+    assert (ppo_model / "best_model.zip").is_file()
     assert list((ppo_model / "checkpoints").glob("ppo_*_steps.zip"))
     assert list((ppo_model / "tb").rglob("events.out.tfevents.*"))
     team = load_policy(f"ppo:{ppo_model / 'model.zip'}")
@@ -284,7 +297,8 @@ def test_self_play_adds_snapshots_to_the_pool(tmp_path):
     assert len(snapshots) >= 2
     assert load_policy(f"ppo:{snapshots[0]}").act(np.zeros((11, 13), np.float32)).shape == (11, 4)
     run = json.loads((tmp_path / "run.json").read_text())
-    assert run["self_play"]["snapshot_every"] == 150
+    assert run["schedule"]["stage"] == "pfsp"  # self-play from the start
+    assert {"self@0"} < set(run["schedule"]["opponents"])
 
 
 def test_sb3_env_checker_accepts_the_team_env():
@@ -338,3 +352,51 @@ def test_supersuit_route_trains_ppo_for_a_few_hundred_steps():
     first = supersuit_vec_env(2, seed=3, start_jitter=1.0).reset()
     again = supersuit_vec_env(2, seed=3, start_jitter=1.0).reset()
     assert first.shape == (44, 13) and np.array_equal(first, again)
+
+
+# -- MAPPO -----------------------------------------------------------------------------
+
+
+def test_short_mappo_run_writes_a_model_curves_and_plays(tmp_path):
+    need("torch")
+    need("torchrl")
+    from sos_soccer_env.rl import baselines
+    from sos_soccer_env.teams.policies import MAPPOTeam
+
+    code = baselines.main(
+        ["train", "--algo", "mappo", "--opponents", "still,chase", "--promote-window", "2",
+         "--timesteps", "1500", "--seed", "1", "--out", str(tmp_path), "--num-matches", "2",
+         "--n-steps", "20", "--batch-size", "110", "--n-epochs", "1", "--max-cycles", "20",
+         "--eval-every", "800", "--eval-seeds", "2", "--eval-opponents", "still,chase",
+         "--snapshot-every", "500", "--no-progress"]
+    )  # fmt: skip
+    assert code == 0
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["algo"] == "mappo" and run["timesteps"] >= 1500
+    assert run["mappo"]["state_size"] == 22 * 6 + 5
+    curves = baselines.read_curves(tmp_path / "curves.jsonl")
+    assert len({r["timesteps"] for r in curves}) >= 3  # 0, 880, and the final one
+    assert list((tmp_path / "tb").rglob("events.out.tfevents.*"))
+    team = load_policy(f"mappo:{tmp_path / 'best_model.pt'}")
+    assert isinstance(team, MAPPOTeam) and isinstance(team, Policy)
+    assert play_game(team, load_policy("chase"), seed=3, max_cycles=20)["cycles"] == 20
+    obs = np.random.default_rng(0).uniform(-1, 1, (11, 13)).astype(np.float32)
+    a = MAPPOTeam.load(tmp_path / "model.pt", normalize=True).act(obs)
+    assert a.shape == (11, 4) and np.all(np.abs(a) <= 1.0)
+    (tmp_path / "junk.pt").write_bytes(b"not a model")
+    with pytest.raises(ValueError, match="is not a MAPPO model"):
+        load_policy(f"mappo:{tmp_path / 'junk.pt'}")
+    with pytest.raises(ValueError, match="does not exist"):
+        load_policy(f"mappo:{tmp_path / 'missing.pt'}")
+
+
+def test_baselines_reject_bad_arguments(capsys):
+    from sos_soccer_env.rl import baselines
+
+    assert baselines.main(["train", "--timesteps", "0"]) == 2
+    assert "--timesteps must be >= 1" in capsys.readouterr().err
+    assert baselines.main(["train", "--gamma", "1.5"]) == 2
+    assert "--gamma must be in [0, 1]" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        baselines.main(["train", "--reward", "nope"])
+    assert "invalid choice: 'nope'" in capsys.readouterr().err

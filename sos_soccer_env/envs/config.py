@@ -34,7 +34,7 @@ _SCALARS: dict[str, tuple[type, ...]] = {
     "normalize": (bool, np.bool_),
     "reward_mode": (str,),
 }
-_SECTIONS = ("field", "physics", "fitness")
+_SECTIONS = ("field", "physics", "fitness", "shaping")
 OPTIONS = tuple(_SCALARS) + _SECTIONS
 
 

@@ -1,29 +1,46 @@
-"""``sos-baselines``: RL baselines (Stable-Baselines3 PPO) on the same game (``rl`` extra).
+"""``sos-baselines``: RL baselines on the same game (``rl`` extra).
 
 ::
 
-    sos-baselines ppo --opponent chase|still|random|evolved:PATH|ppo:PATH|self \\
-        --timesteps N --seed S --out DIR
+    sos-baselines train --algo ippo|mappo --reward progress \\
+        --opponents still,random,chase,positional,passing [--no-self-play] \\
+        --timesteps N [--time-budget SECONDS] --seed S --out DIR
 
-One PPO policy is shared by the learner's players (``SharedTeamVecEnv``: every
-player of every match is one sub-env, so a timestep is one player-cycle; a
-game of 11 players is 3 300 timesteps). ``--opponent self`` plays against a
-pool of the learner's own earlier snapshots: the pool starts with the initial
-policy, gets a snapshot every ``--snapshot-every`` timesteps, keeps the first
-and the last ``--pool-size - 1``, and every game draws its opponent uniformly.
+- ``ippo``: PPO with one network shared by the learner's players
+  (Stable-Baselines3; ``SharedTeamVecEnv``: every player of every match is one
+  sub-env, so a timestep is one player-cycle and a game of 11 players is
+  3 300 timesteps). Each player's critic sees its own 13 inputs.
+- ``mappo``: the same, with a centralized critic on the game's ``state()``
+  (``rl/mappo.py``, TorchRL's PPO loss and GAE).
 
-The paper's fitness is strictly hierarchical (a goal is worth 10^7 coverage
-points), which leaves almost no gradient for a learner that does not yet
-score, so PPO trains on its own weights of the same per-cycle guideline
-increments (``SHAPED_FITNESS``: coverage 0.001, near ball 0.01, kick 0.05,
-ball towards goal 0.02, goal 1.0 per point; change them with ``--fitness``).
-Observations and actions are normalized; games use rcssserver noise and a
-start jitter of 1 m (``TRAIN_OPTIONS``), the same as the league's.
+Reward: a preset of ``rl/rewards.py`` (default ``progress``: goals plus
+potential-based shaping of ball progress and of being nearer the ball; its
+discount is the learner's ``--gamma``). The paper's fitness stays the
+evaluation.
 
-DIR gets ``model.zip`` (load it with ``PPOTeam.load`` or ``load_policy("ppo:DIR/model.zip")``),
-``checkpoints/`` (SB3 CheckpointCallback), ``pool/`` (self-play snapshots),
-``tb/`` (TensorBoard: ``tensorboard --logdir DIR/tb``) and ``run.json``
-(arguments, env options, timesteps, games, wall time).
+Opponents (``rl/opponents.py``): ``--opponents`` is a ladder, easiest first
+(bot names, ``evolved:PATH``, ``ppo:PATH``, ``NAME=SPEC``); the learner plays
+the current rung until it scores ``--promote-at`` per game over its last
+``--promote-window`` games against it, then the next; after the last rung
+(unless ``--no-self-play``) every game draws from the ladder and the learner's
+snapshots (one every ``--snapshot-every`` timesteps) by prioritized fictitious
+self-play. ``--opponent X`` is the short form of a one-rung ladder without
+self-play (``--opponent self``: self-play from the start).
+
+Progress against fixed opponents: every ``--eval-every`` timesteps the learner
+(deterministic) plays each of ``--eval-opponents`` on ``--eval-seeds`` fixed
+seeds from both sides, noise on, 1 m jitter (the league's options). These
+games are not trained on. ``curves.jsonl`` gets one line per opponent and
+evaluation (timesteps, wall time, win rate, goals), TensorBoard gets
+``eval/<opponent>/win_rate``, ``curves.png`` draws them, and the model with the
+best mean win rate so far is ``best_model.zip``.
+
+DIR gets ``model.zip`` (the last), ``best_model.zip``, ``curves.jsonl``,
+``curves.png`` (with matplotlib), ``checkpoints/``, ``pool/`` (self-play
+snapshots), ``tb/`` (``tensorboard --logdir DIR/tb``) and ``run.json``
+(arguments, env options, timesteps, games, wall time, the schedule's record).
+Load a model with ``load_policy("ppo:DIR/best_model.zip")`` (IPPO) or
+``load_policy("mappo:DIR/best_model.pt")`` (MAPPO).
 """
 
 from __future__ import annotations
@@ -37,18 +54,18 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-#: Reward weights of the PPO baseline, per guideline point (reward_mode "fitness"
-#: divides by goal_weight, so these are the rewards themselves).
-SHAPED_FITNESS: dict[str, float] = {
-    "coverage_weight": 0.001,
-    "near_ball_weight": 0.01,
-    "kick_weight": 0.05,
-    "ball_towards_goal_weight": 0.02,
-    "goal_weight": 1.0,
-}
+from sos_soccer_env.rl.rewards import REWARD_PRESETS, reward_options
 
 #: Match options of training (and of the league): seeds matter through noise and jitter.
 TRAIN_OPTIONS: dict[str, Any] = {"noise": True, "start_jitter": 1.0}
+
+#: The bot ladder, easiest first (calibrated by sos-league: README "The bot ladder").
+LADDER = ("still", "random", "chase", "positional", "passing")
+
+#: Seeds of the evaluation games: far from the training games' and the league's.
+EVAL_FIRST_SEED = 900_000
+
+ALGOS = ("ippo", "mappo")
 
 
 def _require_rl():
@@ -62,25 +79,154 @@ def _require_rl():
         ) from None
 
 
-def make_callbacks(out: Path, env, pool, args, n_envs: int):
+# -- opponents --------------------------------------------------------------------------
+
+
+def build_schedule(args, normalize: bool = True):
+    """The ``OpponentSchedule`` of the arguments (``--opponents``/``--opponent``)."""
+    from sos_soccer_env.rl.opponents import OpponentSchedule
+    from sos_soccer_env.study.league import parse_participant
+    from sos_soccer_env.teams.policies import load_policy
+
+    if args.opponent is not None:
+        specs = [] if args.opponent == "self" else [args.opponent]
+        self_play = args.opponent == "self"
+    else:
+        specs = [s for s in args.opponents.split(",") if s]
+        self_play = args.self_play
+    ladder = []
+    for text in specs:
+        name, spec = parse_participant(text)
+        ladder.append((name, load_policy(spec, normalize=normalize)))
+    return OpponentSchedule(
+        ladder,
+        promote_at=args.promote_at,
+        window=args.promote_window,
+        self_play=self_play,
+        max_snapshots=args.pool_size,
+    )
+
+
+# -- evaluation against fixed opponents -------------------------------------------------
+
+
+class Evaluator:
+    """Plays the learner against fixed opponents on fixed seeds, both sides, and keeps
+    the curves (``curves.jsonl``) and the best model's score."""
+
+    def __init__(self, out: Path, opponents: list[str], seeds: int, max_cycles: int):
+        from sos_soccer_env.study.league import parse_participant
+        from sos_soccer_env.teams.policies import load_policy
+
+        self.out = out
+        self.opponents = [
+            (name, load_policy(spec)) for name, spec in map(parse_participant, opponents)
+        ]
+        self.seeds = [EVAL_FIRST_SEED + i for i in range(seeds)]
+        self.max_cycles = max_cycles
+        self.best = -1.0
+        self.seconds = 0.0  # wall time of all evaluations
+        self.path = out / "curves.jsonl"
+        self.path.write_text("")
+
+    def evaluate(self, learner, timesteps: int, wall_s: float) -> dict[str, dict]:
+        """One evaluation: a record per opponent (also appended to ``curves.jsonl``)."""
+        from sos_soccer_env.study.league import play_games
+
+        started = time.perf_counter()
+        records = {}
+        for name, opponent in self.opponents:
+            games = [(learner, opponent, s) for s in self.seeds]
+            games += [(opponent, learner, s) for s in self.seeds]
+            results = play_games(games, max_cycles=self.max_cycles, **TRAIN_OPTIONS)
+            half = len(self.seeds)
+            wins = draws = goals_for = goals_against = 0
+            for k, r in enumerate(results):
+                me, them = (0, 1) if k < half else (1, 0)
+                gf, ga = r["score"][me], r["score"][them]
+                wins += gf > ga
+                draws += gf == ga
+                goals_for += gf
+                goals_against += ga
+            n = len(results)
+            records[name] = {
+                "timesteps": int(timesteps),
+                "wall_s": round(wall_s, 1),
+                "opponent": name,
+                "games": n,
+                "win_rate": wins / n,
+                "draw_rate": draws / n,
+                "goals_for": goals_for / n,
+                "goals_against": goals_against / n,
+            }
+        with self.path.open("a") as f:
+            for r in records.values():
+                f.write(json.dumps(r) + "\n")
+        self.seconds += time.perf_counter() - started
+        return records
+
+    @staticmethod
+    def score(records: dict[str, dict]) -> float:
+        """Mean win rate over the opponents (draws half): what ``best_model`` maximizes."""
+        return sum(r["win_rate"] + r["draw_rate"] / 2 for r in records.values()) / len(records)
+
+
+def timings_summary(env_step: float, rollout: float, training: float, evaluation: float,
+                    timesteps: int) -> dict[str, float]:  # fmt: skip
+    """Where a run's wall time went: the env's steps (simulator and opponents), the rest
+    of the rollouts (policy forwards, buffers), the updates, the evaluation games; and
+    the training throughput in player-steps per second (rollouts plus updates)."""
+    return {
+        "env_step_s": round(env_step, 2),
+        "policy_and_buffers_s": round(rollout - env_step, 2),
+        "update_s": round(training - rollout, 2),
+        "evaluation_s": round(evaluation, 2),
+        "player_steps_per_s": round(timesteps / max(training, 1e-9)),
+    }
+
+
+def read_curves(path: str | Path) -> list[dict[str, Any]]:
+    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
+
+
+def plot_curves(curves: list[dict[str, Any]], out: str | Path, title: str = "") -> Path:
+    """Win rate against each evaluation opponent over timesteps (player-steps)."""
+    from sos_soccer_env.media.plots import _pyplot, _save
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for name in dict.fromkeys(r["opponent"] for r in curves):
+        rows = [r for r in curves if r["opponent"] == name]
+        ax.plot([r["timesteps"] for r in rows], [r["win_rate"] for r in rows], label=name)
+    ax.set_xlabel("player-steps trained")
+    ax.set_ylabel("win rate (fixed seeds, both sides)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title or "learner against fixed opponents")
+    return _save(fig, out)
+
+
+# -- IPPO (Stable-Baselines3) -----------------------------------------------------------
+
+
+def make_callbacks(out: Path, env, schedule, evaluator, args, start: float):
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 
     from sos_soccer_env.teams.policies import PPOTeam
 
     class GameStats(BaseCallback):
-        """Logs the learner's games (goals, wins, shaped fitness) over the last 100 games."""
+        """Logs the learner's training games over the last 100 games, and the schedule."""
 
         def __init__(self):
             super().__init__()
             self.games: deque = deque(maxlen=100)
-            self.total = 0
 
         def _on_step(self) -> bool:
             for info in self.locals["infos"]:
                 game = info.get("game")
                 if game is not None:
                     self.games.append(game)
-                    self.total += 1
             return True
 
         def _on_rollout_end(self) -> None:
@@ -93,19 +239,12 @@ def make_callbacks(out: Path, env, pool, args, n_envs: int):
             self.logger.record(
                 "game/win_rate", sum(x["goals_for"] > x["goals_against"] for x in g) / n
             )
-            self.logger.record(
-                "game/loss_rate", sum(x["goals_for"] < x["goals_against"] for x in g) / n
-            )
-            self.logger.record("game/shaped_fitness_for", sum(x["fitness_for"] for x in g) / n)
-            self.logger.record(
-                "game/fitness_win_rate", sum(x["fitness_for"] > x["fitness_against"] for x in g) / n
-            )
-            self.logger.record("game/games", self.total)
-            if pool is not None:
-                self.logger.record("game/pool_size", len(pool))
+            self.logger.record("game/games", env.games_played)
+            self.logger.record("schedule/stage", schedule.stage)
+            self.logger.record("schedule/pool_size", len(schedule.pool()))
 
-    class SelfPlaySnapshots(BaseCallback):
-        """Every ``every`` timesteps: a frozen copy of the policy joins the opponent pool."""
+    class Snapshots(BaseCallback):
+        """Every ``every`` timesteps a frozen copy of the policy joins the pool."""
 
         def __init__(self, every: int):
             super().__init__()
@@ -118,8 +257,55 @@ def make_callbacks(out: Path, env, pool, args, n_envs: int):
                 self.next_at += self.every
                 frozen = copy.deepcopy(self.model.policy)
                 frozen.set_training_mode(False)
-                pool.add(PPOTeam(frozen, normalize=True, name=f"self@{self.num_timesteps}"))
+                name = f"self@{self.num_timesteps}"
+                schedule.add_snapshot(name, PPOTeam(frozen, normalize=True, name=name))
                 self.model.save(out / "pool" / f"snapshot-{self.num_timesteps:09d}.zip")
+            return True
+
+    class Evaluation(BaseCallback):
+        """Every ``every`` timesteps: the evaluation games, curves and the best model."""
+
+        def __init__(self, every: int):
+            super().__init__()
+            self.every = every
+            self.next_at = 0
+
+        def evaluate(self) -> None:
+            learner = PPOTeam(self.model.policy, normalize=False)
+            records = evaluator.evaluate(
+                learner, self.num_timesteps, time.perf_counter() - start
+            )
+            for name, r in records.items():
+                self.logger.record(f"eval/{name}/win_rate", r["win_rate"])
+                self.logger.record(f"eval/{name}/goals_for", r["goals_for"])
+                self.logger.record(f"eval/{name}/goals_against", r["goals_against"])
+            score = evaluator.score(records)
+            self.logger.record("eval/score", score)
+            if score > evaluator.best:
+                evaluator.best = score
+                self.model.save(out / "best_model.zip")
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self.next_at:
+                self.next_at += self.every
+                self.evaluate()
+            return True
+
+    class Timings(BaseCallback):
+        """Wall time of the rollouts (env steps plus policy forwards) and the updates."""
+
+        def __init__(self):
+            super().__init__()
+            self.rollout_s = 0.0
+            self.started = 0.0
+
+        def _on_rollout_start(self) -> None:
+            self.started = time.perf_counter()
+
+        def _on_rollout_end(self) -> None:
+            self.rollout_s += time.perf_counter() - self.started
+
+        def _on_step(self) -> bool:
             return True
 
     class TimeBudget(BaseCallback):
@@ -128,61 +314,39 @@ def make_callbacks(out: Path, env, pool, args, n_envs: int):
         def __init__(self, seconds: float):
             super().__init__()
             self.seconds = seconds
-            self.start = time.perf_counter()
-
-        def _on_training_start(self) -> None:
-            self.start = time.perf_counter()
 
         def _on_step(self) -> bool:
-            return time.perf_counter() - self.start < self.seconds
+            return time.perf_counter() - start < self.seconds
 
     stats = GameStats()
+    evaluation = Evaluation(args.eval_every)
+    timings = Timings()
     callbacks = [
+        timings,
         stats,
+        evaluation,
         CheckpointCallback(
-            save_freq=max(1, args.checkpoint_every // n_envs),
+            save_freq=max(1, args.checkpoint_every // env.num_envs),
             save_path=str(out / "checkpoints"),
             name_prefix="ppo",
         ),
+        Snapshots(args.snapshot_every),
     ]
-    if pool is not None:
-        callbacks.append(SelfPlaySnapshots(args.snapshot_every))
     if args.time_budget:
         callbacks.append(TimeBudget(args.time_budget))
-    return callbacks, stats
+    return callbacks, evaluation, timings
 
 
-def train_ppo(args) -> dict:
-    _require_rl()
+def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecMonitor
 
-    from sos_soccer_env.rl.sb3 import OpponentPool, SharedTeamVecEnv
+    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
     from sos_soccer_env.teams.policies import PPOTeam
 
-    torch.set_num_threads(args.threads)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    fitness = dict(SHAPED_FITNESS)
-    for item in args.fitness or []:
-        key, _, value = item.partition("=")
-        fitness[key] = float(value)
-    options = {
-        **TRAIN_OPTIONS,
-        "normalize": True,
-        "reward_mode": "fitness",
-        "fitness": fitness,
-        "max_cycles": args.max_cycles,
-    }
-    self_play = args.opponent == "self"
-    pool = OpponentPool(max_size=args.pool_size) if self_play else None
     raw_env = SharedTeamVecEnv(
-        args.num_matches,
-        opponent=pool if self_play else args.opponent,
-        learner_side=args.side,
-        seed=args.seed,
-        **options,
+        args.num_matches, opponent=schedule, learner_side=args.side, seed=args.seed, **options
     )
     model_kwargs = dict(
         n_steps=args.n_steps,
@@ -190,117 +354,220 @@ def train_ppo(args) -> dict:
         n_epochs=args.n_epochs,
         learning_rate=args.learning_rate,
         gamma=args.gamma,
-        gae_lambda=0.95,
+        gae_lambda=args.gae_lambda,
         ent_coef=args.ent_coef,
+        policy_kwargs={
+            "net_arch": [args.hidden, args.hidden],
+            "activation_fn": torch.nn.Tanh,
+            "log_std_init": args.log_std_init,
+        },
         seed=args.seed,
         device="cpu",
         verbose=args.verbose,
         tensorboard_log=str(out / "tb"),
     )
     model = PPO("MlpPolicy", VecMonitor(raw_env), **model_kwargs)
-    if self_play:
-        # The initial policy is the pool's first member; learn() draws the first games from it.
-        frozen = copy.deepcopy(model.policy)
-        frozen.set_training_mode(False)
-        pool.add(PPOTeam(frozen, normalize=True, name="self@0"))
-    callbacks, stats = make_callbacks(out, raw_env, pool, args, raw_env.num_envs)
+    # The initial policy is the self-play pool's first member.
+    frozen = copy.deepcopy(model.policy)
+    frozen.set_training_mode(False)
+    schedule.add_snapshot("self@0", PPOTeam(frozen, normalize=True, name="self@0"))
     start = time.perf_counter()
+    callbacks, evaluation, timings = make_callbacks(
+        out, raw_env, schedule, evaluator, args, start
+    )
     model.learn(
         total_timesteps=args.timesteps,
         callback=callbacks,
         progress_bar=not args.no_progress,
-        tb_log_name="ppo",
+        tb_log_name="ippo",
     )
+    training_end = time.perf_counter()
+    in_training = evaluator.seconds  # the evaluations so far ran inside rollouts
+    evaluation.evaluate()  # the final model's evaluation
     wall = time.perf_counter() - start
     model.save(out / "model.zip")
-    games = list(stats.games)
-    summary = {
-        "algorithm": "PPO (stable-baselines3 MlpPolicy, parameters shared by the players)",
-        "opponent": args.opponent,
+    return {
+        "algorithm": "IPPO: PPO (stable-baselines3), one network shared by the players",
         "timesteps": int(model.num_timesteps),
         "games": raw_env.games_played,
-        "seed": args.seed,
         "wall_s": round(wall, 1),
+        "timings_s": timings_summary(
+            env_step=raw_env.step_seconds,
+            rollout=timings.rollout_s - in_training,
+            training=training_end - start - in_training,
+            evaluation=evaluator.seconds,
+            timesteps=int(model.num_timesteps),
+        ),
+        "ppo": {k: v for k, v in model_kwargs.items() if k not in ("tensorboard_log", "verbose")}
+        | {
+            "policy_kwargs": {
+                "net_arch": [args.hidden, args.hidden],
+                "activation_fn": "tanh",
+                "log_std_init": args.log_std_init,
+            }
+        },
+        "model": str(out / "model.zip"),
+        "best_model": str(out / "best_model.zip"),
+    }
+
+
+# -- the command ------------------------------------------------------------------------
+
+
+def train(args) -> dict:
+    _require_rl()
+    import torch
+
+    torch.set_num_threads(args.threads)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rewards = reward_options(args.reward, gamma=args.gamma)
+    for section in ("fitness", "shaping"):
+        for item in getattr(args, section) or []:
+            key, sep, value = item.partition("=")
+            try:
+                rewards.setdefault(section, {})[key] = float(value)
+            except ValueError:
+                sep = ""
+            if not sep:
+                raise ValueError(f"--{section} takes KEY=NUMBER, got {item!r}")
+    options = {**TRAIN_OPTIONS, "normalize": True, "max_cycles": args.max_cycles, **rewards}
+    schedule = build_schedule(args)
+    evaluator = Evaluator(
+        out, [s for s in args.eval_opponents.split(",") if s], args.eval_seeds, args.max_cycles
+    )
+    if args.algo == "ippo":
+        result = train_ippo(args, out, options, schedule, evaluator)
+    else:
+        from sos_soccer_env.rl.mappo import train_mappo
+
+        result = train_mappo(args, out, options, schedule, evaluator)
+    curves = read_curves(evaluator.path)
+    summary = {
+        **result,
+        "algo": args.algo,
+        "reward": args.reward,
+        "seed": args.seed,
         "time_budget_s": args.time_budget,
-        "stopped_by_time_budget": int(model.num_timesteps) < args.timesteps,
+        "stopped_by_time_budget": result["timesteps"] < args.timesteps,
         "num_matches": args.num_matches,
         "learner_side": args.side,
         "env_options": options,
-        "ppo": {k: v for k, v in model_kwargs.items() if k not in ("tensorboard_log", "verbose")},
-        "self_play": {"snapshot_every": args.snapshot_every, "pool_size": args.pool_size}
-        if self_play
-        else None,
-        "last_100_games": {
-            "goals_for": sum(g["goals_for"] for g in games) / max(1, len(games)),
-            "goals_against": sum(g["goals_against"] for g in games) / max(1, len(games)),
-            "win_rate": sum(g["goals_for"] > g["goals_against"] for g in games)
-            / max(1, len(games)),
-        },
-        "model": str(out / "model.zip"),
+        "schedule": schedule.state(),
+        "best_eval_score": round(evaluator.best, 4),
+        "last_eval": [r for r in curves if r["timesteps"] == curves[-1]["timesteps"]],
         "torch_threads": args.threads,
+        "command": "sos-baselines " + " ".join(sys.argv[1:]) if args.record_argv else None,
     }
     (out / "run.json").write_text(json.dumps(summary, indent=2) + "\n")
+    try:
+        plot_curves(curves, out / "curves.png", title=f"{args.algo}, seed {args.seed}")
+    except ImportError as err:
+        print(f"sos-baselines: no curves.png ({err})", file=sys.stderr)
     return summary
+
+
+def add_train_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--algo", choices=ALGOS, default="ippo", help="ippo (SB3) or mappo (TorchRL)")
+    p.add_argument(
+        "--reward", choices=tuple(REWARD_PRESETS), default="progress",
+        help="reward preset (rl/rewards.py); the shaping's discount is --gamma",
+    )  # fmt: skip
+    p.add_argument(
+        "--opponents", default=",".join(LADDER),
+        help="the opponent ladder, easiest first: bots, evolved:PATH, ppo:PATH, NAME=SPEC",
+    )  # fmt: skip
+    p.add_argument(
+        "--self-play", action=argparse.BooleanOptionalAction, default=True,
+        help="after the ladder: PFSP over the ladder and the learner's snapshots",
+    )  # fmt: skip
+    p.add_argument(
+        "--opponent", default=None,
+        help="short form: one fixed opponent (no ladder, no self-play), or 'self'",
+    )  # fmt: skip
+    p.add_argument("--promote-at", type=float, default=0.8, help="points per game to pass a rung")
+    p.add_argument("--promote-window", type=int, default=100, help="games counted for it")
+    p.add_argument("--timesteps", type=int, default=20_000_000, help="player-cycles to train")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="runs/ippo", help="run directory")
+    p.add_argument("--num-matches", type=int, default=32, help="matches played at once")
+    p.add_argument("--side", choices=("home", "away", "both"), default="both")
+    p.add_argument("--max-cycles", type=int, default=300)
+    p.add_argument("--n-steps", type=int, default=128, help="rollout length per sub-env")
+    p.add_argument("--batch-size", type=int, default=4096)
+    p.add_argument("--n-epochs", type=int, default=4)
+    p.add_argument("--learning-rate", type=float, default=3e-4)
+    p.add_argument("--gamma", type=float, default=0.99)
+    p.add_argument("--gae-lambda", type=float, default=0.95)
+    p.add_argument("--ent-coef", type=float, default=0.0)
+    p.add_argument("--hidden", type=int, default=64, help="units of each of the 2 hidden layers")
+    p.add_argument(
+        "--log-std-init", type=float, default=-1.0,
+        help="initial log standard deviation of the actions (normalized units)",
+    )  # fmt: skip
+    p.add_argument("--snapshot-every", type=int, default=2_000_000, help="timesteps")
+    p.add_argument("--pool-size", type=int, default=8, help="self-play snapshots kept")
+    p.add_argument("--checkpoint-every", type=int, default=5_000_000, help="timesteps")
+    p.add_argument("--eval-every", type=int, default=1_000_000, help="timesteps")
+    p.add_argument("--eval-opponents", default=",".join(LADDER))
+    p.add_argument("--eval-seeds", type=int, default=10, help="seeds a side and opponent")
+    p.add_argument(
+        "--time-budget", type=float, default=None, metavar="SECONDS",
+        help="stop after this much wall time even before --timesteps (run.json has the count)",
+    )  # fmt: skip
+    p.add_argument(
+        "--threads", type=int, default=1,
+        help="torch threads (1: two on two shared cores measured 10x slower, BENCHMARKS.md)",
+    )  # fmt: skip
+    p.add_argument(
+        "--fitness", action="append", metavar="KEY=VALUE",
+        help="override a fitness weight of the reward preset (e.g. goal_weight=2)",
+    )  # fmt: skip
+    p.add_argument(
+        "--shaping", action="append", metavar="KEY=VALUE",
+        help="override a shaping option of the reward preset (e.g. ball_approach=0.5)",
+    )  # fmt: skip
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--verbose", type=int, default=0)
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="sos-baselines", description="RL baselines (Stable-Baselines3) for sos-soccer"
+        prog="sos-baselines", description="RL baselines (IPPO, MAPPO) for sos-soccer"
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    ppo = sub.add_parser("ppo", help="train PPO against a fixed opponent or in self-play")
-    ppo.add_argument(
-        "--opponent",
-        default="chase",
-        help="still, random, chase, evolved:PATH, ppo:PATH, or self (a pool of snapshots)",
-    )
-    ppo.add_argument("--timesteps", type=int, default=1_000_000, help="player-cycles to train")
-    ppo.add_argument("--seed", type=int, default=0)
-    ppo.add_argument("--out", default="runs/ppo", help="run directory")
-    ppo.add_argument("--num-matches", type=int, default=8, help="matches played at once")
-    ppo.add_argument("--side", choices=("home", "away", "both"), default="both")
-    ppo.add_argument("--max-cycles", type=int, default=300)
-    ppo.add_argument("--n-steps", type=int, default=64, help="rollout length per sub-env")
-    ppo.add_argument("--batch-size", type=int, default=1408)
-    ppo.add_argument("--n-epochs", type=int, default=5)
-    ppo.add_argument("--learning-rate", type=float, default=3e-4)
-    ppo.add_argument("--gamma", type=float, default=0.99)
-    ppo.add_argument("--ent-coef", type=float, default=0.0)
-    ppo.add_argument("--snapshot-every", type=int, default=200_000, help="self-play: timesteps")
-    ppo.add_argument("--pool-size", type=int, default=8, help="self-play: snapshots kept")
-    ppo.add_argument("--checkpoint-every", type=int, default=500_000, help="timesteps")
-    ppo.add_argument(
-        "--time-budget",
-        type=float,
-        default=None,
-        metavar="SECONDS",
-        help="stop after this much wall time even before --timesteps (run.json has the count)",
-    )
-    ppo.add_argument("--threads", type=int, default=1, help="torch threads")
-    ppo.add_argument(
-        "--fitness",
-        action="append",
-        metavar="KEY=VALUE",
-        help="override a reward weight of SHAPED_FITNESS (e.g. goal_weight=2)",
-    )
-    ppo.add_argument("--no-progress", action="store_true", help="no progress bar")
-    ppo.add_argument("--verbose", type=int, default=0)
+    train_parser = sub.add_parser("train", help="train IPPO or MAPPO against opponents")
+    add_train_arguments(train_parser)
+    ppo = sub.add_parser("ppo", help="the same as 'train --algo ippo'")
+    add_train_arguments(ppo)
     return parser
+
+
+_POSITIVE = (
+    "timesteps", "num_matches", "n_steps", "batch_size", "n_epochs", "snapshot_every",
+    "checkpoint_every", "eval_every", "eval_seeds", "promote_window", "hidden", "max_cycles",
+    "pool_size", "threads",
+)  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    args.record_argv = argv is None
     if args.command == "ppo":
-        for name in ("timesteps", "num_matches", "n_steps", "batch_size", "snapshot_every"):
-            if getattr(args, name) < 1:
-                print(f"sos-baselines: --{name.replace('_', '-')} must be >= 1", file=sys.stderr)
-                return 2
-        try:
-            summary = train_ppo(args)
-        except ValueError as err:
-            print(f"sos-baselines: {err}", file=sys.stderr)
+        args.algo = "ippo"
+    for name in _POSITIVE:
+        if getattr(args, name) < 1:
+            print(f"sos-baselines: --{name.replace('_', '-')} must be >= 1", file=sys.stderr)
             return 2
-        print(json.dumps(summary, indent=2))
+    if not 0.0 <= args.gamma <= 1.0:
+        print(f"sos-baselines: --gamma must be in [0, 1], got {args.gamma}", file=sys.stderr)
+        return 2
+    try:
+        summary = train(args)
+    except ValueError as err:
+        print(f"sos-baselines: {err}", file=sys.stderr)
+        return 2
+    print(json.dumps(summary, indent=2))
     return 0
 
 

@@ -28,6 +28,7 @@ is all SuperSuit needs.
 from __future__ import annotations
 
 import json
+import time
 from typing import Any
 
 import numpy as np
@@ -91,7 +92,9 @@ class SharedTeamVecEnv(VecEnv):
     ``goals_for, goals_against, fitness_for, fitness_against, cycles``.
 
     ``opponent``: a bot name, ``evolved:PATH``, ``ppo:PATH``, a policy object (in this
-    env's units) or an ``OpponentPool`` (a new draw for every game). ``learner_side``:
+    env's units), an ``OpponentPool`` (a new draw for every game) or an
+    ``rl.opponents.OpponentSchedule`` (a draw for every game, and each game's result
+    recorded with it; the game info then names the ``opponent``). ``learner_side``:
     ``home``, ``away`` or ``both`` (even matches home, odd away). ``seed``: match i's
     first game has seed + i, later games follow by the Rust batch's seed sequence.
     Options go to the MatchConfig; ``normalize`` defaults to True here (for learning).
@@ -138,6 +141,13 @@ class SharedTeamVecEnv(VecEnv):
         self._reset_flags = np.zeros(num_matches, bool)
         self._full_actions = np.zeros((num_matches, 2 * n, 4), np.float32)
         self._opponents = PolicyBatch(num_matches)
+        self._drawn: list = [None] * num_matches  # each match's OpponentSchedule draw
+        self._raw_state = np.zeros((num_matches, 2 * n * 5 + 4), np.float32)
+        self._cycles = np.zeros(num_matches, np.int64)
+        #: Learner player-steps so far (num_envs a step).
+        self.steps = 0
+        #: Wall time spent in step() (the simulator and the opponents), for benchmarks.
+        self.step_seconds = 0.0
         self._rng = np.random.default_rng(seed)
         self._seeds = [seed] + [None] * (self.num_envs - 1) if seed is not None else self._seeds
         self._actions: np.ndarray | None = None
@@ -150,11 +160,14 @@ class SharedTeamVecEnv(VecEnv):
     def _as_opponent(self, opponent):
         if isinstance(opponent, str):
             return load_policy(opponent, self.players_per_team, normalize=self.config["normalize"])
-        if isinstance(opponent, OpponentPool) or callable(getattr(opponent, "act", None)):
+        if isinstance(opponent, OpponentPool) or any(
+            callable(getattr(opponent, method, None)) for method in ("act", "draw")
+        ):
             return opponent
         raise ValueError(
             "opponent must be a policy spec (still, random, chase, evolved:PATH, ppo:PATH), "
-            f"an object with act(observations) -> actions, or an OpponentPool; got {opponent!r}"
+            "an object with act(observations) -> actions, an OpponentPool or an "
+            f"OpponentSchedule; got {opponent!r}"
         )
 
     def set_opponent(self, opponent) -> None:
@@ -163,7 +176,10 @@ class SharedTeamVecEnv(VecEnv):
 
     def _start_game(self, i: int) -> None:
         opp = self.opponent
-        if isinstance(opp, OpponentPool):
+        if callable(getattr(opp, "draw", None)):  # an OpponentSchedule: record the draw
+            self._drawn[i] = opp.draw(self._rng)
+            opp = self._drawn[i].policy
+        elif isinstance(opp, OpponentPool):
             opp = opp.sample(self._rng)
         self._opponents.assign(i, opp, seed=int(self._rng.integers(0, 2**63)))
 
@@ -184,6 +200,7 @@ class SharedTeamVecEnv(VecEnv):
             seeds = [(int(base) + i) & 0xFFFF_FFFF_FFFF_FFFF for i in range(self.num_matches)]
         self._batch.reset(seeds)
         self._batch.observations_into(self._obs)
+        self._cycles[:] = 0
         for i in range(self.num_matches):
             self._start_game(i)
         self._reset_seeds()
@@ -195,6 +212,13 @@ class SharedTeamVecEnv(VecEnv):
         self._actions = actions
 
     def step_wait(self):
+        start = time.perf_counter()
+        try:
+            return self._step_wait()
+        finally:
+            self.step_seconds += time.perf_counter() - start
+
+    def _step_wait(self):
         if not self._started:
             raise ValueError("step() called before reset(): call reset() first")
         m, n = self.num_matches, self.players_per_team
@@ -219,6 +243,8 @@ class SharedTeamVecEnv(VecEnv):
             self._reset_flags,
             self._final_obs,
         )
+        self.steps += self.num_envs
+        self._cycles = np.where(self._terminated, 0, self._cycles + 1)
         obs = self._learner(self._obs)
         rewards = self._rewards[self._rows, self._mine].reshape(-1).copy()
         dones = np.repeat(self._terminated, n)
@@ -231,7 +257,13 @@ class SharedTeamVecEnv(VecEnv):
                     "terminal_observation": final[j].copy(),
                     "TimeLimit.truncated": False,
                 }
-            infos[i * n]["game"] = self._game_info(i)
+            game = self._game_info(i)
+            if self._drawn[i] is not None:
+                game["opponent"] = self._drawn[i].name
+                self.opponent.record(
+                    self._drawn[i], game["goals_for"], game["goals_against"], self.steps
+                )
+            infos[i * n]["game"] = game
             self.games_played += 1
             self._start_game(i)
         return obs, rewards, dones, infos
@@ -246,6 +278,51 @@ class SharedTeamVecEnv(VecEnv):
             "fitness_against": r["fitness"][them],
             "cycles": r["cycles"],
         }
+
+    # -- the game state, for a centralized critic --------------------------------------
+
+    @property
+    def state_size(self) -> int:
+        """Length of a row of ``states()``: 6 per player, 4 for the ball, 1 for the clock."""
+        return 2 * self.players_per_team * 6 + 4 + 1
+
+    def states(self) -> np.ndarray:
+        """``(num_matches, state_size)`` float32: each match's state seen from the
+        learner's side (the learner attacks +x; its players first), scaled to about
+        [-1, 1]: per player x / half length, y / half width, velocity / player top
+        speed, cos and sin of the heading; the ball's x, y and velocity / ball top
+        speed; the fraction of the game played."""
+        m, n = self.num_matches, self.players_per_team
+        for i in range(m):
+            self._batch.state_into(i, self._raw_state[i])
+        players = self._raw_state[:, : 2 * n * 5].reshape(m, 2 * n, 5).astype(np.float64)
+        ball = self._raw_state[:, 2 * n * 5 :].astype(np.float64)
+        away = ~self.learner_is_home
+        # Mirror the away learner's matches through the centre spot: it attacks +x too.
+        players[away, :, :4] *= -1.0
+        players[away, :, 4] += 180.0
+        ball[away] *= -1.0
+        order = np.concatenate([self._mine, self._theirs], axis=1)
+        players = players[self._rows, order]
+        field, physics = self.config["field"], self.config["physics"]
+        half_l, half_w = field["length"] / 2, field["width"] / 2
+        heading = np.radians(players[..., 4])
+        per_player = np.stack(
+            [players[..., 0] / half_l, players[..., 1] / half_w,
+             players[..., 2] / physics["player_speed_max"],
+             players[..., 3] / physics["player_speed_max"],
+             np.cos(heading), np.sin(heading)],
+            axis=-1,
+        )  # fmt: skip
+        ball_row = np.stack(
+            [ball[:, 0] / half_l, ball[:, 1] / half_w,
+             ball[:, 2] / physics["ball_speed_max"], ball[:, 3] / physics["ball_speed_max"]],
+            axis=-1,
+        )  # fmt: skip
+        clock = (self._cycles / self.config["max_cycles"])[:, None]
+        return np.concatenate([per_player.reshape(m, -1), ball_row, clock], axis=1).astype(
+            np.float32
+        )
 
     def _learner(self, obs: np.ndarray) -> np.ndarray:
         return obs[self._rows, self._mine].reshape(self.num_envs, -1).copy()

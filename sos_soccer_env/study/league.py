@@ -52,7 +52,7 @@ def parse_participant(text: str) -> tuple[str, str]:
         if not name:
             raise ValueError(f"participant {text!r} has an empty name before '='")
         return name, spec
-    for prefix in ("evolved:", "ppo:"):
+    for prefix in ("evolved:", "ppo:", "mappo:"):
         if text.startswith(prefix):
             path = Path(text[len(prefix) :])
             return f"{prefix[:-1]}:{path.parent.name}/{path.stem}", text

@@ -174,19 +174,96 @@ class PPOTeam:
         return f"PPOTeam({self.name!r})"
 
 
+def _torch():
+    try:
+        import torch
+    except ImportError as err:
+        raise ImportError(
+            f"a MAPPO model needs the 'rl' extra: pip install 'sos-soccer[rl]' ({err})"
+        ) from None
+    return torch
+
+
+def mappo_actor_network(hidden: int):
+    """MAPPO's actor (``sos-baselines train --algo mappo``): each player's 13
+    normalized inputs -> the mean and raw scale of its 4 outputs (torch)."""
+    nn = _torch().nn
+    return nn.Sequential(
+        nn.Linear(_core.OBS_SIZE, hidden),
+        nn.Tanh(),
+        nn.Linear(hidden, hidden),
+        nn.Tanh(),
+        nn.Linear(hidden, 2 * _core.ACTION_SIZE),
+    )
+
+
+class MAPPOTeam:
+    """A MAPPO actor of ``sos-baselines`` as a team policy (parameters shared by the
+    players, like ``PPOTeam``). It plays the mean action, the tanh of the Gaussian's
+    mean, so a game is a function of its seed. ``normalize`` is the unit of the env it
+    plays in (raw by default, like the league's). Files are torch state dicts, loaded
+    with ``weights_only=True``: loading one runs no code."""
+
+    stateless = True
+
+    def __init__(self, actor, normalize: bool = False, max_distance: float = 140.0,
+                 name: str = "mappo"):  # fmt: skip
+        self.actor = actor
+        self.normalize = normalize
+        self.max_distance = max_distance
+        self.name = name
+
+    @classmethod
+    def load(cls, path: str | Path, normalize: bool = False) -> MAPPOTeam:
+        path = Path(path)
+        if not path.is_file():
+            raise ValueError(f"MAPPO model {str(path)!r} does not exist (expected a .pt file)")
+        torch = _torch()
+        try:
+            saved = torch.load(path, map_location="cpu", weights_only=True)
+            actor = mappo_actor_network(int(saved["hidden"]))
+            actor.load_state_dict(saved["actor"])
+        except Exception as err:  # a damaged or foreign file
+            raise ValueError(
+                f"{str(path)!r} is not a MAPPO model of sos-baselines: {err}"
+            ) from None
+        actor.eval()
+        return cls(actor, normalize, name=f"mappo:{path}")
+
+    def reset(self, seed: int | None = None) -> None:
+        pass
+
+    def act(self, observations: np.ndarray) -> np.ndarray:
+        torch = _torch()
+        obs = np.asarray(observations, dtype=np.float32)
+        if not self.normalize:
+            obs = _core.normalize_observation(obs, float(self.max_distance))
+        with torch.no_grad():
+            out = self.actor(torch.from_numpy(np.ascontiguousarray(obs)))
+        actions = torch.tanh(out[..., : _core.ACTION_SIZE]).numpy().astype(np.float32)
+        return actions if self.normalize else _core.denormalize_action(actions)
+
+    def __repr__(self) -> str:
+        return f"MAPPOTeam({self.name!r})"
+
+
 def load_policy(
     spec: str, players: int = 11, normalize: bool = False, seed: int | None = None
 ) -> Policy:
-    """A policy from a spec: a bot name (``still``, ``random``, ``chase``), ``evolved:PATH``
-    (a genome file) or ``ppo:PATH`` (a model zip of ``sos-baselines``)."""
+    """A policy from a spec: a bot name (``still``, ``random``, ``chase``, ...),
+    ``evolved:PATH`` (a genome file), ``ppo:PATH`` (an IPPO model zip of
+    ``sos-baselines``) or ``mappo:PATH`` (a MAPPO ``.pt`` of ``sos-baselines``)."""
     if spec.startswith("evolved:"):
         return EvolvedTeam.load(spec[len("evolved:") :], players=players, normalize=normalize)
     if spec.startswith("ppo:"):
         return PPOTeam.load(spec[len("ppo:") :], normalize=normalize)
+    if spec.startswith("mappo:"):
+        return MAPPOTeam.load(spec[len("mappo:") :], normalize=normalize)
     if spec in BOTS:
         return make_bot(spec, normalize=normalize, seed=seed)
     raise ValueError(
-        f"unknown policy {spec!r}; expected one of {', '.join(BOTS)}, evolved:PATH or ppo:PATH"
+        f"unknown policy {spec!r}; expected one of {', '.join(BOTS)}, evolved:PATH, ppo:PATH "
+        "or mappo:PATH"
     )
 
 

@@ -178,6 +178,46 @@ impl RewardMode {
     }
 }
 
+/// Potential-based shaping added to every cycle's reward (`shaping.rs`; Ng, Harada
+/// and Russell 1999). All weights 0 (the default): no shaping, the paper's rewards.
+/// Both potentials are zero-sum; the fitness and the game result never see them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ShapingConfig {
+    /// Weight of the ball's progress towards the opponent goal: a ball carried
+    /// from the centre spot to the opponent goal earns this much.
+    pub ball_progress: f64,
+    /// Weight of being nearer the ball than the opponents (nearest players'
+    /// distances, divided by the field length).
+    pub ball_approach: f64,
+    /// Weight of each player's own distance to the ball (over the field length),
+    /// paid to that player alone: every player learns to go to the ball. Per-player
+    /// potentials keep the Nash equilibria of the game (Devlin and Kudenko 2011) but
+    /// are not zero-sum.
+    pub player_approach: f64,
+    /// The discount in `gamma * phi(s') - phi(s)`: the learner's own discount
+    /// keeps its optimal policy exactly.
+    pub gamma: f64,
+}
+
+impl Default for ShapingConfig {
+    fn default() -> Self {
+        Self {
+            ball_progress: 0.0,
+            ball_approach: 0.0,
+            player_approach: 0.0,
+            gamma: 0.99,
+        }
+    }
+}
+
+impl ShapingConfig {
+    /// No shaping term at all.
+    pub fn is_off(&self) -> bool {
+        self.ball_progress == 0.0 && self.ball_approach == 0.0 && self.player_approach == 0.0
+    }
+}
+
 /// Everything that defines a match. Same config, seed and actions: same game.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -200,6 +240,8 @@ pub struct MatchConfig {
     /// Observations in [0,1]/[-1,1] and actions in [-1,1] instead of the paper's raw units.
     pub normalize: bool,
     pub reward_mode: RewardMode,
+    /// Shaping added to the rewards (not to the fitness); off by default.
+    pub shaping: ShapingConfig,
 }
 
 impl Default for MatchConfig {
@@ -216,6 +258,7 @@ impl Default for MatchConfig {
             max_distance: 140.0,
             normalize: false,
             reward_mode: RewardMode::Fitness,
+            shaping: ShapingConfig::default(),
         }
     }
 }
@@ -311,6 +354,18 @@ const fn weight(option: &'static str, min: f64, max: f64) -> OptionRange {
     }
 }
 
+/// A shaping option (an f64, closed range).
+const fn shaping(option: &'static str, min: f64, max: f64, unit: &'static str) -> OptionRange {
+    OptionRange {
+        option,
+        kind: OptionKind::F64,
+        min,
+        min_exclusive: false,
+        max,
+        unit,
+    }
+}
+
 const U32_MAX: f64 = u32::MAX as f64;
 
 /// Every numeric option and its range. The bounds are generous (10 to 1000
@@ -318,7 +373,7 @@ const U32_MAX: f64 = u32::MAX as f64;
 /// squares stay far inside f32, and the largest fitness gain of one cycle
 /// divided by the smallest goal weight (the reward) stays below about 1e22.
 /// `field.goal_half_width` must also be at most half of `field.width`.
-pub const OPTION_RANGES: [OptionRange; 36] = [
+pub const OPTION_RANGES: [OptionRange; 40] = [
     int(
         "players_per_team",
         1.0,
@@ -379,6 +434,10 @@ pub const OPTION_RANGES: [OptionRange; 36] = [
         max: 1.0,
         unit: "",
     },
+    shaping("shaping.ball_progress", -1e3, 1e3, "reward"),
+    shaping("shaping.ball_approach", -1e3, 1e3, "reward"),
+    shaping("shaping.player_approach", -1e3, 1e3, "reward"),
+    shaping("shaping.gamma", 0.0, 1.0, ""),
 ];
 
 /// A bound as a person writes it: 100000, 0.5, 1e12, 1e-6.
@@ -603,6 +662,15 @@ impl MatchConfig {
             ("fitness.kick_cap", w.kick_cap),
         ] {
             check_int(name, value as u64)?;
+        }
+        let s = &self.shaping;
+        for (name, value) in [
+            ("shaping.ball_progress", s.ball_progress),
+            ("shaping.ball_approach", s.ball_approach),
+            ("shaping.player_approach", s.player_approach),
+            ("shaping.gamma", s.gamma),
+        ] {
+            check(name, value)?;
         }
         Ok(())
     }

@@ -11,6 +11,7 @@ use crate::fitness::{self, FitnessTracker, GuidelineCounts};
 use crate::formation::home_formation;
 use crate::physics::{self, Ball, Body};
 use crate::sensors;
+use crate::shaping;
 use crate::snapshot::{MatchSnapshot, RngState};
 use crate::units::{self, ACTION_NAMES, ACTION_SIZE, OBS_SIZE};
 
@@ -351,6 +352,17 @@ impl Match {
         let n = cfg.players_per_team;
         let before = self.tracker.fitness(&cfg.fitness);
         let score_before = self.state.score;
+        let potential_before = self.home_potential();
+        let mut players_before = Vec::new();
+        if cfg.shaping.player_approach != 0.0 {
+            shaping::player_potentials(
+                &cfg.shaping,
+                &cfg.field,
+                &self.state.players,
+                &self.state.ball,
+                &mut players_before,
+            );
+        }
         self.events.clear();
         self.kickers.clear();
         let cycle = self.state.cycle + 1;
@@ -459,11 +471,40 @@ impl Match {
                 [scored[0] - scored[1], scored[1] - scored[0]]
             }
         };
+        let mut team_reward = team_reward;
+        if !cfg.shaping.is_off() {
+            let over = cycle >= cfg.max_cycles;
+            let f =
+                shaping::shaping_term(&cfg.shaping, potential_before, self.home_potential(), over);
+            team_reward[0] += f as f32;
+            team_reward[1] -= f as f32;
+        }
         let (home_r, away_r) = self.rewards.split_at_mut(n);
         home_r.fill(team_reward[0]);
         away_r.fill(team_reward[1]);
+        if !players_before.is_empty() {
+            let over = cycle >= cfg.max_cycles;
+            let mut after = Vec::with_capacity(players_before.len());
+            shaping::player_potentials(
+                &cfg.shaping,
+                &cfg.field,
+                &self.state.players,
+                &self.state.ball,
+                &mut after,
+            );
+            for ((r, before), after) in self.rewards.iter_mut().zip(&players_before).zip(after) {
+                *r += shaping::shaping_term(&cfg.shaping, *before, after, over) as f32;
+            }
+        }
 
         self.observe();
+    }
+
+    /// Home's shaping potential of the current state (`shaping.rs`).
+    fn home_potential(&self) -> f64 {
+        let cfg = &self.config;
+        let (home, away) = self.state.players.split_at(cfg.players_per_team);
+        shaping::home_potential(&cfg.shaping, &cfg.field, home, away, &self.state.ball)
     }
 
     fn observe(&mut self) {

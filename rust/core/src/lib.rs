@@ -30,13 +30,16 @@ pub mod render;
 pub mod replay;
 pub mod rules;
 pub mod sensors;
+pub mod shaping;
 pub mod snapshot;
 pub mod units;
 pub mod viewer;
 
 pub use batch::{Autoreset, AutoresetBuffers, BatchError, MatchBatch};
 pub use bots::{Bot, BotKind, UnknownBot};
-pub use config::{ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode};
+pub use config::{
+    ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode, ShapingConfig,
+};
 pub use fitness::GuidelineCounts;
 pub use game::{Event, GameResult, Match, MatchState, StepError, AWAY, HOME};
 pub use glam::Vec2;

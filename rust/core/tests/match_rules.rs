@@ -627,6 +627,178 @@ fn reward_modes() {
     assert!((total[0] - f[0] / 1e7).abs() < 1e-5 && (total[1] - f[1] / 1e7).abs() < 1e-5);
 }
 
+/// Potential-based shaping at match level (Ng et al. 1999): a ball rolling towards
+/// the away goal earns home the potential difference, hand-computed from the ball's
+/// known path; the way back gives it back; it is zero-sum; the fitness never sees it.
+#[test]
+fn shaping_rewards_ball_progress_and_gives_it_back() {
+    use sos_soccer::ShapingConfig;
+    let cfg = MatchConfig {
+        reward_mode: RewardMode::Goals,
+        shaping: ShapingConfig {
+            ball_progress: 1.0,
+            ball_approach: 0.0,
+            player_approach: 0.0,
+            gamma: 1.0,
+        },
+        ..small(1)
+    };
+    // Players far off the ball's line (y = 20) so nobody kicks it.
+    let players = [
+        body(-40.0, 30.0, 0.0, 0.0, 0.0),
+        body(40.0, 30.0, 0.0, 0.0, 180.0),
+    ];
+    let start = |vel: Vec2| {
+        let mut m = Match::new(cfg.clone(), 1).unwrap();
+        let mut s = m.state().clone();
+        s.players.copy_from_slice(&players);
+        s.ball = Ball {
+            pos: Vec2::new(0.0, 20.0),
+            vel,
+        };
+        m.set_state(s).unwrap();
+        m
+    };
+    // phi = (|ball - (-52.5, 0)| - |ball - (52.5, 0)|) / 105 for home.
+    let phi = |p: Vec2| {
+        ((p - Vec2::new(-52.5, 0.0)).length() - (p - Vec2::new(52.5, 0.0)).length()) / 105.0
+    };
+    // The ball rolls +x at 2 m/cycle, decaying by 0.94 (noise off): after one cycle at x = 2.
+    let mut m = start(Vec2::new(2.0, 0.0));
+    m.step(&idle(&m)).unwrap();
+    let expect = phi(Vec2::new(2.0, 20.0)) - phi(Vec2::new(0.0, 20.0));
+    assert!(expect > 0.01);
+    assert!(
+        (m.rewards()[0] - expect).abs() < 1e-6,
+        "{} vs {expect}",
+        m.rewards()[0]
+    );
+    assert_eq!(m.rewards()[1], -m.rewards()[0], "zero-sum");
+    // Three cycles out, then the same speed back: the sum of home's shaping is the
+    // potential difference of the ball's net displacement.
+    let mut total = 0.0f64;
+    for _ in 0..3 {
+        m.step(&idle(&m)).unwrap();
+        total += m.rewards()[0] as f64;
+    }
+    let out_at = m.state().ball.pos;
+    let mut s = m.state().clone();
+    s.ball.vel = -s.ball.vel;
+    m.set_state(s).unwrap();
+    for _ in 0..3 {
+        m.step(&idle(&m)).unwrap();
+        total += m.rewards()[0] as f64;
+    }
+    let back_at = m.state().ball.pos;
+    let expect = (phi(back_at) - phi(Vec2::new(2.0, 20.0))) as f64;
+    assert!(out_at.x > back_at.x + 1.0);
+    assert!((total - expect).abs() < 1e-5, "{total} vs {expect}");
+    // The fitness is the paper's: no goal, no kick, so a shaped and an unshaped game
+    // with the same moves have the same fitness.
+    let mut plain = Match::new(small(1), 1).unwrap();
+    let mut s = plain.state().clone();
+    s.players.copy_from_slice(&players);
+    s.ball = Ball {
+        pos: Vec2::new(0.0, 20.0),
+        vel: Vec2::new(2.0, 0.0),
+    };
+    plain.set_state(s).unwrap();
+    let mut shaped = start(Vec2::new(2.0, 0.0));
+    for _ in 0..30 {
+        plain.step(&idle(&plain)).unwrap();
+        shaped.step(&idle(&shaped)).unwrap();
+    }
+    assert_eq!(plain.result().fitness, shaped.result().fitness);
+}
+
+/// At the final whistle the potential of the end state counts as 0, so a whole
+/// game's shaping adds up to minus the start potential, whatever is played.
+#[test]
+fn shaping_over_a_whole_game_is_minus_the_start_potential() {
+    use sos_soccer::ShapingConfig;
+    let cfg = MatchConfig {
+        reward_mode: RewardMode::Goals,
+        shaping: ShapingConfig {
+            ball_progress: 0.7,
+            ball_approach: 0.3,
+            player_approach: 0.0,
+            gamma: 1.0,
+        },
+        noise: true,
+        start_jitter: 1.0,
+        ..MatchConfig::default()
+    };
+    for seed in [1, 2, 3] {
+        let mut m = Match::new(cfg.clone(), seed).unwrap();
+        let s = m.state().clone();
+        let (home, away) = s.players.split_at(11);
+        let nearest = |team: &[Body]| {
+            team.iter()
+                .map(|b| b.pos.distance(s.ball.pos) as f64)
+                .fold(f64::INFINITY, f64::min)
+        };
+        // Ball on the centre spot: progress 0; approach (away - home) / 105.
+        let phi0 = 0.3 * (nearest(away) - nearest(home)) / 105.0;
+        let mut total = 0.0f64;
+        let mut goals = 0.0f64;
+        let mut cycle = 0;
+        while !m.is_over() {
+            // Everybody dashes and kicks forward: the ball moves, goals can happen.
+            let score_before = m.state().score;
+            m.step(&[100.0f32, 0.0, 100.0, 0.0].repeat(22)).unwrap();
+            let scored = m.state().score[0] as f64
+                - score_before[0] as f64
+                - (m.state().score[1] as f64 - score_before[1] as f64);
+            goals += scored;
+            total += m.rewards()[0] as f64;
+            cycle += 1;
+        }
+        assert_eq!(cycle, 300);
+        assert!(
+            (total - goals + phi0).abs() < 1e-3,
+            "seed {seed}: {total} {goals} {phi0}"
+        );
+    }
+}
+
+/// Each player's own approach term: a player dashing straight at the ball earns
+/// `w * (distance before - distance after) / length`, a player standing still earns
+/// nothing, and the team terms stay off.
+#[test]
+fn player_approach_pays_each_player_for_its_own_distance() {
+    use sos_soccer::ShapingConfig;
+    let cfg = MatchConfig {
+        reward_mode: RewardMode::Goals,
+        shaping: ShapingConfig {
+            player_approach: 0.5,
+            gamma: 1.0,
+            ..ShapingConfig::default()
+        },
+        ..small(2)
+    };
+    let mut m = Match::new(cfg, 1).unwrap();
+    let mut s = m.state().clone();
+    // home_0 at (-20, 0) facing the ball at the centre; the others still and far.
+    s.players[0] = body(-20.0, 0.0, 0.0, 0.0, 0.0);
+    s.players[1] = body(-30.0, 20.0, 0.0, 0.0, 0.0);
+    s.players[2] = body(30.0, 20.0, 0.0, 0.0, 180.0);
+    s.players[3] = body(30.0, -20.0, 0.0, 0.0, 180.0);
+    m.set_state(s).unwrap();
+    let mut actions = idle(&m);
+    actions[0] = 100.0; // home_0 dashes at full power
+    m.step(&actions).unwrap();
+    let moved = m.state().players[0].pos.x + 20.0;
+    assert!(moved > 0.5, "dashed {moved} m");
+    assert!(
+        (m.rewards()[0] - 0.5 * moved / 105.0).abs() < 1e-6,
+        "{}",
+        m.rewards()[0]
+    );
+    for i in 1..4 {
+        assert_eq!(m.rewards()[i], 0.0, "player {i} did not move");
+    }
+}
+
 #[test]
 fn batch_equals_single_matches_and_rejects_whole_step() {
     let cfg = MatchConfig {

@@ -1,0 +1,241 @@
+"""MAPPO: PPO with a centralized critic on the game's state (TorchRL; ``rl`` extra).
+
+The learner's players share one actor (each player's 13 inputs to its 4
+outputs, a tanh-squashed Gaussian), as in IPPO; the critic is centralized:
+one value of the team from the whole game state (``SharedTeamVecEnv.states``:
+every player's and the ball's position and velocity, seen from the learner's
+side), the same for all its players, since they share the team's reward (Yu et
+al. 2022, "The Surprising Effectiveness of PPO in Cooperative Multi-Agent
+Games"). The PPO pieces are TorchRL's (``ClipPPOLoss``, ``GAE``,
+``ProbabilisticActor``, ``TanhNormal``), used as in TorchRL's
+``examples/multiagent/mappo_ippo.py``; the rollout is a plain loop over
+``SharedTeamVecEnv`` (one Rust batch, the opponents in one call a step), so
+both baselines play exactly the same games.
+
+A model is saved as a torch state dict with its shape (``best_model.pt``,
+``model.pt``; loaded with ``weights_only=True``: no code runs on load) and
+plays as a team through ``teams.policies.MAPPOTeam`` (``load_policy("mappo:PATH")``).
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
+
+try:
+    import torch
+    from torch import nn
+except ImportError as err:  # pragma: no cover - exercised without the extra
+    raise ImportError(
+        "sos_soccer_env.rl.mappo needs the 'rl' extra (torch, torchrl): "
+        "pip install 'sos-soccer[rl]'"
+    ) from err
+
+
+def critic_network(state_size: int, hidden: int) -> nn.Module:
+    """The team's value from the game state."""
+    return nn.Sequential(
+        nn.Linear(state_size, hidden),
+        nn.Tanh(),
+        nn.Linear(hidden, hidden),
+        nn.Tanh(),
+        nn.Linear(hidden, 1),
+    )
+
+
+def save_model(actor: nn.Module, hidden: int, path: Path) -> None:
+    tmp = path.with_suffix(".tmp")
+    torch.save({"hidden": hidden, "actor": actor.state_dict()}, tmp)
+    tmp.replace(path)
+
+
+def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str, Any]:
+    from tensordict import TensorDict
+    from tensordict.nn import NormalParamExtractor, TensorDictModule
+    from torch.utils.tensorboard import SummaryWriter
+    from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
+    from torchrl.objectives import ClipPPOLoss, ValueEstimators
+
+    from sos_soccer_env.rl.baselines import timings_summary
+    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
+
+    torch.manual_seed(args.seed)
+    env = SharedTeamVecEnv(
+        args.num_matches, opponent=schedule, learner_side=args.side, seed=args.seed, **options
+    )
+    m, n = env.num_matches, env.players_per_team
+    state_size = env.state_size
+    actor_net = mappo_actor_network(args.hidden)
+    policy = ProbabilisticActor(
+        module=TensorDictModule(
+            # The scale is softplus-mapped so that a zero output is exp(log_std_init).
+            nn.Sequential(
+                actor_net,
+                NormalParamExtractor(scale_mapping=f"biased_softplus_{np.exp(args.log_std_init)}"),
+            ),
+            in_keys=[("players", "observation")],
+            out_keys=[("players", "loc"), ("players", "scale")],
+        ),
+        in_keys={"loc": ("players", "loc"), "scale": ("players", "scale")},
+        out_keys=[("players", "action")],
+        distribution_class=TanhNormal,
+        distribution_kwargs={"low": -1.0, "high": 1.0},
+        return_log_prob=True,
+        log_prob_key=("players", "action_log_prob"),
+    )
+
+    class TeamValue(nn.Module):
+        """V(state), one per player of the team (they share the reward)."""
+
+        def __init__(self):
+            super().__init__()
+            self.net = critic_network(state_size, args.hidden)
+
+        def forward(self, state):
+            return self.net(state).unsqueeze(-2).expand(*state.shape[:-1], n, 1)
+
+    critic = ValueOperator(
+        TeamValue(), in_keys=["state"], out_keys=[("players", "state_value")]
+    )
+    loss_module = ClipPPOLoss(
+        actor_network=policy,
+        critic_network=critic,
+        clip_epsilon=0.2,
+        entropy_coeff=args.ent_coef,
+        normalize_advantage=True,
+    )
+    loss_module.set_keys(
+        reward=("players", "reward"),
+        action=("players", "action"),
+        sample_log_prob=("players", "action_log_prob"),
+        value=("players", "state_value"),
+        done=("players", "done"),
+        terminated=("players", "terminated"),
+        advantage=("players", "advantage"),
+        value_target=("players", "value_target"),
+    )
+    loss_module.make_value_estimator(ValueEstimators.GAE, gamma=args.gamma, lmbda=args.gae_lambda)
+    optim = torch.optim.Adam(loss_module.parameters(), args.learning_rate)
+    writer = SummaryWriter(str(out / "tb" / "mappo"))
+
+    def learner_team() -> MAPPOTeam:
+        return MAPPOTeam(copy.deepcopy(actor_net).eval(), normalize=False)
+
+    schedule.add_snapshot("self@0", MAPPOTeam(copy.deepcopy(actor_net).eval(), normalize=True,
+                                              name="self@0"))  # fmt: skip
+    start = time.perf_counter()
+    obs = env.reset().reshape(m, n, -1)
+    state = env.states()
+    steps = 0
+    next_eval = 0
+    next_snapshot = args.snapshot_every
+    timings = {"rollout_s": 0.0, "update_s": 0.0}
+
+    def evaluate():
+        records = evaluator.evaluate(learner_team(), steps, time.perf_counter() - start)
+        for name, r in records.items():
+            writer.add_scalar(f"eval/{name}/win_rate", r["win_rate"], steps)
+            writer.add_scalar(f"eval/{name}/goals_for", r["goals_for"], steps)
+        score = evaluator.score(records)
+        writer.add_scalar("eval/score", score, steps)
+        if score > evaluator.best:
+            evaluator.best = score
+            save_model(actor_net, args.hidden, out / "best_model.pt")
+
+    while steps < args.timesteps:
+        if args.time_budget and time.perf_counter() - start >= args.time_budget:
+            break
+        if steps >= next_eval:
+            next_eval += args.eval_every
+            evaluate()
+        # -- rollout: n_steps cycles of every match --------------------------------------
+        t = time.perf_counter()
+        frames = []
+        with torch.no_grad():
+            for _ in range(args.n_steps):
+                td = TensorDict(
+                    {"players": {"observation": torch.from_numpy(obs)},
+                     "state": torch.from_numpy(state)},
+                    batch_size=[m],
+                )  # fmt: skip
+                policy(td)
+                actions = td["players", "action"].numpy().reshape(m * n, -1)
+                next_obs, rewards, dones, _ = env.step(actions)
+                next_obs = next_obs.reshape(m, n, -1)
+                next_state = env.states()
+                done = torch.from_numpy(dones.reshape(m, n, 1))
+                td["next"] = TensorDict(
+                    {"players": {"observation": torch.from_numpy(next_obs),
+                                 "reward": torch.from_numpy(rewards.reshape(m, n, 1)),
+                                 "done": done, "terminated": done.clone()},
+                     "state": torch.from_numpy(next_state)},
+                    batch_size=[m],
+                )  # fmt: skip
+                frames.append(td)
+                obs, state = next_obs, next_state
+        data = torch.stack(frames, dim=1)  # [matches, time]
+        steps += m * n * args.n_steps
+        timings["rollout_s"] += time.perf_counter() - t
+        # -- update: GAE, then epochs of minibatches ------------------------------------
+        t = time.perf_counter()
+        with torch.no_grad():
+            loss_module.value_estimator(
+                data,
+                params=loss_module.critic_network_params,
+                target_params=loss_module.target_critic_network_params,
+            )
+        flat = data.reshape(-1)
+        minibatch = max(1, args.batch_size // n)  # batch_size counts player-steps
+        for _ in range(args.n_epochs):
+            for idx in torch.randperm(flat.shape[0]).split(minibatch):
+                losses = loss_module(flat[idx])
+                loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
+                optim.zero_grad()
+                loss.backward()
+                nn.utils.clip_grad_norm_(loss_module.parameters(), 0.5)
+                optim.step()
+        timings["update_s"] += time.perf_counter() - t
+        writer.add_scalar("train/loss_objective", float(losses["loss_objective"]), steps)
+        writer.add_scalar("train/loss_critic", float(losses["loss_critic"]), steps)
+        writer.add_scalar("train/reward_per_step", float(data["next", "players", "reward"].mean()),
+                          steps)  # fmt: skip
+        writer.add_scalar("schedule/stage", schedule.stage, steps)
+        if steps >= next_snapshot:
+            next_snapshot += args.snapshot_every
+            schedule.add_snapshot(
+                f"self@{steps}",
+                MAPPOTeam(copy.deepcopy(actor_net).eval(), normalize=True, name=f"self@{steps}"),
+            )
+    training = timings["rollout_s"] + timings["update_s"]
+    evaluate()
+    wall = time.perf_counter() - start
+    save_model(actor_net, args.hidden, out / "model.pt")
+    writer.close()
+    return {
+        "algorithm": "MAPPO: PPO (TorchRL ClipPPOLoss, GAE), shared actor, critic on the state",
+        "timesteps": int(steps),
+        "games": env.games_played,
+        "wall_s": round(wall, 1),
+        "timings_s": timings_summary(
+            env_step=env.step_seconds,
+            rollout=timings["rollout_s"],
+            training=training,
+            evaluation=evaluator.seconds,
+            timesteps=steps,
+        ),
+        "mappo": {
+            "n_steps": args.n_steps, "batch_size": args.batch_size, "n_epochs": args.n_epochs,
+            "learning_rate": args.learning_rate, "gamma": args.gamma,
+            "gae_lambda": args.gae_lambda, "ent_coef": args.ent_coef, "hidden": args.hidden,
+            "clip_epsilon": 0.2, "max_grad_norm": 0.5, "state_size": state_size,
+            "log_std_init": args.log_std_init,
+        },  # fmt: skip
+        "model": str(out / "model.pt"),
+        "best_model": str(out / "best_model.pt"),
+    }
