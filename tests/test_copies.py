@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import pickle
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -17,6 +18,7 @@ import pytest
 
 import sos_soccer_env
 from sos_soccer_env.envs.parallel import SoccerParallelEnv
+from sos_soccer_env.teams.policies import EvolvedTeam
 
 COPIES = {
     "pickle": lambda env: pickle.loads(pickle.dumps(env)),
@@ -106,17 +108,26 @@ def test_aec_env_copy_continues_the_game(how):
     assert twin.unwrapped.result() == env.unwrapped.result()
 
 
+CHAMPION = Path(__file__).resolve().parents[1] / "docs" / "champions" / "default.json"
+
+
 @pytest.mark.parametrize("how", COPIES)
-@pytest.mark.parametrize("opponent", ["random", "chase"])
+@pytest.mark.parametrize("opponent", ["random", "chase", "evolved"])
 def test_team_env_copy_continues_the_game_with_its_bot(how, opponent):
     # Team-v0 as gym.make builds it (with Gymnasium's wrappers); the random bot's
-    # own stream must travel too.
+    # own stream, and an evolved team's recurrent state, must travel too.
+    if opponent == "evolved":
+        opponent = EvolvedTeam.load(CHAMPION, players=NOISY["players_per_team"])
     env = gym.make(sos_soccer_env.GYMNASIUM_ID, opponent=opponent, **NOISY)
     obs, _ = env.reset(seed=4)
     rng = np.random.default_rng(2)
     for _ in range(10):
         obs, *_ = env.step(env.action_space.sample())
     twin = COPIES[how](env)
+    if isinstance(opponent, EvolvedTeam):
+        state = env.unwrapped.opponent._net.state()
+        assert any(v != 0.0 for v in state)  # mid-game memory, not the start's zeros
+        assert twin.unwrapped.opponent._net.state() == state
     terminated = False
     while not terminated:
         action = rng.uniform(-100, 100, env.action_space.shape).astype(np.float32)

@@ -1,5 +1,6 @@
 """PettingZoo's own conformance tests on the parallel and AEC views."""
 
+import os
 import sys
 
 import numpy as np
@@ -251,7 +252,11 @@ def test_infos_are_numbers_and_arrays_that_stack_every_step():
 
 
 def test_torchrl_pettingzoo_wrapper_rolls_out():
-    torchrl = pytest.importorskip("torchrl")
+    # TorchRL is in the 'rl' extra, which CI installs: there a missing one fails.
+    if os.environ.get("CI"):
+        import torchrl
+    else:
+        torchrl = pytest.importorskip("torchrl")
     from torchrl.envs.libs.pettingzoo import PettingZooWrapper
     from torchrl.envs.utils import check_env_specs
 

@@ -187,6 +187,32 @@ impl TeamController {
         self.state.fill(0.0);
     }
 
+    /// The recurrent state a game carries from cycle to cycle (every neuron's
+    /// output for every player, in the controller's own layout), for copies.
+    pub fn state(&self) -> &[f32] {
+        &self.state
+    }
+
+    /// Restores a `state()` of a controller of the same shape and team size.
+    /// A wrong length or a non-finite value is refused and changes nothing.
+    pub fn set_state(&mut self, state: &[f32]) -> Result<(), String> {
+        if state.len() != self.state.len() {
+            return Err(format!(
+                "a recurrent state of {} values, expected {} (the network's neurons x players)",
+                state.len(),
+                self.state.len()
+            ));
+        }
+        if let Some(i) = state.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "recurrent state value {i} is {}, not finite",
+                state[i]
+            ));
+        }
+        self.state.copy_from_slice(state);
+        Ok(())
+    }
+
     /// One cycle: `observations` holds players x 13 values (this team's rows of
     /// the match observation), `actions` receives players x 4 raw actions.
     pub fn act(&mut self, observations: &[f32], actions: &mut [f32]) {

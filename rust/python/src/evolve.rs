@@ -231,6 +231,36 @@ impl EvolvedNetwork {
         self.controller.reset();
     }
 
+    /// The team of `from_json(text, players)` with the recurrent state `state`
+    /// (`state()`): it acts as the original would, mid-game too.
+    #[staticmethod]
+    fn restore(text: &str, players: usize, state: Vec<f32>) -> PyResult<Self> {
+        let mut team = Self::from_json(text, players)?;
+        team.controller.set_state(&state).map_err(value_error)?;
+        Ok(team)
+    }
+
+    /// The recurrent state the team carries from cycle to cycle.
+    fn state(&self) -> Vec<f32> {
+        self.controller.state().to_vec()
+    }
+
+    /// Pickles (and deep-copies) as the genome, the team size and the state.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, usize, Vec<f32>))> {
+        let rebuild = slf.get_type().getattr("restore")?;
+        let team = slf.borrow();
+        Ok((
+            rebuild,
+            (
+                team.to_json(),
+                team.players(),
+                team.controller.state().to_vec(),
+            ),
+        ))
+    }
+
     /// (players, 13) float32 raw observations -> (players, 4) float32 raw actions.
     fn act<'py>(
         &mut self,
