@@ -1,9 +1,11 @@
-"""The package's floors (docs/architecture.md): no import cycle, no import from a lower
-floor up to a higher one. Reads every module with ``ast`` (imports inside functions
-count too), so nothing is imported and the binding is not needed.
+"""The floors of docs/architecture.md: no import cycle, no import from a lower floor up
+to a higher one, in the Python package and among the trainer crate's modules.
 
-The checker is tested on small made-up packages first, so a layout it would let
-through is seen to fail.
+The package is read with ``ast`` (imports inside functions count too), so nothing is
+imported and the binding is not needed; the trainer crate (``evolve/src``) is read as
+text: every ``crate::`` path outside comments, string literals and ``#[cfg(test)]``
+items. Each checker is also run on small made-up packages and crates, so a layout it
+would let through is seen to fail.
 """
 
 from __future__ import annotations
@@ -92,7 +94,7 @@ def layout_problems(package_dir: Path, package: str = PACKAGE) -> list[str]:
     problems = []
     for m in sorted(known):
         if floor_of(m, package) is None:
-            problems.append(f"{m} is on no floor: add its folder to FLOORS (layout.md)")
+            problems.append(f"{m} is on no floor: add its folder to FLOORS (docs/architecture.md)")
     for m, targets in sorted(edges.items()):
         here = floor_of(m, package)
         for t, line in targets:
@@ -175,7 +177,7 @@ def test_the_package_keeps_its_floors():
     assert not problems, "\n".join(problems)
 
 
-def test_the_folders_of_layout_md_are_there():
+def test_the_folders_of_architecture_md_are_there():
     modules, _, edges = import_graph(PACKAGE_DIR)
     for folder in ("teams", "envs", "media", "rl", "study", "cluster"):
         assert f"{PACKAGE}.{folder}" in modules, f"{folder}/__init__.py is missing"
@@ -243,7 +245,7 @@ def test_checker_finds_unknown_modules_and_modules_off_the_floors(tmp_path):
         {"helpers.py": "", "teams/__init__.py": "", "teams/bots.py": "from pkg.spaces import x\n"},
     )
     problems = layout_problems(root, "pkg")
-    assert "pkg.helpers is on no floor: add its folder to FLOORS (layout.md)" in problems
+    assert "pkg.helpers is on no floor: add its folder to FLOORS (docs/architecture.md)" in problems
     assert "bots.py:1: pkg.teams.bots imports pkg.spaces, which does not exist" in problems
     assert len(problems) == 2
 
@@ -251,3 +253,253 @@ def test_checker_finds_unknown_modules_and_modules_off_the_floors(tmp_path):
 @pytest.mark.parametrize("name", ["pkg.envs", "pkg.cli", "pkg"])
 def test_floor_of_the_top_and_of_folders(name):
     assert floor_of(name, "pkg") == {"pkg.envs": 2, "pkg.cli": 4, "pkg": 4}[name]
+
+
+# -- the trainer crate (evolve/src) ----------------------------------------------------
+
+TRAINER_SRC = Path(__file__).resolve().parents[1] / "evolve" / "src"
+
+#: The trainer's top-level modules by floor (docs/architecture.md): a module uses only
+#: modules on its own floor or below, and no two modules use each other.
+TRAINER_FLOORS = {
+    "files": 0,
+    "seeds": 0,
+    "network": 1,
+    "genome": 2,
+    "ga": 3,
+    "evaluate": 4,
+    "ranking": 5,
+    "opponents": 5,
+    "benchmark": 5,
+    "cost": 6,
+    "train": 6,
+    "study": 7,
+    "cli": 8,
+}
+
+
+def rust_code(text: str) -> str:
+    """The text with comments and the insides of string and char literals blanked
+    (newlines kept), so a path named in a doc comment or a message is not a use."""
+    out = []
+    i, n = 0, len(text)
+    while i < n:
+        c = text[i]
+        if text.startswith("//", i):
+            j = text.find("\n", i)
+            i = n if j < 0 else j
+        elif text.startswith("/*", i):
+            depth, i = 1, i + 2
+            while i < n and depth:
+                if text.startswith("/*", i):
+                    depth, i = depth + 1, i + 2
+                elif text.startswith("*/", i):
+                    depth, i = depth - 1, i + 2
+                else:
+                    out.append("\n" if text[i] == "\n" else "")
+                    i += 1
+        elif c == "r" and (text.startswith('r"', i) or text.startswith("r#", i)) and (
+            i == 0 or not (text[i - 1].isalnum() or text[i - 1] == "_")
+        ):
+            hashes = len(text[i + 1 :]) - len(text[i + 1 :].lstrip("#"))
+            if text[i + 1 + hashes : i + 2 + hashes] != '"':
+                out.append(c)
+                i += 1
+                continue
+            end = text.find('"' + "#" * hashes, i + 2 + hashes)
+            end = n if end < 0 else end + 1 + hashes
+            out.append('""' + "\n" * text.count("\n", i, end))
+            i = end
+        elif c == '"':
+            j = i + 1
+            while j < n and text[j] != '"':
+                j += 2 if text[j] == "\\" else 1
+            out.append('""' + "\n" * text.count("\n", i, j))
+            i = j + 1
+        elif c == "'" and (
+            text[i + 1 : i + 2] == "\\" or (i + 2 < n and text[i + 2] == "'")
+        ):  # a char literal ('a', '\n', '\u{..}'); otherwise a lifetime
+            j = text.find("'", i + 2)
+            out.append("' '")
+            i = j + 1
+        else:
+            out.append(c)
+            i += 1
+    return "".join(out)
+
+
+def without_test_items(code: str) -> str:
+    """The code less every item marked ``#[cfg(test)]`` (up to its ``;`` or its
+    matching closing brace)."""
+    while (start := code.find("#[cfg(test)]")) >= 0:
+        i, depth = start + len("#[cfg(test)]"), 0
+        while i < len(code):
+            if code[i] == "{":
+                depth += 1
+            elif code[i] == "}":
+                depth -= 1
+                if depth == 0:
+                    break
+            elif code[i] == ";" and depth == 0:
+                break
+            i += 1
+        code = code[:start] + "\n" * code.count("\n", start, i + 1) + code[i + 1 :]
+    return code
+
+
+def _top_names_of_group(code: str, open_brace: int) -> list[str]:
+    """The first names in a ``{a::b, c, d::{e}}`` group that opens at ``open_brace``."""
+    depth, names, item = 0, [], ""
+    for ch in code[open_brace:]:
+        if ch == "{":
+            depth += 1
+            if depth == 1:
+                continue
+        elif ch == "}":
+            depth -= 1
+            if depth == 0:
+                names.append(item)
+                break
+        if depth == 1 and ch == ",":
+            names.append(item)
+            item = ""
+        elif depth >= 1:
+            item += ch
+    return [n.strip().split("::")[0].strip() for n in names if n.strip()]
+
+
+def crate_uses(code: str, module_path: tuple[str, ...]) -> list[tuple[str, int]]:
+    """(top-level module, line) for every path that reaches the crate's top level:
+    ``crate::x``, ``crate::{x, y}``, and ``super::``s that climb to the crate root."""
+    import re
+
+    found = []
+    for m in re.finditer(r"\b(crate|(?:super::)+)(::)?(\{|\w+)", code):
+        head = m.group(1)
+        if head == "crate":
+            if not m.group(2):
+                continue
+        elif head.count("super::") != len(module_path):
+            continue  # a super:: that stays inside a folder module
+        line = code.count("\n", 0, m.start()) + 1
+        if m.group(3) == "{":
+            names = _top_names_of_group(code, m.start(3))
+        else:
+            names = [m.group(3)]
+        found += [(name, line) for name in names if name not in ("self", "")]
+    return found
+
+
+def rust_module_graph(src: Path):
+    """(modules, edges): the crate's top-level modules (files and folders of src/, less
+    lib.rs and main.rs) and, for each, (used module, file:line) of every use of another."""
+    modules = sorted(
+        p.stem if p.is_file() else p.name
+        for p in src.iterdir()
+        if (p.suffix == ".rs" and p.stem not in ("lib", "main")) or (p / "mod.rs").is_file()
+    )
+    edges: dict[str, list[tuple[str, str]]] = {m: [] for m in modules}
+    for path in sorted(src.rglob("*.rs")):
+        rel = path.relative_to(src).with_suffix("").parts
+        if rel[0] in ("lib", "main"):
+            continue
+        inner = rel[:-1] if rel[-1] == "mod" else rel
+        code = without_test_items(rust_code(path.read_text()))
+        for name, line in crate_uses(code, inner):
+            if name in modules and name != rel[0]:
+                edges[rel[0]].append((name, f"{path.relative_to(src)}:{line}"))
+    return modules, edges
+
+
+def rust_layout_problems(src: Path, floors: dict[str, int]) -> list[str]:
+    modules, edges = rust_module_graph(src)
+    problems = [
+        f"{m} is on no floor: add it to TRAINER_FLOORS (docs/architecture.md)"
+        for m in modules
+        if m not in floors
+    ]
+    problems += [f"TRAINER_FLOORS names {m}, which is not a module" for m in floors if m not in modules]
+    for m, uses in sorted(edges.items()):
+        for t, where in uses:
+            if m in floors and t in floors and floors[t] > floors[m]:
+                problems.append(
+                    f"{where}: {m} (floor {floors[m]}) uses {t} (floor {floors[t]}): "
+                    "a use from a lower floor up to a higher one"
+                )
+    graph = {m: [(t, 0) for t, _ in uses] for m, uses in edges.items()}
+    problems += [f"module cycle: {' -> '.join(c)}" for c in cycles(graph)]
+    return problems
+
+
+def test_the_trainer_keeps_its_floors():
+    assert TRAINER_SRC.is_dir()
+    problems = rust_layout_problems(TRAINER_SRC, TRAINER_FLOORS)
+    assert not problems, "\n".join(problems)
+
+
+def test_the_trainer_graph_is_read_at_all():
+    _, edges = rust_module_graph(TRAINER_SRC)
+    uses = {m: {t for t, _ in ts} for m, ts in edges.items()}
+    # By hand from the files: the loop ranks and breeds, the CLI prints the cost.
+    assert {"ranking", "ga", "evaluate", "opponents"} <= uses["train"]
+    assert {"cost", "train", "study"} <= uses["cli"]
+    assert uses["files"] == set() and uses["seeds"] == set()
+
+
+# -- the Rust checker, on made-up crates ---------------------------------------------
+
+
+def _crate(tmp_path: Path, files: dict[str, str]) -> Path:
+    src = tmp_path / "src"
+    for rel, text in {"lib.rs": "pub mod a;\npub mod b;\n", **files}.items():
+        path = src / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(textwrap.dedent(text))
+    return src
+
+
+def test_rust_checker_finds_an_upward_use_in_a_function_body_and_in_a_group(tmp_path):
+    src = _crate(
+        tmp_path,
+        {
+            "a.rs": "fn f() -> u32 {\n    crate::b::x()\n}\n",
+            "c/mod.rs": "mod inner;\n",
+            "c/inner.rs": "use crate::{a::f, b};\n",
+            "b.rs": "pub fn x() -> u32 { 1 }\n",
+        },
+    )
+    problems = rust_layout_problems(src, {"a": 0, "b": 1, "c": 0})
+    assert problems == [
+        "a.rs:2: a (floor 0) uses b (floor 1): a use from a lower floor up to a higher one",
+        "c/inner.rs:1: c (floor 0) uses b (floor 1): a use from a lower floor up to a higher one",
+    ]
+
+
+def test_rust_checker_finds_a_cycle_through_super_but_not_in_comments_strings_or_tests(
+    tmp_path,
+):
+    src = _crate(
+        tmp_path,
+        {
+            "a/mod.rs": "pub mod deep;\n",
+            "a/deep.rs": "pub use super::super::b::Thing;\n",
+            "b.rs": (
+                "/// See [`crate::a`] and crate::a::deep.\n"
+                "pub struct Thing;\n"
+                'const WHY: &str = "crate::a::deep is not used";\n'
+                "fn life<'x>(s: &'x str) -> char { let _ = s; 'c' }\n"
+                "#[cfg(test)]\nmod tests {\n    use crate::a::deep;\n    fn g() { {} }\n}\n"
+            ),
+        },
+    )
+    assert rust_layout_problems(src, {"a": 1, "b": 1}) == []
+    (src / "b.rs").write_text((src / "b.rs").read_text() + "fn h() { let _ = crate::a::X; }\n")
+    assert rust_layout_problems(src, {"a": 1, "b": 1}) == ["module cycle: a -> b -> a"]
+
+
+def test_rust_checker_names_modules_off_the_floors(tmp_path):
+    src = _crate(tmp_path, {"a.rs": "", "b.rs": "", "extra.rs": ""})
+    assert rust_layout_problems(src, {"a": 0, "b": 0, "gone": 1}) == [
+        "extra is on no floor: add it to TRAINER_FLOORS (docs/architecture.md)",
+        "TRAINER_FLOORS names gone, which is not a module",
+    ]

@@ -8,9 +8,10 @@
 //! Swiss-claim experiment, ranking accuracy), what a run costs in games
 //! ([`cost`]) and the `sos-evolve` command ([`cli`]).
 //!
-//! Modules depend downwards only: `cli` on everything, `study` on `train`,
-//! `train` on `ranking`, `ranking` on `evaluate`, and those on `genome`,
-//! `network`, `ga`, `seeds` and `files`.
+//! Modules depend downwards only (docs/architecture.md; `tests/test_layout.py`
+//! checks it): `cli` on everything, `study` on `train`, `train` and `cost` on
+//! `ranking`, `train` on `opponents` and `benchmark`, those on `evaluate`, and
+//! that on `ga`, `genome`, `network`, `seeds` and `files`.
 //!
 //! Games are played only through the simulator's step API, so an evolved team
 //! plays exactly the game an RL agent plays in the Python env.
