@@ -27,8 +27,8 @@ pub enum TrainError {
     RunExists { path: PathBuf },
     #[error("{path}: {message}")]
     Checkpoint { path: PathBuf, message: String },
-    #[error("another sos-evolve is using {path} (it holds the lock on {}); wait for it to finish, or choose another `--out`", path.join(super::run_dir::LOCK_FILE).display())]
-    Busy { path: PathBuf },
+    #[error("another sos-evolve is using {path} (it holds the lock on {lock}); wait for it to finish, or choose another `--out`")]
+    Busy { path: PathBuf, lock: PathBuf },
     #[error("{path} holds files but no run ({}): a new run would overwrite them; start over with `--force` (it deletes only the files sos-evolve writes), or choose another `--out`", files.join(", "))]
     NotARun { path: PathBuf, files: Vec<String> },
     #[error("{path}: {message}")]

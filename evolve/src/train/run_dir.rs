@@ -113,6 +113,7 @@ pub fn lock_run_dir(dir: &Path) -> Result<RunLock, TrainError> {
         Ok(()) => Ok(RunLock { _file: file }),
         Err(fs4::TryLockError::WouldBlock) => Err(TrainError::Busy {
             path: dir.to_path_buf(),
+            lock: path,
         }),
         Err(fs4::TryLockError::Error(source)) => Err(TrainError::Io { path, source }),
     }
