@@ -298,8 +298,10 @@ def rust_code(text: str) -> str:
                 else:
                     out.append("\n" if text[i] == "\n" else "")
                     i += 1
-        elif c == "r" and (text.startswith('r"', i) or text.startswith("r#", i)) and (
-            i == 0 or not (text[i - 1].isalnum() or text[i - 1] == "_")
+        elif (
+            c == "r"
+            and (text.startswith('r"', i) or text.startswith("r#", i))
+            and (i == 0 or not (text[i - 1].isalnum() or text[i - 1] == "_"))
         ):
             hashes = len(text[i + 1 :]) - len(text[i + 1 :].lstrip("#"))
             if text[i + 1 + hashes : i + 2 + hashes] != '"':
@@ -418,7 +420,9 @@ def rust_layout_problems(src: Path, floors: dict[str, int]) -> list[str]:
         for m in modules
         if m not in floors
     ]
-    problems += [f"TRAINER_FLOORS names {m}, which is not a module" for m in floors if m not in modules]
+    problems += [
+        f"TRAINER_FLOORS names {m}, which is not a module" for m in floors if m not in modules
+    ]
     for m, uses in sorted(edges.items()):
         for t, where in uses:
             if m in floors and t in floors and floors[t] > floors[m]:
