@@ -31,6 +31,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{FieldConfig, MatchConfig, PhysicsConfig};
 use crate::formation::home_formation;
 use crate::geometry::{degrees_of, unit_from_degrees, wrap_degrees};
+use crate::physics;
 use crate::policy::{PolicyError, TeamPolicy};
 use crate::snapshot::RngState;
 use crate::units::{index, ACTION_SIZE, OBS_SIZE, RAW_ACTION_BOUNDS};
@@ -339,7 +340,7 @@ impl Plan {
     fn act(&self, bot: &Bot, i: usize, o: &[f32], a: &mut [f32]) {
         let me = bot.seen[i];
         let p = &bot.physics;
-        let gap = o[index::BALL_DISTANCE] - p.player_size - p.ball_size;
+        let gap = physics::surface_gap(o[index::BALL_DISTANCE], p);
         if gap <= p.kickable_margin {
             self.kick(bot, i, o, gap, a);
             return;
@@ -387,10 +388,8 @@ impl Plan {
         a[0] = 0.0;
         a[1] = 0.0;
         // rcssserver's effective kick power for this ball position.
-        let rate = p.kick_power_rate
-            * (1.0
-                - 0.25 * o[index::BALL_DIRECTION].abs() / 180.0
-                - 0.25 * gap.max(0.0) / p.kickable_margin);
+        let rate =
+            p.kick_power_rate * physics::kick_effectiveness(o[index::BALL_DIRECTION].abs(), gap, p);
         let power_for = |distance: f32| {
             // A ball rolls v / (1 - decay) in all.
             let speed = distance * (1.0 - p.ball_decay);

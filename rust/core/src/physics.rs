@@ -60,7 +60,21 @@ pub fn dash(body: &mut Body, power: f32, p: &PhysicsConfig) {
 /// Distance between the surfaces of a player and the ball (may be negative when they overlap).
 #[inline]
 pub fn ball_gap(body: &Body, ball: &Ball, p: &PhysicsConfig) -> f32 {
-    (ball.pos - body.pos).length() - p.player_size - p.ball_size
+    surface_gap((ball.pos - body.pos).length(), p)
+}
+
+/// The surface gap of a player and a ball whose centres are `distance` apart (the
+/// scripted bots know only the distance they see).
+#[inline]
+pub fn surface_gap(distance: f32, p: &PhysicsConfig) -> f32 {
+    distance - p.player_size - p.ball_size
+}
+
+/// rcssserver's share of a kick's power that reaches the ball: less when the ball is
+/// `dir_diff` degrees (0..=180) off the body direction, and less when it is `gap` away.
+#[inline]
+pub fn kick_effectiveness(dir_diff: f32, gap: f32, p: &PhysicsConfig) -> f32 {
+    1.0 - 0.25 * dir_diff / 180.0 - 0.25 * gap.max(0.0) / p.kickable_margin
 }
 
 /// Whether the ball is within kicking reach of a player.
@@ -94,9 +108,7 @@ pub fn kick_accel(
     } else {
         wrap_degrees(degrees_of(to_ball) - body.dir).abs()
     };
-    let effective = power
-        * p.kick_power_rate
-        * (1.0 - 0.25 * dir_diff / 180.0 - 0.25 * gap.max(0.0) / p.kickable_margin);
+    let effective = power * p.kick_power_rate * kick_effectiveness(dir_diff, gap, p);
     let direction = direction.clamp(-p.max_moment, p.max_moment);
     Some(unit_from_degrees(body.dir + direction) * effective)
 }
