@@ -324,7 +324,11 @@ fn two_trainers_on_one_out_and_a_folder_that_is_not_a_run() {
         );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let busy = format!("another sos-evolve is using {dir}");
+    // The message names the directory and the lock file the other trainer holds.
+    let busy = format!(
+        "another sos-evolve is using {dir} (it holds the lock on {})",
+        out.join(".sos-evolve.lock").display()
+    );
     for args in [
         vec!["train", "--resume", dir],
         vec!["train", "--out", dir, "--force"],
