@@ -246,6 +246,7 @@ impl EvolvedNetwork {
     }
 
     /// Pickles (and deep-copies) as the genome, the team size and the state.
+    #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, (String, usize, Vec<f32>))> {
