@@ -52,18 +52,18 @@ import sys
 import time
 from collections import deque
 from pathlib import Path
-from typing import Any
 
+from sos_soccer_env.rl.evaluation import (
+    TRAIN_OPTIONS,
+    Evaluator,
+    plot_curves,
+    read_curves,
+    timings_summary,
+)
 from sos_soccer_env.rl.rewards import REWARD_PRESETS, reward_options
-
-#: Match options of training (and of the league): seeds matter through noise and jitter.
-TRAIN_OPTIONS: dict[str, Any] = {"noise": True, "start_jitter": 1.0}
 
 #: The bot ladder, easiest first (calibrated by sos-league: README "The bot ladder").
 LADDER = ("still", "random", "chase", "positional", "passing")
-
-#: Seeds of the evaluation games: far from the training games' and the league's.
-EVAL_FIRST_SEED = 900_000
 
 ALGOS = ("ippo", "mappo")
 
@@ -105,106 +105,6 @@ def build_schedule(args, normalize: bool = True):
         self_play=self_play,
         max_snapshots=args.pool_size,
     )
-
-
-# -- evaluation against fixed opponents -------------------------------------------------
-
-
-class Evaluator:
-    """Plays the learner against fixed opponents on fixed seeds, both sides, and keeps
-    the curves (``curves.jsonl``) and the best model's score."""
-
-    def __init__(self, out: Path, opponents: list[str], seeds: int, max_cycles: int):
-        from sos_soccer_env.study.league import parse_participant
-        from sos_soccer_env.teams.policies import load_policy
-
-        self.out = out
-        self.opponents = [
-            (name, load_policy(spec)) for name, spec in map(parse_participant, opponents)
-        ]
-        self.seeds = [EVAL_FIRST_SEED + i for i in range(seeds)]
-        self.max_cycles = max_cycles
-        self.best = -1.0
-        self.seconds = 0.0  # wall time of all evaluations
-        self.path = out / "curves.jsonl"
-        self.path.write_text("")
-
-    def evaluate(self, learner, timesteps: int, wall_s: float) -> dict[str, dict]:
-        """One evaluation: a record per opponent (also appended to ``curves.jsonl``)."""
-        from sos_soccer_env.study.league import play_games
-
-        started = time.perf_counter()
-        records = {}
-        for name, opponent in self.opponents:
-            games = [(learner, opponent, s) for s in self.seeds]
-            games += [(opponent, learner, s) for s in self.seeds]
-            results = play_games(games, max_cycles=self.max_cycles, **TRAIN_OPTIONS)
-            half = len(self.seeds)
-            wins = draws = goals_for = goals_against = 0
-            for k, r in enumerate(results):
-                me, them = (0, 1) if k < half else (1, 0)
-                gf, ga = r["score"][me], r["score"][them]
-                wins += gf > ga
-                draws += gf == ga
-                goals_for += gf
-                goals_against += ga
-            n = len(results)
-            records[name] = {
-                "timesteps": int(timesteps),
-                "wall_s": round(wall_s, 1),
-                "opponent": name,
-                "games": n,
-                "win_rate": wins / n,
-                "draw_rate": draws / n,
-                "goals_for": goals_for / n,
-                "goals_against": goals_against / n,
-            }
-        with self.path.open("a") as f:
-            for r in records.values():
-                f.write(json.dumps(r) + "\n")
-        self.seconds += time.perf_counter() - started
-        return records
-
-    @staticmethod
-    def score(records: dict[str, dict]) -> float:
-        """Mean win rate over the opponents (draws half): what ``best_model`` maximizes."""
-        return sum(r["win_rate"] + r["draw_rate"] / 2 for r in records.values()) / len(records)
-
-
-def timings_summary(env_step: float, rollout: float, training: float, evaluation: float,
-                    timesteps: int) -> dict[str, float]:  # fmt: skip
-    """Where a run's wall time went: the env's steps (simulator and opponents), the rest
-    of the rollouts (policy forwards, buffers), the updates, the evaluation games; and
-    the training throughput in player-steps per second (rollouts plus updates)."""
-    return {
-        "env_step_s": round(env_step, 2),
-        "policy_and_buffers_s": round(rollout - env_step, 2),
-        "update_s": round(training - rollout, 2),
-        "evaluation_s": round(evaluation, 2),
-        "player_steps_per_s": round(timesteps / max(training, 1e-9)),
-    }
-
-
-def read_curves(path: str | Path) -> list[dict[str, Any]]:
-    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
-
-
-def plot_curves(curves: list[dict[str, Any]], out: str | Path, title: str = "") -> Path:
-    """Win rate against each evaluation opponent over timesteps (player-steps)."""
-    from sos_soccer_env.media.plots import _pyplot, _save
-
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for name in dict.fromkeys(r["opponent"] for r in curves):
-        rows = [r for r in curves if r["opponent"] == name]
-        ax.plot([r["timesteps"] for r in rows], [r["win_rate"] for r in rows], label=name)
-    ax.set_xlabel("player-steps trained")
-    ax.set_ylabel("win rate (fixed seeds, both sides)")
-    ax.set_ylim(-0.02, 1.02)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title or "learner against fixed opponents")
-    return _save(fig, out)
 
 
 # -- IPPO (Stable-Baselines3) -----------------------------------------------------------

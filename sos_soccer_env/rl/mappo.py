@@ -62,7 +62,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
     from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
     from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
-    from sos_soccer_env.rl.baselines import timings_summary
+    from sos_soccer_env.rl.evaluation import timings_summary
     from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
     torch.manual_seed(args.seed)
