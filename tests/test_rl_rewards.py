@@ -42,6 +42,7 @@ def test_presets_are_env_options_and_unknown_names_are_named():
     assert set(REWARD_PRESETS) == {"paper", "zero_sum", "progress"}
     for name in REWARD_PRESETS:
         sos_soccer_env.parallel_env(**reward_options(name)).reset(seed=0)
+    assert reward_options("progress")["shaping"]["gamma"] == 1.0
     assert reward_options("progress", gamma=0.9)["shaping"]["gamma"] == 0.9
     assert "shaping" not in reward_options("zero_sum", gamma=0.9)
     # The learner presets pay nothing for kicks as such.
@@ -55,9 +56,9 @@ def test_presets_are_env_options_and_unknown_names_are_named():
 
 @pytest.mark.parametrize("gamma", [1.0, 0.9])
 def test_progress_rewards_are_goals_plus_the_potential_difference(gamma):
-    """Every cycle's reward is the goal difference of the cycle plus
-    gamma * phi(s') - phi(s) (phi = 0 after the final whistle), for home; away
-    gets the negative. Two chase teams: the ball moves both ways."""
+    """Every player's reward each cycle is its team's goal difference of the cycle
+    plus gamma * phi(s') - phi(s) of the team potential (away's is minus home's)
+    plus the same of its own potential. Two chase teams: the ball moves both ways."""
     n = 3
     options = reward_options("progress", gamma=gamma)
     options["shaping"]["ball_approach"] = 0.3  # all three terms at once
@@ -79,11 +80,8 @@ def test_progress_rewards_are_goals_plus_the_potential_difference(gamma):
         obs, rewards, terms, _, _ = env.step(dict(zip(env.agents, acts)))
         after = env.state()
         goals = (after[-2] - before[-2]) - (after[-1] - before[-1])
-        phi_next = 0.0 if terms["home_0"] else potential(after, n, w["ball_progress"],
-                                                           w["ball_approach"])  # fmt: skip
+        phi_next = potential(after, n, w["ball_progress"], w["ball_approach"])
         own_next = player_potentials(after, n, w["player_approach"])
-        if terms["home_0"]:
-            own_next = np.zeros_like(own_next)  # the final whistle: potential 0
         shaping = gamma * phi_next - phi
         personal = gamma * own_next - own
         for i, agent in enumerate(env.possible_agents):
@@ -100,10 +98,11 @@ def test_progress_rewards_are_goals_plus_the_potential_difference(gamma):
         total_shaping += shaping
         phi, own = phi_next, own_next
     assert moved_forward > 0
-    if gamma == 1.0:  # the sum over the game is minus the start potential
+    if gamma == 1.0:  # the sum over the game is the end's potential minus the start's
+        phi_end = phi
         env.reset(seed=4)
         phi0 = potential(env.state(), n, w["ball_progress"], w["ball_approach"])
-        assert total_shaping == pytest.approx(-phi0, abs=1e-4)
+        assert total_shaping == pytest.approx(phi_end - phi0, abs=1e-4)
 
 
 def test_shaping_does_not_touch_the_fitness():

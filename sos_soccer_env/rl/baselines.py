@@ -14,9 +14,8 @@
   (``rl/mappo.py``, TorchRL's PPO loss and GAE).
 
 Reward: a preset of ``rl/rewards.py`` (default ``progress``: goals plus
-potential-based shaping of ball progress and of being nearer the ball; its
-discount is the learner's ``--gamma``). The paper's fitness stays the
-evaluation.
+potential-based shaping of the ball's progress and of each player's distance
+to the ball). The paper's fitness stays the evaluation.
 
 Opponents (``rl/opponents.py``): ``--opponents`` is a ladder, easiest first
 (bot names, ``evolved:PATH``, ``ppo:PATH``, ``NAME=SPEC``); the learner plays
@@ -321,7 +320,7 @@ def train(args) -> dict:
     torch.set_num_threads(args.threads)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rewards = reward_options(args.reward, gamma=args.gamma)
+    rewards = reward_options(args.reward)
     for section in ("fitness", "shaping"):
         for item in getattr(args, section) or []:
             key, sep, value = item.partition("=")
@@ -371,7 +370,7 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", choices=ALGOS, default="ippo", help="ippo (SB3) or mappo (TorchRL)")
     p.add_argument(
         "--reward", choices=tuple(REWARD_PRESETS), default="progress",
-        help="reward preset (rl/rewards.py); the shaping's discount is --gamma",
+        help="reward preset (rl/rewards.py); --shaping/--fitness KEY=VALUE change one option",
     )  # fmt: skip
     p.add_argument(
         "--opponents", default=",".join(LADDER),

@@ -23,11 +23,17 @@ first. Each preset is a dict of env options (``reward_mode``, ``fitness``,
   ball earns 0.1). Shaping with the learner's own discount keeps its optimal
   policy (per-player potentials keep the Nash equilibria, Devlin and Kudenko
   2011), and a ball kicked forward and back again earns nothing. The ball
-  progress term is zero-sum; the player term is not, and without it PPO
-  measured no goal against ``still`` in 6 million player-steps (BENCHMARKS.md):
-  with a team reward only the nearest player's moves counted.
+  progress term is zero-sum; the player term is not: with a team term only
+  (the nearest player's distance) only one player's moves counted, and PPO
+  scored no goal against ``still`` in 3 million player-steps.
 
-``gamma`` sets the shaping's discount; pass the learner's own.
+The shaping's discount is 1, not the learner's 0.99: the player potential is
+never positive, and with the learner's own discount standing 30 m off the
+ball would pay ``0.01 * |phi|`` a cycle, worth to a discounted learner exactly
+what walking to the ball is worth, so the shaping would teach nothing
+(measured: no goal against ``still`` in 6 million player-steps). With 1 every
+metre forward is paid once, and the shaping of a game is ``phi(end) -
+phi(start)``. ``reward_options(name, gamma=...)`` sets another discount.
 """
 
 from __future__ import annotations
@@ -49,7 +55,7 @@ REWARD_PRESETS: dict[str, dict[str, Any]] = {
     },
     "progress": {
         "reward_mode": "goals",
-        "shaping": {"ball_progress": 1.0, "player_approach": 0.5},
+        "shaping": {"ball_progress": 1.0, "player_approach": 0.5, "gamma": 1.0},
     },
 }
 

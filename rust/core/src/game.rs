@@ -473,9 +473,7 @@ impl Match {
         };
         let mut team_reward = team_reward;
         if !cfg.shaping.is_off() {
-            let over = cycle >= cfg.max_cycles;
-            let f =
-                shaping::shaping_term(&cfg.shaping, potential_before, self.home_potential(), over);
+            let f = shaping::shaping_term(&cfg.shaping, potential_before, self.home_potential());
             team_reward[0] += f as f32;
             team_reward[1] -= f as f32;
         }
@@ -483,7 +481,6 @@ impl Match {
         home_r.fill(team_reward[0]);
         away_r.fill(team_reward[1]);
         if !players_before.is_empty() {
-            let over = cycle >= cfg.max_cycles;
             let mut after = Vec::with_capacity(players_before.len());
             shaping::player_potentials(
                 &cfg.shaping,
@@ -493,7 +490,7 @@ impl Match {
                 &mut after,
             );
             for ((r, before), after) in self.rewards.iter_mut().zip(&players_before).zip(after) {
-                *r += shaping::shaping_term(&cfg.shaping, *before, after, over) as f32;
+                *r += shaping::shaping_term(&cfg.shaping, *before, after) as f32;
             }
         }
 

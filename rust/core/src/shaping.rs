@@ -4,8 +4,10 @@
 //! score sees almost none of it. A shaping term `F = gamma * phi(s') - phi(s)`
 //! added to every cycle's reward leaves the optimal policy unchanged (for the
 //! learner's own discount `gamma`), so it can guide without changing what is
-//! learned. `phi(terminal) = 0`, which makes the sum of `F` over a game
-//! `-phi(s_0)`: nothing a policy can farm.
+//! learned. The final whistle is a time limit the players cannot see (no
+//! input tells the time), so the potential is not zeroed there: a zero would
+//! pay every player a last-cycle jolt of `-phi` that no critic can foresee.
+//! With `gamma = 1` the shaping of a whole game is then `phi(end) - phi(start)`.
 //!
 //! The team potentials (ball progress, ball approach) are zero-sum: home's is
 //! the negative of away's, so the shaping of one team is exactly the other's
@@ -46,10 +48,8 @@ pub fn home_potential(
     w.ball_progress * progress + w.ball_approach * approach
 }
 
-/// Home's shaping reward of one cycle: `gamma * phi(after) - phi(before)`, with
-/// `phi(after) = 0` when the cycle ended the game.
-pub fn shaping_term(w: &ShapingConfig, before: f64, after: f64, game_over: bool) -> f64 {
-    let after = if game_over { 0.0 } else { after };
+/// The shaping reward of one cycle: `gamma * phi(after) - phi(before)`.
+pub fn shaping_term(w: &ShapingConfig, before: f64, after: f64) -> f64 {
     w.gamma * after - before
 }
 
@@ -142,26 +142,21 @@ mod tests {
             .iter()
             .map(|&x| home_potential(&w, &field, &[], &[], &ball_at(x, 3.0)))
             .collect();
-        let forward: f64 = (0..3)
-            .map(|i| shaping_term(&w, phi[i], phi[i + 1], false))
-            .sum();
-        let back: f64 = (3..6)
-            .map(|i| shaping_term(&w, phi[i], phi[i + 1], false))
-            .sum();
+        let forward: f64 = (0..3).map(|i| shaping_term(&w, phi[i], phi[i + 1])).sum();
+        let back: f64 = (3..6).map(|i| shaping_term(&w, phi[i], phi[i + 1])).sum();
         assert!(forward > 0.2, "towards the away goal earns: {forward}");
         assert!((forward + back).abs() < 1e-9, "the way back gives it back");
     }
 
     #[test]
-    fn terminal_potential_is_zero_and_gamma_discounts() {
+    fn gamma_discounts_the_next_potential() {
         let w = ShapingConfig {
             ball_progress: 1.0,
             ball_approach: 0.0,
             player_approach: 0.0,
             gamma: 0.9,
         };
-        assert!((shaping_term(&w, 0.5, 0.7, false) - (0.63 - 0.5)).abs() < 1e-12);
-        assert_eq!(shaping_term(&w, 0.5, 0.7, true), -0.5);
+        assert!((shaping_term(&w, 0.5, 0.7) - (0.63 - 0.5)).abs() < 1e-12);
     }
 
     #[test]

@@ -711,10 +711,10 @@ fn shaping_rewards_ball_progress_and_gives_it_back() {
     assert_eq!(plain.result().fitness, shaped.result().fitness);
 }
 
-/// At the final whistle the potential of the end state counts as 0, so a whole
-/// game's shaping adds up to minus the start potential, whatever is played.
+/// With gamma = 1 a whole game's shaping adds up to the end state's potential
+/// minus the start's, whatever is played in between (goals included).
 #[test]
-fn shaping_over_a_whole_game_is_minus_the_start_potential() {
+fn shaping_over_a_whole_game_is_the_end_minus_the_start_potential() {
     use sos_soccer::ShapingConfig;
     let cfg = MatchConfig {
         reward_mode: RewardMode::Goals,
@@ -730,15 +730,21 @@ fn shaping_over_a_whole_game_is_minus_the_start_potential() {
     };
     for seed in [1, 2, 3] {
         let mut m = Match::new(cfg.clone(), seed).unwrap();
-        let s = m.state().clone();
-        let (home, away) = s.players.split_at(11);
-        let nearest = |team: &[Body]| {
-            team.iter()
-                .map(|b| b.pos.distance(s.ball.pos) as f64)
-                .fold(f64::INFINITY, f64::min)
+        // phi = 0.7 * progress + 0.3 * (nearest away - nearest home) / 105, by hand.
+        let phi = |s: &MatchState| {
+            let (home, away) = s.players.split_at(11);
+            let nearest = |team: &[Body]| {
+                team.iter()
+                    .map(|b| b.pos.distance(s.ball.pos) as f64)
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let b = s.ball.pos;
+            let progress = (b.distance(Vec2::new(-52.5, 0.0)) as f64
+                - b.distance(Vec2::new(52.5, 0.0)) as f64)
+                / 105.0;
+            0.7 * progress + 0.3 * (nearest(away) - nearest(home)) / 105.0
         };
-        // Ball on the centre spot: progress 0; approach (away - home) / 105.
-        let phi0 = 0.3 * (nearest(away) - nearest(home)) / 105.0;
+        let phi0 = phi(m.state());
         let mut total = 0.0f64;
         let mut goals = 0.0f64;
         let mut cycle = 0;
@@ -754,9 +760,10 @@ fn shaping_over_a_whole_game_is_minus_the_start_potential() {
             cycle += 1;
         }
         assert_eq!(cycle, 300);
+        let expect = goals + phi(m.state()) - phi0;
         assert!(
-            (total - goals + phi0).abs() < 1e-3,
-            "seed {seed}: {total} {goals} {phi0}"
+            (total - expect).abs() < 1e-3,
+            "seed {seed}: {total} vs {expect}"
         );
     }
 }
