@@ -441,6 +441,16 @@ def test_the_trainer_keeps_its_floors():
     assert not problems, "\n".join(problems)
 
 
+def test_the_simulator_crate_has_no_module_cycle():
+    src = TRAINER_SRC.parents[1] / "rust" / "core" / "src"
+    modules, edges = rust_module_graph(src)
+    assert {"game", "snapshot", "state", "shaping"} <= set(modules)
+    assert "state" in {t for t, _ in edges["snapshot"]}  # the graph is read at all
+    graph = {m: [(t, 0) for t, _ in uses] for m, uses in edges.items()}
+    found = cycles(graph)
+    assert not found, "\n".join(f"module cycle: {' -> '.join(c)}" for c in found)
+
+
 def test_the_trainer_graph_is_read_at_all():
     _, edges = rust_module_graph(TRAINER_SRC)
     uses = {m: {t for t, _ in ts} for m, ts in edges.items()}

@@ -32,6 +32,7 @@ pub mod rules;
 pub mod sensors;
 pub mod shaping;
 pub mod snapshot;
+pub mod state;
 pub mod units;
 pub mod viewer;
 

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::MatchConfig;
 use crate::fitness::FitnessTracker;
-use crate::game::{Event, GameResult, MatchState};
+use crate::state::{Event, GameResult, MatchState};
 
 /// Where a ChaCha8 stream stands: its key, stream number and word position.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
