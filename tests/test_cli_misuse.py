@@ -165,3 +165,40 @@ def test_train_in_process_gives_the_host_its_ctrl_c_back(tmp_path):
         proc.stderr[-2000:],
     )
     assert "interrupted: finishing this generation" in proc.stderr
+
+
+SIGTERM_SCRIPT = textwrap.dedent(
+    """
+    import os, signal, sys, threading
+    from sos_soccer_env import cli
+
+    def train(out, generations):
+        return cli.main(["train", "--population", "4", "--generations", str(generations),
+                         "--hidden", "1", "--out", out, "-q", "--force"])
+
+    # SIGTERM during train: a checkpoint, then 143; twice in one process.
+    for name in ("a", "b"):
+        threading.Timer(1.5, os.kill, (os.getpid(), signal.SIGTERM)).start()
+        code = train(sys.argv[1] + "/" + name, 10**6)
+        assert code == 143, code
+        assert os.path.exists(sys.argv[1] + "/" + name + "/checkpoint.json")
+    print("trained", flush=True)
+    # The host's SIGTERM is back: the default, which ends the process at once.
+    os.kill(os.getpid(), signal.SIGTERM)
+    signal.pthread_kill(threading.get_ident(), 0)
+    print("SIGTERM after train did not end the process", flush=True)
+    """
+)
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_train_in_process_stops_on_sigterm_and_gives_the_host_its_sigterm_back(tmp_path):
+    script = tmp_path / "host.py"
+    script.write_text(SIGTERM_SCRIPT)
+    proc = run(str(script), str(tmp_path), timeout=300)
+    assert proc.returncode == -15 and proc.stdout.strip().endswith("trained"), (
+        proc.returncode,
+        proc.stdout,
+        proc.stderr[-2000:],
+    )
+    assert proc.stderr.count("terminated (SIGTERM)") == 2, proc.stderr[-2000:]

@@ -2,7 +2,8 @@
 //! - SIGKILL at random moments, many times, resuming each time: the final
 //!   champion, hall of fame, log and checkpoint population are bit-identical
 //!   to an uninterrupted run's, and no checkpoint ever goes backwards;
-//! - SIGINT (Ctrl-C) stops after the generation with a checkpoint, exit 130;
+//! - SIGINT (Ctrl-C) stops after the generation with a checkpoint, exit 130,
+//!   and SIGTERM likewise, exit 143;
 //! - a full disk (a tiny tmpfs when root, and RLIMIT_FSIZE via `ulimit -f`)
 //!   and a read-only out dir are a clear error that loses no checkpoint.
 //!
@@ -261,27 +262,43 @@ fn wait_for_log(run: &Path, lines: usize, child: &mut Child) {
 
 #[test]
 fn sigint_stops_cleanly_with_a_checkpoint() {
+    stops_cleanly_with_a_checkpoint("INT", 130, "interrupted");
+}
+
+/// SIGTERM (a service manager, `kill`, a batch scheduler) is Ctrl-C's twin,
+/// with its own exit code 143 (128 + 15).
+#[test]
+fn sigterm_stops_cleanly_with_a_checkpoint() {
+    stops_cleanly_with_a_checkpoint("TERM", 143, "terminated (SIGTERM)");
+}
+
+/// `signal_name` during a 12-generation run: exit `code`, `message` on stderr,
+/// a checkpoint whose log has exactly its generations, and a resume that
+/// reaches the uninterrupted run's champion.
+fn stops_cleanly_with_a_checkpoint(signal_name: &str, code: i32, message: &str) {
     const GENERATIONS: u64 = 12;
-    let root = tmp("sigint");
+    let root = tmp(&format!("sig{signal_name}"));
     let want = root.join("reference");
     uninterrupted(&want, GENERATIONS, &root.join("reference.err"));
     let run = root.join("run");
     let err = root.join("run.err");
     let mut child = spawn(command(&run, GENERATIONS), &err);
     wait_for_log(&run, 3, &mut child);
-    signal(&child, "INT");
+    signal(&child, signal_name);
     let status = child.wait().unwrap();
     let stderr = stderr_of(&err);
-    assert_eq!(status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("interrupted"), "{stderr}");
-    let at = checkpoint_generation(&run).expect("a checkpoint on Ctrl-C");
+    assert_eq!(status.code(), Some(code), "{stderr}");
+    assert!(stderr.contains(message), "{stderr}");
+    let at = checkpoint_generation(&run).expect("a checkpoint on the signal");
     assert!((3..GENERATIONS).contains(&at), "stopped at {at}");
     // The log holds exactly the generations the checkpoint covers.
     assert_eq!(log_lines(&run).len() as u64, at);
     let status = spawn(command(&run, GENERATIONS), &err).wait().unwrap();
     assert!(status.success(), "{}", stderr_of(&err));
     assert_same_run(&run, &want);
-    eprintln!("sigint: stopped at generation {at} of {GENERATIONS}, exit 130, resumed to the same champion");
+    eprintln!(
+        "SIG{signal_name}: stopped at generation {at} of {GENERATIONS}, exit {code}, resumed to the same champion"
+    );
     fs::remove_dir_all(&root).unwrap();
 }
 

@@ -10,8 +10,8 @@ use super::args::Preset;
 use super::args::{Cli, ExecutorKind, TournamentArgs, TrainArgs};
 use super::failure::Failure;
 use super::hooks::{CliHooks, ExecutorChoice};
-use super::interrupt::{CtrlC, STOP};
-use super::print::outln;
+use super::interrupt::{CtrlC, SIGTERM_EXIT, STOP, TERMINATED};
+use super::print::{errln, outln};
 use super::tournament::tournament;
 use crate::train::{
     self, Progress, ResumeOverrides, RunOptions, TrainConfig, TrainOutcome, CHAMPION_FILE,
@@ -143,7 +143,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
     let options = RunOptions {
         force: a.force,
         stop_after: a.stop_after,
-        stop: Some(&STOP),
+        stop: Some(STOP.as_ref()),
         progress: if a.quiet {
             Progress::Quiet
         } else {
@@ -184,6 +184,10 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
     drop(ctrl_c);
     let outcome = result.map_err(|e| e.to_string())?;
     print_outcome(&outcome);
+    if outcome.stopped && TERMINATED.load(Ordering::SeqCst) {
+        errln!("terminated (SIGTERM): stopped after the checkpoint above, exit {SIGTERM_EXIT}");
+        return Ok(SIGTERM_EXIT);
+    }
     if outcome.stopped && STOP.load(Ordering::SeqCst) {
         return Ok(130);
     }
