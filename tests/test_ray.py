@@ -317,6 +317,7 @@ def same_run(a: Path, b: Path):
         v = json.loads((d / "checkpoint.json").read_text())
         v["wall_s"] = 0
         v["config"]["out_dir"] = ""
+        v.pop("checksum")  # covers the wall time and the out dir
         return v
 
     assert checkpoint(a) == checkpoint(b)

@@ -1,6 +1,11 @@
 //! The checkpoint: its format, writing it (the one it replaces kept as
 //! `checkpoint.prev.json`), and reading it back, falling back to the previous
 //! one when it is missing or damaged.
+//!
+//! Since version 2 a checkpoint carries the SHA-256 of its content, so damage
+//! that leaves every value valid (a changed gene digit, a changed
+//! `next_generation`) is detected too. Version 1 checkpoints (older builds,
+//! no checksum) are still read, with a warning on resume.
 
 use std::cell::RefCell;
 use std::io::Read;
@@ -8,6 +13,7 @@ use std::path::{Path, PathBuf};
 
 use serde::de::{self, IgnoredAny, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
+use sha2::{Digest, Sha256};
 
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
@@ -21,7 +27,9 @@ use crate::genome::{max_genome_bytes, Genome};
 
 /// Format tag and version of `checkpoint.json`.
 pub const CHECKPOINT_FORMAT: &str = "sos-evolve-checkpoint";
-pub const CHECKPOINT_VERSION: u32 = 1;
+pub const CHECKPOINT_VERSION: u32 = 2;
+/// The version older builds wrote: the same fields, no `checksum`.
+const UNCHECKED_CHECKPOINT_VERSION: u32 = 1;
 /// JSON bytes read before `config` and `next_generation` (which bound the
 /// rest: see [`max_checkpoint_bytes`]); sos-evolve writes them first.
 pub const MAX_CHECKPOINT_HEAD_BYTES: u64 = 1 << 20;
@@ -44,6 +52,27 @@ struct Checkpoint {
     /// Past champions the run's opponents are drawn from (only with `opponents.hall_of_fame`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     archive: Vec<serde_json::Value>,
+    /// `sha256:` and the hex SHA-256 of [`content_bytes`] (version 2; written last).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    checksum: Option<String>,
+}
+
+/// The checkpoint's content as the checksum covers it: the document without
+/// `checksum`, in serde_json's own layout of a parsed value. Reading a file
+/// back gives the same bytes whatever its whitespace (numbers round-trip
+/// exactly: the workspace enables `float_roundtrip`), and any changed value
+/// gives others.
+fn content_bytes(document: &serde_json::Value) -> Vec<u8> {
+    let mut content = document.clone();
+    if let Some(map) = content.as_object_mut() {
+        map.remove("checksum");
+    }
+    serde_json::to_vec(&content).expect("a JSON value always serializes")
+}
+
+/// The `checksum` a checkpoint with this content carries.
+pub(super) fn checksum_of(document: &serde_json::Value) -> String {
+    format!("sha256:{:x}", Sha256::digest(content_bytes(document)))
 }
 
 /// What a run carries from one generation to the next (and a checkpoint saves).
@@ -77,6 +106,17 @@ pub(crate) fn write_checkpoint(
         round_robin_games_total: state.round_robin_games_total,
         wall_s,
         archive: state.archive.iter().map(Genome::to_value).collect(),
+        checksum: None,
+    };
+    // The checksum covers the document as it will be read back: parsed from
+    // its text (f32 fields are written in their short form, which
+    // `serde_json::to_value` would widen to f64 digits).
+    let unsealed = serde_json::to_string(&cp).expect("a checkpoint always serializes");
+    let checksum =
+        checksum_of(&serde_json::from_str(&unsealed).expect("a written checkpoint parses back"));
+    let cp = Checkpoint {
+        checksum: Some(checksum),
+        ..cp
     };
     let path = config.out_dir.join(CHECKPOINT_FILE);
     let text = serde_json::to_string(&cp).expect("a checkpoint always serializes");
@@ -111,6 +151,8 @@ pub(crate) struct Loaded {
     pub(crate) path: PathBuf,
     /// Why `checkpoint.json` was not used, when this is `checkpoint.prev.json`.
     pub(crate) fallback: Option<TrainError>,
+    /// A version 1 checkpoint: it has no checksum, so its content is unchecked.
+    pub(crate) unchecked: bool,
     checkpoint: Checkpoint,
     population: Vec<Genome>,
     champion: Genome,
@@ -139,6 +181,7 @@ impl Loaded {
         (checkpoint, population, champion, archive): (Checkpoint, Vec<Genome>, Genome, Vec<Genome>),
     ) -> Self {
         Self {
+            unchecked: checkpoint.version == UNCHECKED_CHECKPOINT_VERSION,
             path,
             fallback,
             checkpoint,
@@ -298,11 +341,15 @@ fn parse_checkpoint(
             ),
         });
     }
-    if value.get("version").and_then(|v| v.as_u64()) != Some(CHECKPOINT_VERSION as u64) {
+    let version = value.get("version").and_then(|v| v.as_u64());
+    if version != Some(CHECKPOINT_VERSION.into())
+        && version != Some(UNCHECKED_CHECKPOINT_VERSION.into())
+    {
         return Err(TrainError::Checkpoint {
             path,
             message: format!(
-                "checkpoint version {:?}; this build reads version {CHECKPOINT_VERSION}",
+                "checkpoint version {:?}; this build reads versions \
+                 {UNCHECKED_CHECKPOINT_VERSION} and {CHECKPOINT_VERSION}",
                 value.get("version")
             ),
         });
@@ -319,6 +366,7 @@ fn parse_checkpoint(
             round_robin_games_total: 0,
             wall_s: 0.0,
             archive: vec![],
+            checksum: None,
         })
         .expect("a checkpoint always serializes");
         let ok = |v: &serde_json::Value| serde_json::from_value::<Checkpoint>(v.clone()).is_ok();
@@ -329,6 +377,10 @@ fn parse_checkpoint(
                 None => format!("damaged checkpoint: {e}"),
             },
         }
+    })?;
+    check_checksum(&cp, &value).map_err(|message| TrainError::Checkpoint {
+        path: path.clone(),
+        message: format!("damaged checkpoint: {message}"),
     })?;
     cp.config.validate().map_err(|e| TrainError::Checkpoint {
         path: path.clone(),
@@ -384,6 +436,32 @@ fn parse_checkpoint(
         )?);
     }
     Ok((cp, population, champion, archive))
+}
+
+/// A version 2 checkpoint's `checksum` must be there and match its content;
+/// a version 1 checkpoint has none.
+fn check_checksum(cp: &Checkpoint, document: &serde_json::Value) -> Result<(), String> {
+    match (cp.version, &cp.checksum) {
+        (CHECKPOINT_VERSION, Some(stored)) => {
+            let actual = checksum_of(document);
+            if *stored == actual {
+                Ok(())
+            } else {
+                Err(format!(
+                    "its content does not match its `checksum` (stored {stored}, content \
+                     {actual}): a value was changed since it was written"
+                ))
+            }
+        }
+        (CHECKPOINT_VERSION, None) => Err(format!(
+            "no `checksum` (version {CHECKPOINT_VERSION} checkpoints carry one)"
+        )),
+        (_, Some(_)) => Err(format!(
+            "a `checksum` in a version {UNCHECKED_CHECKPOINT_VERSION} checkpoint \
+             (only version {CHECKPOINT_VERSION} carries one)"
+        )),
+        (_, None) => Ok(()),
+    }
 }
 
 /// Puts the previous checkpoint back in place of a missing or damaged

@@ -191,6 +191,7 @@ pub fn resume_with(
     let checkpoint_path = loaded.path.clone();
     // Why checkpoint.json was not used, when this is the previous one.
     let fallback = loaded.fallback.take();
+    let unchecked = loaded.unchecked;
     let (mut config, state) = loaded.into_run();
     if let Some(now) = changed {
         check_resume(&config, now)?;
@@ -247,6 +248,13 @@ pub fn resume_with(
     })?;
     if let Some(why) = &fallback {
         restore_previous_checkpoint(dir, why, state.next_generation, &options.warnings)?;
+    }
+    if unchecked {
+        options.warnings.warn(format!(
+            "{}: a checkpoint of an older sos-evolve (version 1), without a checksum: \
+             its content is used unchecked; the next checkpoint carries one",
+            checkpoint_path.display()
+        ));
     }
     if !repair.dropped.is_empty() {
         let damaged = dir.join(DAMAGED_LOG_FILE);
@@ -517,7 +525,7 @@ fn load_opponent_genomes(config: &TrainConfig) -> Result<Vec<Genome>, TrainError
 mod tests {
     use super::*;
     use crate::ranking::{swiss, Ranking};
-    use crate::train::checkpoint::checkpoint_generation;
+    use crate::train::checkpoint::{checkpoint_generation, checksum_of};
     use crate::train::run_dir::{
         hall_of_fame, lock_run_dir, DAMAGED_CHECKPOINT_FILE, DAMAGED_LOG_FILE, LOCK_FILE,
     };
@@ -1003,9 +1011,12 @@ mod tests {
         let c = stopped_at("absurd", 4);
         let cp_path = c.out_dir.join(CHECKPOINT_FILE);
         let good = std::fs::read(&cp_path).unwrap();
+        // Each edit is sealed with a new checksum, as if a trainer had written
+        // it: what is refused here is the content, not the checksum.
         let edit = |f: &dyn Fn(&mut serde_json::Value)| {
             let mut v: serde_json::Value = serde_json::from_slice(&good).unwrap();
             f(&mut v);
+            v["checksum"] = checksum_of(&v).into();
             std::fs::write(&cp_path, v.to_string()).unwrap();
         };
         std::fs::remove_file(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
@@ -1041,6 +1052,128 @@ mod tests {
         assert_eq!(std::fs::read(c.out_dir.join(LOG_FILE)).unwrap(), log_before);
         assert!(resume_plain(&c.out_dir).unwrap().finished);
         std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    /// `checkpoint.json` of `c` after `f`, without re-sealing its checksum.
+    fn tamper(c: &TrainConfig, f: &dyn Fn(&mut serde_json::Value)) -> Vec<u8> {
+        let path = c.out_dir.join(CHECKPOINT_FILE);
+        let mut v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        f(&mut v);
+        let bytes = v.to_string().into_bytes();
+        std::fs::write(&path, &bytes).unwrap();
+        bytes
+    }
+
+    /// Resumes `dir` to the end, collecting its warnings.
+    fn resume_collecting(dir: &Path) -> (TrainOutcome, Vec<String>) {
+        let warnings = std::sync::Mutex::new(Vec::new());
+        let out = resume(
+            dir,
+            &ResumeOverrides::default(),
+            None,
+            RunOptions {
+                warnings: Warnings::Collect(&warnings),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        (out, warnings.into_inner().unwrap())
+    }
+
+    #[test]
+    fn a_changed_gene_that_is_still_a_valid_number_is_damage_and_resume_falls_back() {
+        let c = stopped_at("gene", 4);
+        let whole = train(small("gene-whole", 1), RunOptions::default()).unwrap();
+        let cp = c.out_dir.join(CHECKPOINT_FILE);
+        let prev = c.out_dir.join(PREV_CHECKPOINT_FILE);
+        let damaged = tamper(&c, &|v| {
+            let w = &mut v["population"][2]["weights"][1][0];
+            *w = (w.as_f64().unwrap() + 0.25).into();
+        });
+        // Alone, it is a clear error naming the file and the checksum.
+        let prev_bytes = std::fs::read(&prev).unwrap();
+        std::fs::remove_file(&prev).unwrap();
+        let e = checkpoint_generation(&c.out_dir).unwrap_err().to_string();
+        assert!(e.contains(&*cp.to_string_lossy()), "{e}");
+        assert!(e.contains("does not match its `checksum`"), "{e}");
+        // With the previous checkpoint (before generation 0) beside it, resume
+        // falls back to it and still reaches the uninterrupted champion.
+        std::fs::write(&prev, &prev_bytes).unwrap();
+        assert_eq!(checkpoint_generation(&c.out_dir).unwrap(), (prev.clone(), 0));
+        let (out, warnings) = resume_collecting(&c.out_dir);
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(warnings[0].contains("does not match its `checksum`"));
+        assert!(warnings[0].contains("resuming from the previous checkpoint"));
+        assert!(out.finished);
+        assert_eq!(bits(&out.champion), bits(&whole.champion));
+        assert_eq!(std::fs::read(c.out_dir.join(DAMAGED_CHECKPOINT_FILE)).unwrap(), damaged);
+        for d in [&c.out_dir, &whole.run_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn a_changed_next_generation_or_a_removed_checksum_is_damage() {
+        let c = stopped_at("next-generation", 4);
+        std::fs::remove_file(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
+        let good = std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap();
+        let refused = |f: &dyn Fn(&mut serde_json::Value), why: &str| {
+            std::fs::write(c.out_dir.join(CHECKPOINT_FILE), &good).unwrap();
+            tamper(&c, f);
+            let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+            assert!(e.contains("damaged checkpoint") && e.contains(why), "{e}");
+        };
+        // Lower, the log would have been cut silently to match it.
+        refused(
+            &|v| v["next_generation"] = 3.into(),
+            "does not match its `checksum`",
+        );
+        refused(&|v| v["games_total"] = 0.into(), "does not match its `checksum`");
+        refused(
+            &|v| {
+                v.as_object_mut().unwrap().remove("checksum");
+            },
+            "no `checksum` (version 2 checkpoints carry one)",
+        );
+        refused(
+            &|v| v["version"] = 1.into(),
+            "a `checksum` in a version 1 checkpoint",
+        );
+        // Layout is not content: the same checkpoint pretty-printed is whole.
+        let v: serde_json::Value = serde_json::from_slice(&good).unwrap();
+        let pretty = serde_json::to_string_pretty(&v).unwrap();
+        std::fs::write(c.out_dir.join(CHECKPOINT_FILE), pretty).unwrap();
+        assert_eq!(checkpoint_generation(&c.out_dir).unwrap().1, 4);
+        std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    #[test]
+    fn a_version_1_checkpoint_without_a_checksum_resumes_with_a_warning() {
+        let c = stopped_at("version-1", 4);
+        let whole = train(small("version-1-whole", 1), RunOptions::default()).unwrap();
+        std::fs::remove_file(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
+        // What a build before checksums wrote: version 1, the same fields.
+        tamper(&c, &|v| {
+            v["version"] = 1.into();
+            v.as_object_mut().unwrap().remove("checksum");
+        });
+        let (out, warnings) = resume_collecting(&c.out_dir);
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0].contains("(version 1), without a checksum"),
+            "{warnings:?}"
+        );
+        assert_eq!(bits(&out.champion), bits(&whole.champion));
+        // The checkpoints it wrote are version 2, sealed.
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap())
+                .unwrap();
+        assert_eq!(v["version"], 2);
+        assert_eq!(v["checksum"], checksum_of(&v).as_str());
+        for d in [&c.out_dir, &whole.run_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
     }
 
     #[test]
