@@ -137,6 +137,24 @@ pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, BoundedReadError
     Ok(bytes)
 }
 
+/// Most bytes of a config file (a trainer TOML, a match-config JSON): a
+/// config of every option with generous comments is a few KiB.
+pub const MAX_CONFIG_FILE_BYTES: u64 = 1 << 20;
+
+/// The text of a config file, read only up to [`MAX_CONFIG_FILE_BYTES`], so a
+/// huge file (or a device) is a clear error, never an allocation failure.
+pub fn read_config_text(path: &Path) -> Result<String, String> {
+    let bytes = read_bounded(path, MAX_CONFIG_FILE_BYTES).map_err(|e| match e {
+        BoundedReadError::Io(e) => e.to_string(),
+        BoundedReadError::TooLarge { limit } => format!(
+            "{} is more than a config file holds ({} at most)",
+            fs::metadata(path).map_or("the file".into(), |m| size(m.len())),
+            size(limit)
+        ),
+    })?;
+    String::from_utf8(bytes).map_err(|_| "stream did not contain valid UTF-8".to_string())
+}
+
 /// A byte count for messages: 1.5 MiB, 3 GiB.
 pub fn size(bytes: u64) -> String {
     const UNITS: [&str; 4] = ["bytes", "KiB", "MiB", "GiB"];

@@ -20,7 +20,7 @@ struct PlayReport<'a> {
 }
 
 fn load_match_config(path: &Path) -> Result<MatchConfig, String> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::files::read_config_text(path)
         .map_err(|e| format!("cannot read match config {}: {e}", path.display()))?;
     MatchConfig::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
 }

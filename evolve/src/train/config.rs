@@ -7,6 +7,7 @@ use sos_soccer::MatchConfig;
 
 use super::error::TrainError;
 use crate::benchmark::BenchmarkConfig;
+use crate::files::read_config_text;
 use crate::ga::GaConfig;
 use crate::network::{Shape, DEFAULT_HIDDEN, MAX_HIDDEN};
 use crate::opponents::OpponentsConfig;
@@ -116,9 +117,9 @@ fn bad(option: &str, value: impl ToString, allowed: &str) -> TrainError {
 impl TrainConfig {
     /// Reads a TOML config; missing keys take their defaults, unknown keys are an error.
     pub fn from_toml_file(path: &Path) -> Result<Self, TrainError> {
-        let text = std::fs::read_to_string(path).map_err(|e| TrainError::ConfigFile {
+        let text = read_config_text(path).map_err(|message| TrainError::ConfigFile {
             path: path.into(),
-            message: e.to_string(),
+            message,
         })?;
         toml::from_str(&text).map_err(|e| TrainError::ConfigFile {
             path: path.into(),

@@ -19,7 +19,7 @@ use super::run_dir::{
     HALL_OF_FAME_DIR, LOG_FILE, PREV_CHECKPOINT_FILE,
 };
 use crate::evaluate::{EvalError, Executor, LocalExecutor};
-use crate::files::{atomic_write, remove_stale_temps};
+use crate::files::{atomic_write, remove_stale_temps, size};
 use crate::genome::{Genome, Provenance};
 use crate::opponents::GenerationOpponents;
 use crate::ranking::{round_robin, RankedGeneration, RankingMethod};
@@ -220,6 +220,7 @@ pub fn resume_with(
     }
     config.out_dir = dir.to_path_buf();
     config.validate()?;
+    check_memory(&config)?;
     // The log must hold exactly the generations the checkpoint has done; it
     // is checked before anything is changed.
     let log = dir.join(LOG_FILE);
@@ -274,6 +275,44 @@ pub fn resume_with(
     run(config, state, options, executor, lock)
 }
 
+/// Bytes a run holds per gene of each genome at its peak: two generations of
+/// genes and a checkpoint being written (its JSON values, those parsed back for
+/// the checksum, its text) while the previous one is read back to be checked.
+/// Measured: population 500, hidden 64 (5 576 genes), one generation, peak RSS
+/// 716 MB, 256 bytes a gene; the rest is room for address space the allocator
+/// holds beyond what is resident.
+const RUN_BYTES_PER_GENE: u64 = 320;
+
+/// A population too large for the memory this process can get is refused
+/// before anything is allocated or written, with the figures, instead of an
+/// abort (SIGABRT) on a failed allocation somewhere in the run. The probe only
+/// reserves address space (nothing is touched) and gives it back at once.
+fn check_memory(config: &TrainConfig) -> Result<(), TrainError> {
+    let genes = config.shape().genes() as u64;
+    let genomes = config.population as u64 + 1;
+    let need = genomes
+        .saturating_mul(genes)
+        .saturating_mul(RUN_BYTES_PER_GENE);
+    let mut probe: Vec<u8> = Vec::new();
+    let fits = usize::try_from(need).is_ok_and(|n| probe.try_reserve_exact(n).is_ok());
+    drop(probe);
+    if fits {
+        return Ok(());
+    }
+    Err(TrainError::Option {
+        option: "population".into(),
+        value: config.population.to_string(),
+        allowed: format!(
+            "a population this process has memory for: {} networks of {genes} genes \
+             (hidden = {}) need about {} while a generation is ranked and checkpointed, \
+             more than it can allocate; lower --population or --hidden",
+            config.population,
+            config.hidden,
+            size(need)
+        ),
+    })
+}
+
 /// Starts a new run in `config.out_dir`.
 pub fn train(config: TrainConfig, options: RunOptions) -> Result<TrainOutcome, TrainError> {
     train_with(config, options, None)
@@ -286,6 +325,7 @@ pub fn train_with(
     executor: Option<&ExecutorFactory>,
 ) -> Result<TrainOutcome, TrainError> {
     config.validate()?;
+    check_memory(&config)?;
     let dir = config.out_dir.clone();
     // Held until the run ends: two trainers on one --out get a clear error.
     let lock = lock_run_dir(&dir)?;
@@ -1100,14 +1140,20 @@ mod tests {
         // With the previous checkpoint (before generation 0) beside it, resume
         // falls back to it and still reaches the uninterrupted champion.
         std::fs::write(&prev, &prev_bytes).unwrap();
-        assert_eq!(checkpoint_generation(&c.out_dir).unwrap(), (prev.clone(), 0));
+        assert_eq!(
+            checkpoint_generation(&c.out_dir).unwrap(),
+            (prev.clone(), 0)
+        );
         let (out, warnings) = resume_collecting(&c.out_dir);
         assert_eq!(warnings.len(), 1, "{warnings:?}");
         assert!(warnings[0].contains("does not match its `checksum`"));
         assert!(warnings[0].contains("resuming from the previous checkpoint"));
         assert!(out.finished);
         assert_eq!(bits(&out.champion), bits(&whole.champion));
-        assert_eq!(std::fs::read(c.out_dir.join(DAMAGED_CHECKPOINT_FILE)).unwrap(), damaged);
+        assert_eq!(
+            std::fs::read(c.out_dir.join(DAMAGED_CHECKPOINT_FILE)).unwrap(),
+            damaged
+        );
         for d in [&c.out_dir, &whole.run_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
@@ -1129,7 +1175,10 @@ mod tests {
             &|v| v["next_generation"] = 3.into(),
             "does not match its `checksum`",
         );
-        refused(&|v| v["games_total"] = 0.into(), "does not match its `checksum`");
+        refused(
+            &|v| v["games_total"] = 0.into(),
+            "does not match its `checksum`",
+        );
         refused(
             &|v| {
                 v.as_object_mut().unwrap().remove("checksum");
