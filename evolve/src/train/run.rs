@@ -19,7 +19,7 @@ use super::run_dir::{
     HALL_OF_FAME_DIR, LOG_FILE, PREV_CHECKPOINT_FILE,
 };
 use crate::evaluate::{EvalError, Executor, LocalExecutor};
-use crate::files::{atomic_write, remove_stale_temps};
+use crate::files::{atomic_write, remove_stale_temps, size};
 use crate::genome::{Genome, Provenance};
 use crate::opponents::GenerationOpponents;
 use crate::ranking::{round_robin, RankedGeneration, RankingMethod};
@@ -191,6 +191,7 @@ pub fn resume_with(
     let checkpoint_path = loaded.path.clone();
     // Why checkpoint.json was not used, when this is the previous one.
     let fallback = loaded.fallback.take();
+    let unchecked = loaded.unchecked;
     let (mut config, state) = loaded.into_run();
     if let Some(now) = changed {
         check_resume(&config, now)?;
@@ -219,6 +220,7 @@ pub fn resume_with(
     }
     config.out_dir = dir.to_path_buf();
     config.validate()?;
+    check_memory(&config)?;
     // The log must hold exactly the generations the checkpoint has done; it
     // is checked before anything is changed.
     let log = dir.join(LOG_FILE);
@@ -248,6 +250,13 @@ pub fn resume_with(
     if let Some(why) = &fallback {
         restore_previous_checkpoint(dir, why, state.next_generation, &options.warnings)?;
     }
+    if unchecked {
+        options.warnings.warn(format!(
+            "{}: a checkpoint of an older sos-evolve (version 1), without a checksum: \
+             its content is used unchecked; the next checkpoint carries one",
+            checkpoint_path.display()
+        ));
+    }
     if !repair.dropped.is_empty() {
         let damaged = dir.join(DAMAGED_LOG_FILE);
         atomic_write(&damaged, text.as_bytes()).map_err(io_err(&damaged))?;
@@ -266,6 +275,44 @@ pub fn resume_with(
     run(config, state, options, executor, lock)
 }
 
+/// Bytes a run holds per gene of each genome at its peak: two generations of
+/// genes and a checkpoint being written (its JSON values, those parsed back for
+/// the checksum, its text) while the previous one is read back to be checked.
+/// Measured: population 500, hidden 64 (5 576 genes), one generation, peak RSS
+/// 716 MB, 256 bytes a gene; the rest is room for address space the allocator
+/// holds beyond what is resident.
+const RUN_BYTES_PER_GENE: u64 = 320;
+
+/// A population too large for the memory this process can get is refused
+/// before anything is allocated or written, with the figures, instead of an
+/// abort (SIGABRT) on a failed allocation somewhere in the run. The probe only
+/// reserves address space (nothing is touched) and gives it back at once.
+fn check_memory(config: &TrainConfig) -> Result<(), TrainError> {
+    let genes = config.shape().genes() as u64;
+    let genomes = config.population as u64 + 1;
+    let need = genomes
+        .saturating_mul(genes)
+        .saturating_mul(RUN_BYTES_PER_GENE);
+    let mut probe: Vec<u8> = Vec::new();
+    let fits = usize::try_from(need).is_ok_and(|n| probe.try_reserve_exact(n).is_ok());
+    drop(probe);
+    if fits {
+        return Ok(());
+    }
+    Err(TrainError::Option {
+        option: "population".into(),
+        value: config.population.to_string(),
+        allowed: format!(
+            "a population this process has memory for: {} networks of {genes} genes \
+             (hidden = {}) need about {} while a generation is ranked and checkpointed, \
+             more than it can allocate; lower --population or --hidden",
+            config.population,
+            config.hidden,
+            size(need)
+        ),
+    })
+}
+
 /// Starts a new run in `config.out_dir`.
 pub fn train(config: TrainConfig, options: RunOptions) -> Result<TrainOutcome, TrainError> {
     train_with(config, options, None)
@@ -278,6 +325,7 @@ pub fn train_with(
     executor: Option<&ExecutorFactory>,
 ) -> Result<TrainOutcome, TrainError> {
     config.validate()?;
+    check_memory(&config)?;
     let dir = config.out_dir.clone();
     // Held until the run ends: two trainers on one --out get a clear error.
     let lock = lock_run_dir(&dir)?;
@@ -517,7 +565,7 @@ fn load_opponent_genomes(config: &TrainConfig) -> Result<Vec<Genome>, TrainError
 mod tests {
     use super::*;
     use crate::ranking::{swiss, Ranking};
-    use crate::train::checkpoint::checkpoint_generation;
+    use crate::train::checkpoint::{checkpoint_generation, checksum_of};
     use crate::train::run_dir::{
         hall_of_fame, lock_run_dir, DAMAGED_CHECKPOINT_FILE, DAMAGED_LOG_FILE, LOCK_FILE,
     };
@@ -1003,9 +1051,12 @@ mod tests {
         let c = stopped_at("absurd", 4);
         let cp_path = c.out_dir.join(CHECKPOINT_FILE);
         let good = std::fs::read(&cp_path).unwrap();
+        // Each edit is sealed with a new checksum, as if a trainer had written
+        // it: what is refused here is the content, not the checksum.
         let edit = |f: &dyn Fn(&mut serde_json::Value)| {
             let mut v: serde_json::Value = serde_json::from_slice(&good).unwrap();
             f(&mut v);
+            v["checksum"] = checksum_of(&v).into();
             std::fs::write(&cp_path, v.to_string()).unwrap();
         };
         std::fs::remove_file(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
@@ -1041,6 +1092,137 @@ mod tests {
         assert_eq!(std::fs::read(c.out_dir.join(LOG_FILE)).unwrap(), log_before);
         assert!(resume_plain(&c.out_dir).unwrap().finished);
         std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    /// `checkpoint.json` of `c` after `f`, without re-sealing its checksum.
+    fn tamper(c: &TrainConfig, f: &dyn Fn(&mut serde_json::Value)) -> Vec<u8> {
+        let path = c.out_dir.join(CHECKPOINT_FILE);
+        let mut v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        f(&mut v);
+        let bytes = v.to_string().into_bytes();
+        std::fs::write(&path, &bytes).unwrap();
+        bytes
+    }
+
+    /// Resumes `dir` to the end, collecting its warnings.
+    fn resume_collecting(dir: &Path) -> (TrainOutcome, Vec<String>) {
+        let warnings = std::sync::Mutex::new(Vec::new());
+        let out = resume(
+            dir,
+            &ResumeOverrides::default(),
+            None,
+            RunOptions {
+                warnings: Warnings::Collect(&warnings),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        (out, warnings.into_inner().unwrap())
+    }
+
+    #[test]
+    fn a_changed_gene_that_is_still_a_valid_number_is_damage_and_resume_falls_back() {
+        let c = stopped_at("gene", 4);
+        let whole = train(small("gene-whole", 1), RunOptions::default()).unwrap();
+        let cp = c.out_dir.join(CHECKPOINT_FILE);
+        let prev = c.out_dir.join(PREV_CHECKPOINT_FILE);
+        let damaged = tamper(&c, &|v| {
+            let w = &mut v["population"][2]["weights"][1][0];
+            *w = (w.as_f64().unwrap() + 0.25).into();
+        });
+        // Alone, it is a clear error naming the file and the checksum.
+        let prev_bytes = std::fs::read(&prev).unwrap();
+        std::fs::remove_file(&prev).unwrap();
+        let e = checkpoint_generation(&c.out_dir).unwrap_err().to_string();
+        assert!(e.contains(&*cp.to_string_lossy()), "{e}");
+        assert!(e.contains("does not match its `checksum`"), "{e}");
+        // With the previous checkpoint (before generation 0) beside it, resume
+        // falls back to it and still reaches the uninterrupted champion.
+        std::fs::write(&prev, &prev_bytes).unwrap();
+        assert_eq!(
+            checkpoint_generation(&c.out_dir).unwrap(),
+            (prev.clone(), 0)
+        );
+        let (out, warnings) = resume_collecting(&c.out_dir);
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(warnings[0].contains("does not match its `checksum`"));
+        assert!(warnings[0].contains("resuming from the previous checkpoint"));
+        assert!(out.finished);
+        assert_eq!(bits(&out.champion), bits(&whole.champion));
+        assert_eq!(
+            std::fs::read(c.out_dir.join(DAMAGED_CHECKPOINT_FILE)).unwrap(),
+            damaged
+        );
+        for d in [&c.out_dir, &whole.run_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn a_changed_next_generation_or_a_removed_checksum_is_damage() {
+        let c = stopped_at("next-generation", 4);
+        std::fs::remove_file(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
+        let good = std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap();
+        let refused = |f: &dyn Fn(&mut serde_json::Value), why: &str| {
+            std::fs::write(c.out_dir.join(CHECKPOINT_FILE), &good).unwrap();
+            tamper(&c, f);
+            let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+            assert!(e.contains("damaged checkpoint") && e.contains(why), "{e}");
+        };
+        // Lower, the log would have been cut silently to match it.
+        refused(
+            &|v| v["next_generation"] = 3.into(),
+            "does not match its `checksum`",
+        );
+        refused(
+            &|v| v["games_total"] = 0.into(),
+            "does not match its `checksum`",
+        );
+        refused(
+            &|v| {
+                v.as_object_mut().unwrap().remove("checksum");
+            },
+            "no `checksum` (version 2 checkpoints carry one)",
+        );
+        refused(
+            &|v| v["version"] = 1.into(),
+            "a `checksum` in a version 1 checkpoint",
+        );
+        // Layout is not content: the same checkpoint pretty-printed is whole.
+        let v: serde_json::Value = serde_json::from_slice(&good).unwrap();
+        let pretty = serde_json::to_string_pretty(&v).unwrap();
+        std::fs::write(c.out_dir.join(CHECKPOINT_FILE), pretty).unwrap();
+        assert_eq!(checkpoint_generation(&c.out_dir).unwrap().1, 4);
+        std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    #[test]
+    fn a_version_1_checkpoint_without_a_checksum_resumes_with_a_warning() {
+        let c = stopped_at("version-1", 4);
+        let whole = train(small("version-1-whole", 1), RunOptions::default()).unwrap();
+        std::fs::remove_file(c.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
+        // What a build before checksums wrote: version 1, the same fields.
+        tamper(&c, &|v| {
+            v["version"] = 1.into();
+            v.as_object_mut().unwrap().remove("checksum");
+        });
+        let (out, warnings) = resume_collecting(&c.out_dir);
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0].contains("(version 1), without a checksum"),
+            "{warnings:?}"
+        );
+        assert_eq!(bits(&out.champion), bits(&whole.champion));
+        // The checkpoints it wrote are version 2, sealed.
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap())
+                .unwrap();
+        assert_eq!(v["version"], 2);
+        assert_eq!(v["checksum"], checksum_of(&v).as_str());
+        for d in [&c.out_dir, &whole.run_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
     }
 
     #[test]
