@@ -18,7 +18,7 @@ use sha2::{Digest, Sha256};
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
 use super::report::err_line;
-use super::run::Warnings;
+use super::report::Warnings;
 use super::run_dir::{
     CHAMPION_FILE, CHECKPOINT_FILE, DAMAGED_CHECKPOINT_FILE, PREV_CHECKPOINT_FILE,
 };

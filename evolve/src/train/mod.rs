@@ -42,10 +42,10 @@ pub use checkpoint::{checkpoint_generation, CHECKPOINT_FORMAT, CHECKPOINT_VERSIO
 pub use config::{TrainConfig, MAX_POPULATION};
 pub use error::TrainError;
 pub use log::{champion_stats, diversity, ChampionStats, LogLine};
-pub use report::Progress;
+pub use report::{Progress, Warnings};
 pub use run::{
     resume, resume_with, train, train_with, ExecutorFactory, ResumeOverrides, RunOptions,
-    TrainOutcome, Warnings,
+    TrainOutcome,
 };
 pub use run_dir::{
     hall_of_fame, hall_of_fame_file, run_match_config, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE,

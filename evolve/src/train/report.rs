@@ -96,3 +96,24 @@ impl Reporter {
         }
     }
 }
+
+/// Where a run's warnings go: stderr for a person, a list for a test that
+/// checks them (and keeps the test output clean).
+#[derive(Clone, Copy, Debug, Default)]
+pub enum Warnings<'a> {
+    #[default]
+    Stderr,
+    Collect(&'a std::sync::Mutex<Vec<String>>),
+}
+
+impl Warnings<'_> {
+    pub fn warn(&self, message: String) {
+        match self {
+            Warnings::Stderr => err_line(format_args!("warning: {message}")),
+            Warnings::Collect(list) => list
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .push(message),
+        }
+    }
+}

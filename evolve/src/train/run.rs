@@ -12,7 +12,7 @@ use super::checkpoint::{load_checkpoint, restore_previous_checkpoint, write_chec
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
 use super::log::{champion_stats, check_log, diversity, LogLine};
-use super::report::{err_line, Progress, Reporter};
+use super::report::{Progress, Reporter, Warnings};
 use super::run_dir::{
     hall_of_fame_file, is_hall_of_fame_file, is_trainer_file, lock_run_dir, remove_trainer_files,
     trainer_files, RunLock, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE, DAMAGED_LOG_FILE,
@@ -77,27 +77,6 @@ impl Default for RunOptions<'_> {
             stop: None,
             progress: Progress::Quiet,
             warnings: Warnings::Stderr,
-        }
-    }
-}
-
-/// Where a run's warnings go: stderr for a person, a list for a test that
-/// checks them (and keeps the test output clean).
-#[derive(Clone, Copy, Debug, Default)]
-pub enum Warnings<'a> {
-    #[default]
-    Stderr,
-    Collect(&'a std::sync::Mutex<Vec<String>>),
-}
-
-impl Warnings<'_> {
-    pub fn warn(&self, message: String) {
-        match self {
-            Warnings::Stderr => err_line(format_args!("warning: {message}")),
-            Warnings::Collect(list) => list
-                .lock()
-                .unwrap_or_else(std::sync::PoisonError::into_inner)
-                .push(message),
         }
     }
 }
