@@ -651,6 +651,10 @@ impl MatchConfig {
             ),
             ("fitness.goal_weight", w.goal_weight),
             ("fitness.out_kick_value", w.out_kick_value),
+            ("shaping.ball_progress", self.shaping.ball_progress),
+            ("shaping.ball_approach", self.shaping.ball_approach),
+            ("shaping.player_approach", self.shaping.player_approach),
+            ("shaping.gamma", self.shaping.gamma),
         ] {
             check(name, value)?;
         }
@@ -662,15 +666,6 @@ impl MatchConfig {
             ("fitness.kick_cap", w.kick_cap),
         ] {
             check_int(name, value as u64)?;
-        }
-        let s = &self.shaping;
-        for (name, value) in [
-            ("shaping.ball_progress", s.ball_progress),
-            ("shaping.ball_approach", s.ball_approach),
-            ("shaping.player_approach", s.player_approach),
-            ("shaping.gamma", s.gamma),
-        ] {
-            check(name, value)?;
         }
         Ok(())
     }
