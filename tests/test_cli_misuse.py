@@ -130,9 +130,12 @@ SIGINT_SCRIPT = textwrap.dedent(
                          "--hidden", "1", "--out", out, "-q", "--force"])
 
     def ctrl_c_is_keyboard_interrupt(label):
+        # A process-directed SIGINT may land on one of the trainer's threads; Python's
+        # handler then runs at the main thread's next bytecode, so wait in short naps.
         try:
             os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(2)
+            for _ in range(200):
+                time.sleep(0.05)
         except KeyboardInterrupt:
             return
         print(f"{label}: SIGINT did not raise KeyboardInterrupt", flush=True)
