@@ -138,9 +138,15 @@ SIGINT_SCRIPT = textwrap.dedent(
                 time.sleep(0.05)
         except KeyboardInterrupt:
             return
-        print(f"{label}: SIGINT did not raise KeyboardInterrupt", flush=True)
+        blocked = signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+        print(f"{label}: SIGINT did not raise KeyboardInterrupt (handler "
+              f"{signal.getsignal(signal.SIGINT)!r}, blocked {blocked})", flush=True)
         sys.exit(3)
 
+    # The host starts with Python's own Ctrl-C handling, whatever the process that
+    # started it left blocked or ignored (a child inherits both).
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     before = signal.getsignal(signal.SIGINT)
     assert train(sys.argv[1] + "/a", 2) == 0
     assert signal.getsignal(signal.SIGINT) is before
