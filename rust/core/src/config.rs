@@ -343,19 +343,8 @@ const fn real(
     }
 }
 
-const fn weight(option: &'static str, min: f64, max: f64) -> OptionRange {
-    OptionRange {
-        option,
-        kind: OptionKind::F64,
-        min,
-        min_exclusive: false,
-        max,
-        unit: "points",
-    }
-}
-
-/// A shaping option (an f64, closed range).
-const fn shaping(option: &'static str, min: f64, max: f64, unit: &'static str) -> OptionRange {
+/// An f64 in the closed range [min, max].
+const fn float(option: &'static str, min: f64, max: f64, unit: &'static str) -> OptionRange {
     OptionRange {
         option,
         kind: OptionKind::F64,
@@ -364,6 +353,11 @@ const fn shaping(option: &'static str, min: f64, max: f64, unit: &'static str) -
         max,
         unit,
     }
+}
+
+/// A fitness weight, in points.
+const fn weight(option: &'static str, min: f64, max: f64) -> OptionRange {
+    float(option, min, max, "points")
 }
 
 const U32_MAX: f64 = u32::MAX as f64;
@@ -434,10 +428,10 @@ pub const OPTION_RANGES: [OptionRange; 40] = [
         max: 1.0,
         unit: "",
     },
-    shaping("shaping.ball_progress", -1e3, 1e3, "reward"),
-    shaping("shaping.ball_approach", -1e3, 1e3, "reward"),
-    shaping("shaping.player_approach", -1e3, 1e3, "reward"),
-    shaping("shaping.gamma", 0.0, 1.0, ""),
+    float("shaping.ball_progress", -1e3, 1e3, "reward"),
+    float("shaping.ball_approach", -1e3, 1e3, "reward"),
+    float("shaping.player_approach", -1e3, 1e3, "reward"),
+    float("shaping.gamma", 0.0, 1.0, ""),
 ];
 
 /// A bound as a person writes it: 100000, 0.5, 1e12, 1e-6.
