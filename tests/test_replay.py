@@ -121,7 +121,7 @@ def test_an_edited_file_fails_verification_at_the_edited_cycle(game, tmp_path):
         (b'{"format": "sos-soccer-replay", "version": 99}', "version 99 is not supported"),
         (b'{"format": "sos-soccer-replay", "version": 2}', "damaged replay"),
         (b'{"format": "sos-soccer-replay", "vers', "damaged replay: .*bad.replay: JSON"),
-        (gzip.compress(b"{}")[:-6], "damaged replay: .*bad.replay: gzip data"),
+        (gzip.compress(b"{}", mtime=0)[:-6], "damaged replay: .*bad.replay: gzip data"),
     ],
 )
 def test_damaged_or_foreign_files_are_clear_errors(tmp_path, content, message):
