@@ -136,6 +136,7 @@ fn help_is_complete_for_every_subcommand() {
                 "swiss",
                 "round-robin",
                 "random-pairing",
+                "trueskill",
             ],
         ),
         ("tournament", &["RUN_DIR", "--json", "--seed", "--threads"]),

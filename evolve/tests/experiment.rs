@@ -194,23 +194,28 @@ fn tiny_experiment_end_to_end() {
     }
 }
 
-/// `ranking = "random-pairing"` trains like the others, at the Swiss game count.
+/// `ranking = "random-pairing"` and `"trueskill"` train like the others, at the
+/// Swiss game count, to the same champion on 1 and 2 threads.
 #[test]
-fn random_pairing_trains_at_the_swiss_cost() {
-    let dir = tmp("rp-train");
-    let config: train::TrainConfig = toml::from_str(&format!(
-        "population = 7\ngenerations = 2\nhidden = 1\nranking = \"random-pairing\"\nout_dir = {:?}\n[match]\nmax_cycles = 20\nplayers_per_team = 2\n",
-        dir.display().to_string()
-    ))
-    .unwrap();
-    let out = train::train(config, RunOptions::default()).unwrap();
-    assert_eq!(
-        out.games_total,
-        2 * sos_evolve::ranking::swiss::games(7) as u64
-    );
-    assert_eq!(
-        out.champion.provenance.ranking.as_deref(),
-        Some("random-pairing")
-    );
-    std::fs::remove_dir_all(&dir).unwrap();
+fn rankings_at_the_swiss_cost_train_at_it_on_any_thread_count() {
+    for ranking in ["random-pairing", "trueskill"] {
+        let mut champions = Vec::new();
+        for threads in [1, 2] {
+            let dir = tmp(&format!("{ranking}-{threads}-train"));
+            let config: train::TrainConfig = toml::from_str(&format!(
+                "population = 7\ngenerations = 2\nhidden = 1\nranking = {ranking:?}\nthreads = {threads}\nout_dir = {:?}\n[match]\nmax_cycles = 20\nplayers_per_team = 2\n",
+                dir.display().to_string()
+            ))
+            .unwrap();
+            let out = train::train(config, RunOptions::default()).unwrap();
+            assert_eq!(
+                out.games_total,
+                2 * sos_evolve::ranking::swiss::games(7) as u64
+            );
+            assert_eq!(out.champion.provenance.ranking.as_deref(), Some(ranking));
+            champions.push(std::fs::read(dir.join("champion.json")).unwrap());
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
+        assert_eq!(champions[0], champions[1], "{ranking}");
+    }
 }

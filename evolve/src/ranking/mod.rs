@@ -1,6 +1,8 @@
 //! Ranking a generation from games: the Swiss system of the paper
 //! ([`swiss`]), the full round robin it replaces ([`round_robin`]) and random
-//! pairing at the Swiss cost, a control ([`random_pairing`]).
+//! pairing at the Swiss cost, a control ([`random_pairing`]), and TrueSkill
+//! pairing at the same cost, games where a Bayesian rating is least sure
+//! ([`trueskill`]).
 //!
 //! Every ranking implements one interface, [`RankingMethod`]: how many games
 //! it plays for a population of n, and `rank`, which plays them on an
@@ -13,6 +15,7 @@ pub mod method;
 pub mod random_pairing;
 pub mod round_robin;
 pub mod swiss;
+pub mod trueskill;
 
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +26,7 @@ pub use method::{RankedGeneration, RankingMethod, DRAW, LOSS, WIN};
 pub use random_pairing::RandomPairingRanking;
 pub use round_robin::RoundRobinRanking;
 pub use swiss::SwissRanking;
+pub use trueskill::TrueSkillRanking;
 
 /// How a generation is ranked.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -35,6 +39,10 @@ pub enum Ranking {
     /// The Swiss game count on random pairings, ranked by points (a control).
     // Doc comments here are the `--ranking` help: see `random_pairing` for more.
     RandomPairing,
+    /// The Swiss game count, paired by expected information under TrueSkill, ranked by rating.
+    #[serde(rename = "trueskill")]
+    #[value(name = "trueskill")]
+    TrueSkill,
 }
 
 impl Ranking {
@@ -43,6 +51,7 @@ impl Ranking {
             Ranking::Swiss => "swiss",
             Ranking::RoundRobin => "round-robin",
             Ranking::RandomPairing => "random-pairing",
+            Ranking::TrueSkill => "trueskill",
         }
     }
 
@@ -52,6 +61,7 @@ impl Ranking {
             Ranking::Swiss => &SwissRanking,
             Ranking::RoundRobin => &RoundRobinRanking,
             Ranking::RandomPairing => &RandomPairingRanking,
+            Ranking::TrueSkill => &TrueSkillRanking,
         }
     }
 }
