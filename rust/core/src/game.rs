@@ -8,6 +8,7 @@ use thiserror::Error;
 use crate::config::{ConfigError, MatchConfig, RewardMode};
 use crate::fitness::{self, FitnessTracker};
 use crate::formation::home_formation;
+use crate::geometry::unit_from_degrees;
 use crate::physics::{self, Ball, Body};
 use crate::sensors;
 use crate::shaping;
@@ -63,6 +64,9 @@ pub struct Match {
     events: Vec<Event>,
     /// Scratch: team of each kicker this cycle.
     kickers: Vec<usize>,
+    /// Scratch: each player's heading as a unit vector after this cycle's
+    /// turn, for the dash and the sensors (one sine and cosine a player).
+    headings: Vec<Vec2>,
 }
 
 impl Match {
@@ -85,6 +89,7 @@ impl Match {
             tracker: FitnessTracker::default(),
             events: Vec::new(),
             kickers: Vec::with_capacity(n),
+            headings: vec![Vec2::ZERO; n],
             config,
         };
         m.reset(seed);
@@ -323,11 +328,12 @@ impl Match {
         // Turn, dash, kick (kicks use positions at the start of the cycle).
         let mut kick_total = Vec2::ZERO;
         let ball = self.state.ball;
-        for (i, (body, a)) in self
+        for (i, ((body, a), heading)) in self
             .state
             .players
             .iter_mut()
             .zip(actions.chunks_exact(ACTION_SIZE))
+            .zip(self.headings.iter_mut())
             .enumerate()
         {
             let mut raw = [a[0], a[1], a[2], a[3]];
@@ -336,7 +342,9 @@ impl Match {
             }
             let [dash, turn, power, direction] = raw;
             physics::turn(body, turn, p);
-            physics::dash(body, dash, p);
+            // The direction is final for the cycle now (nothing after the turn changes it).
+            *heading = unit_from_degrees(body.dir);
+            physics::dash_along(body, *heading, dash, p);
             if let Some(acc) = physics::kick_accel(body, &ball, power, direction, p) {
                 kick_total += acc;
                 self.kickers.push(usize::from(i >= n));
@@ -447,7 +455,13 @@ impl Match {
             }
         }
 
-        self.observe();
+        sensors::observe_all_with_headings(
+            &self.config,
+            &self.state.players,
+            &self.headings,
+            &self.state.ball,
+            &mut self.observations,
+        );
     }
 
     /// Home's shaping potential of the current state (`shaping.rs`).

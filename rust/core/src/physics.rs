@@ -46,14 +46,20 @@ pub fn turn(body: &mut Body, moment: f32, p: &PhysicsConfig) {
 /// Accelerates along the body direction (negative power dashes backwards).
 #[inline]
 pub fn dash(body: &mut Body, power: f32, p: &PhysicsConfig) {
+    let heading = unit_from_degrees(body.dir);
+    dash_along(body, heading, power, p);
+}
+
+/// [`dash`] with the body direction's unit vector already at hand
+/// (`unit_from_degrees(body.dir)`: the cycle computes it once for the dash and
+/// the sensors).
+#[inline]
+pub fn dash_along(body: &mut Body, heading: Vec2, power: f32, p: &PhysicsConfig) {
     let power = power.clamp(-p.max_power, p.max_power);
     if power == 0.0 {
         return;
     }
-    let accel = cap(
-        unit_from_degrees(body.dir) * (power * p.dash_power_rate),
-        p.player_accel_max,
-    );
+    let accel = cap(heading * (power * p.dash_power_rate), p.player_accel_max);
     body.vel = cap(body.vel + accel, p.player_speed_max);
 }
 

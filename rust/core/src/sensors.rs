@@ -7,7 +7,7 @@
 use glam::Vec2;
 
 use crate::config::MatchConfig;
-use crate::geometry::{border_crossings, degrees_of, wrap_degrees};
+use crate::geometry::{border_crossings, degrees_of, unit_from_degrees, wrap_degrees};
 use crate::physics::{Ball, Body};
 use crate::units::{self, index, OBS_SIZE};
 
@@ -30,43 +30,166 @@ pub fn sector_of(forward: f32, left: f32) -> Option<usize> {
     }
 }
 
+/// Players per pass of the sector loop: the pair tests run on 8 others at
+/// a time, a width the compiler turns into SIMD lanes (two SSE registers).
+const LANES: usize = 8;
+/// One team's slots, whole lanes of them.
+const TEAM_SLOTS: usize = crate::config::MAX_PLAYERS_PER_TEAM.div_ceil(LANES) * LANES;
+
+/// One team's positions as a structure of arrays, padded with NaN to whole
+/// lanes: a NaN position is in no sector, so the padding is never seen.
+struct TeamPositions {
+    x: [f32; TEAM_SLOTS],
+    y: [f32; TEAM_SLOTS],
+    /// Lanes in use: players / LANES, rounded up.
+    chunks: usize,
+}
+
+impl TeamPositions {
+    fn of(team: &[Body]) -> Self {
+        let mut t = Self {
+            x: [f32::NAN; TEAM_SLOTS],
+            y: [f32::NAN; TEAM_SLOTS],
+            chunks: team.len().div_ceil(LANES),
+        };
+        for (k, b) in team.iter().enumerate() {
+            t.x[k] = b.pos.x;
+            t.y[k] = b.pos.y;
+        }
+        t
+    }
+
+    /// Squared distance to the nearest player of this team in each of the three
+    /// sectors of an observer at `at` with body axes forward = (c, s), left =
+    /// (-s, c); infinity for an empty sector. Branch-free over whole lanes; the
+    /// arithmetic is [`sector_of`]'s and `Vec2::dot`'s, operation for operation,
+    /// so the result is bit-identical to testing the players one by one. The
+    /// observer itself (relative position 0, not in front) is in no sector.
+    #[inline(always)]
+    fn nearest_in_sectors(&self, at: Vec2, c: f32, s: f32) -> [f32; 3] {
+        let ns = -s;
+        let inf = f32::INFINITY;
+        // Per lane, the nearest so far in sectors 1, 2 and 3.
+        let (mut m1, mut m2, mut m3) = ([inf; LANES], [inf; LANES], [inf; LANES]);
+        let lanes = self.x.chunks_exact(LANES).zip(self.y.chunks_exact(LANES));
+        for (xs, ys) in lanes.take(self.chunks) {
+            for l in 0..LANES {
+                let rx = xs[l] - at.x;
+                let ry = ys[l] - at.y;
+                let forward = rx * c + ry * s;
+                let left = rx * ns + ry * c;
+                let d2 = rx * rx + ry * ry;
+                let side = left.abs();
+                // sector_of: in the 90-degree cone, then centre, right of it, left of it.
+                let cone = forward > 0.0 && side <= forward;
+                let centre = side <= forward * TAN_15;
+                let in_cone = if cone { d2 } else { inf };
+                let outer = if centre { inf } else { in_cone };
+                m1[l] = smaller(if left < 0.0 { outer } else { inf }, m1[l]);
+                m2[l] = smaller(if centre { in_cone } else { inf }, m2[l]);
+                m3[l] = smaller(if left < 0.0 { inf } else { outer }, m3[l]);
+            }
+        }
+        let lowest = |m: [f32; LANES]| m.iter().fold(inf, |a, &b| smaller(a, b));
+        [lowest(m1), lowest(m2), lowest(m3)]
+    }
+}
+
+/// The smaller of two numbers that are never NaN (a hit's squared distance has
+/// a finite forward component, so neither coordinate is NaN): what `f32::min`
+/// gives them, in one `minps` instead of `min`'s NaN handling.
+#[inline(always)]
+fn smaller(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
 /// Writes every player's observation into `out` (num_players x 13, match order).
 /// Team of player i: home when i < players_per_team.
+///
+/// On a CPU with AVX2 the same code runs compiled for it (the pair tests 8
+/// lanes to a register instead of 4); Rust never fuses or reorders float
+/// operations, so both builds give the same bits.
 pub fn observe_all(config: &MatchConfig, players: &[Body], ball: &Ball, out: &mut [f32]) {
+    let mut headings = [Vec2::ZERO; 2 * crate::config::MAX_PLAYERS_PER_TEAM];
+    for (h, b) in headings.iter_mut().zip(players) {
+        *h = unit_from_degrees(b.dir);
+    }
+    observe_all_with_headings(config, players, &headings[..players.len()], ball, out);
+}
+
+/// [`observe_all`] with every player's heading already at hand:
+/// `headings[i] = unit_from_degrees(players[i].dir)` (the cycle computes them
+/// for the dash).
+pub(crate) fn observe_all_with_headings(
+    config: &MatchConfig,
+    players: &[Body],
+    headings: &[Vec2],
+    ball: &Ball,
+    out: &mut [f32],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has just been checked to support AVX2.
+        unsafe { observe_all_avx2(config, players, headings, ball, out) };
+        return;
+    }
+    observe_all_portable(config, players, headings, ball, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn observe_all_avx2(
+    config: &MatchConfig,
+    players: &[Body],
+    headings: &[Vec2],
+    ball: &Ball,
+    out: &mut [f32],
+) {
+    observe_all_portable(config, players, headings, ball, out);
+}
+
+#[inline(always)]
+fn observe_all_portable(
+    config: &MatchConfig,
+    players: &[Body],
+    headings: &[Vec2],
+    ball: &Ball,
+    out: &mut [f32],
+) {
     let n = config.players_per_team;
     let d_max = config.max_distance;
     let hl = config.field.half_length();
     let hw = config.field.half_width();
-    // Body axes (forward, left) of every player; at most 2 x 30 players.
-    let mut axes = [(Vec2::ZERO, Vec2::ZERO); 2 * crate::config::MAX_PLAYERS_PER_TEAM];
-    for (axis, b) in axes.iter_mut().zip(players) {
-        let (s, c) = b.dir.to_radians().sin_cos();
-        *axis = (Vec2::new(c, s), Vec2::new(-s, c));
-    }
-    for (i, (me, out_row)) in players
+    let teams = [
+        TeamPositions::of(&players[..n]),
+        TeamPositions::of(&players[n..]),
+    ];
+    for (i, ((me, &fwd), out_row)) in players
         .iter()
+        .zip(headings)
         .zip(out.chunks_exact_mut(OBS_SIZE))
         .enumerate()
     {
         let mut row = [0.0; OBS_SIZE];
         let home = i < n;
-        let (fwd, left) = axes[i];
+        let (c, s) = (fwd.x, fwd.y);
         let to_ball = ball.pos - me.pos;
         row[index::BALL_DISTANCE] = to_ball.length().min(d_max);
         row[index::BALL_DIRECTION] = relative_direction(to_ball, me.dir);
 
         // Nearest per sector by squared distance; one square root per sector at the end.
-        let mut nearest2 = [f32::INFINITY; 6];
-        for (j, other) in players.iter().enumerate() {
-            if j == i {
-                continue;
-            }
-            let r = other.pos - me.pos;
-            if let Some(s) = sector_of(r.dot(fwd), r.dot(left)) {
-                let slot = if (j < n) == home { s } else { 3 + s };
-                nearest2[slot] = nearest2[slot].min(r.length_squared());
-            }
-        }
+        let (mates, opponents) = if home {
+            (&teams[0], &teams[1])
+        } else {
+            (&teams[1], &teams[0])
+        };
+        let mut nearest2 = [0.0; 6];
+        nearest2[..3].copy_from_slice(&mates.nearest_in_sectors(me.pos, c, s));
+        nearest2[3..].copy_from_slice(&opponents.nearest_in_sectors(me.pos, c, s));
         for (value, d2) in row[index::TEAMMATE_SECTOR_1..=index::OPPONENT_SECTOR_3]
             .iter_mut()
             .zip(nearest2)
@@ -104,6 +227,79 @@ fn relative_direction(v: Vec2, body_dir: f32) -> f32 {
     }
 }
 
+/// The sensors as they were before the structure-of-arrays rewrite (issue 19):
+/// one player at a time, a branch per pair. Kept as the oracle the new code
+/// must match bit for bit.
+#[cfg(test)]
+pub(crate) mod reference {
+    use super::*;
+
+    /// Writes every player's observation into `out` (num_players x 13, match order).
+    /// Team of player i: home when i < players_per_team.
+    pub fn observe_all(config: &MatchConfig, players: &[Body], ball: &Ball, out: &mut [f32]) {
+        let n = config.players_per_team;
+        let d_max = config.max_distance;
+        let hl = config.field.half_length();
+        let hw = config.field.half_width();
+        // Body axes (forward, left) of every player; at most 2 x 30 players.
+        let mut axes = [(Vec2::ZERO, Vec2::ZERO); 2 * crate::config::MAX_PLAYERS_PER_TEAM];
+        for (axis, b) in axes.iter_mut().zip(players) {
+            let (s, c) = b.dir.to_radians().sin_cos();
+            *axis = (Vec2::new(c, s), Vec2::new(-s, c));
+        }
+        for (i, (me, out_row)) in players
+            .iter()
+            .zip(out.chunks_exact_mut(OBS_SIZE))
+            .enumerate()
+        {
+            let mut row = [0.0; OBS_SIZE];
+            let home = i < n;
+            let (fwd, left) = axes[i];
+            let to_ball = ball.pos - me.pos;
+            row[index::BALL_DISTANCE] = to_ball.length().min(d_max);
+            row[index::BALL_DIRECTION] = relative_direction(to_ball, me.dir);
+
+            // Nearest per sector by squared distance; one square root per sector at the end.
+            let mut nearest2 = [f32::INFINITY; 6];
+            for (j, other) in players.iter().enumerate() {
+                if j == i {
+                    continue;
+                }
+                let r = other.pos - me.pos;
+                if let Some(s) = sector_of(r.dot(fwd), r.dot(left)) {
+                    let slot = if (j < n) == home { s } else { 3 + s };
+                    nearest2[slot] = nearest2[slot].min(r.length_squared());
+                }
+            }
+            for (value, d2) in row[index::TEAMMATE_SECTOR_1..=index::OPPONENT_SECTOR_3]
+                .iter_mut()
+                .zip(nearest2)
+            {
+                *value = d2.sqrt().min(d_max);
+            }
+
+            let (count, far) = border_crossings(me.pos, fwd, hl, hw);
+            row[index::BORDERS_SEEN] = count as f32;
+            row[index::BORDER_DISTANCE] = far.min(d_max);
+
+            let (own_goal, opp_goal) = if home {
+                (Vec2::new(-hl, 0.0), Vec2::new(hl, 0.0))
+            } else {
+                (Vec2::new(hl, 0.0), Vec2::new(-hl, 0.0))
+            };
+            row[index::OWN_GOAL_DISTANCE] = (own_goal - me.pos).length().min(d_max);
+            let to_goal = opp_goal - me.pos;
+            row[index::OPPONENT_GOAL_DISTANCE] = to_goal.length().min(d_max);
+            row[index::OPPONENT_GOAL_DIRECTION] = relative_direction(to_goal, me.dir);
+
+            if config.normalize {
+                units::normalize_observation(&mut row, d_max);
+            }
+            out_row.copy_from_slice(&row);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::index::*;
@@ -137,6 +333,125 @@ mod tests {
             &mut out,
         );
         out
+    }
+
+    /// Both implementations on one state, compared bit for bit.
+    fn assert_same_as_reference(cfg: &MatchConfig, players: &[Body], ball: Vec2) {
+        let ball = Ball {
+            pos: ball,
+            vel: Vec2::ZERO,
+        };
+        let mut new = vec![0.0; players.len() * OBS_SIZE];
+        let mut old = vec![0.0; players.len() * OBS_SIZE];
+        observe_all(cfg, players, &ball, &mut new);
+        reference::observe_all(cfg, players, &ball, &mut old);
+        // The portable build too (observe_all may have taken the AVX2 one).
+        let mut portable = vec![0.0; players.len() * OBS_SIZE];
+        let headings: Vec<Vec2> = players.iter().map(|b| unit_from_degrees(b.dir)).collect();
+        observe_all_portable(cfg, players, &headings, &ball, &mut portable);
+        assert_eq!(
+            portable.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            old.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "portable build"
+        );
+        for (k, (a, b)) in new.iter().zip(&old).enumerate() {
+            assert_eq!(
+                a.to_bits(),
+                b.to_bits(),
+                "player {} input {}: new {a} old {b}",
+                k / OBS_SIZE,
+                k % OBS_SIZE
+            );
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+
+        /// Random states of every team size, inside and beyond the field.
+        #[test]
+        fn structure_of_arrays_sensors_match_the_reference_bit_for_bit(
+            n in 1usize..=30,
+            seed in proptest::prelude::any::<u64>(),
+            normalize in proptest::prelude::any::<bool>(),
+            max_distance in 5.0f32..200.0,
+        ) {
+            use rand::{Rng, SeedableRng};
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let cfg = MatchConfig { normalize, max_distance, ..config(n) };
+            let players: Vec<Body> = (0..2 * n)
+                .map(|_| body(
+                    rng.random_range(-60.0..60.0),
+                    rng.random_range(-40.0..40.0),
+                    rng.random_range(-180.0..180.0),
+                ))
+                .collect();
+            let ball = Vec2::new(rng.random_range(-60.0..60.0), rng.random_range(-40.0..40.0));
+            assert_same_as_reference(&cfg, &players, ball);
+        }
+    }
+
+    #[test]
+    fn sensors_match_the_reference_on_sector_edges_and_shared_spots() {
+        // A lattice with headings in steps of 15 degrees: many players lie exactly
+        // on a sector edge (0, +-15, +-45 degrees), straight behind, or on the
+        // observer's own spot.
+        for n in [1usize, 4, 8, 9, 11, 16, 30] {
+            for turn in 0..24 {
+                let players: Vec<Body> = (0..2 * n)
+                    .map(|k| {
+                        let (a, b) = ((k % 5) as f32, (k / 5 % 4) as f32);
+                        body(
+                            10.0 * a - 20.0,
+                            10.0 * b - 15.0,
+                            (15 * ((k + turn) % 24)) as f32 - 180.0,
+                        )
+                    })
+                    .collect();
+                assert_same_as_reference(&config(n), &players, Vec2::new(0.0, 5.0));
+            }
+        }
+        // Non-finite positions (set_state does not refuse them): the same bits too.
+        let odd = [
+            body(f32::NAN, 0.0, 0.0),
+            body(1.0, f32::INFINITY, 30.0),
+            body(f32::NEG_INFINITY, f32::INFINITY, -90.0),
+            body(5.0, 0.0, 179.0),
+            body(0.0, 0.0, 0.0),
+            body(3.0, 1.0, 45.0),
+        ];
+        assert_same_as_reference(&config(3), &odd, Vec2::new(1.0, 1.0));
+    }
+
+    #[test]
+    fn sensors_match_the_reference_through_whole_games() {
+        // Real trajectories: players dash, turn and kick; every cycle compared.
+        use crate::game::Match;
+        for seed in 0..4u64 {
+            let cfg = MatchConfig {
+                noise: true,
+                start_jitter: 2.0,
+                ..config(11)
+            };
+            let mut m = Match::new(cfg.clone(), seed).unwrap();
+            let mut cycle = 0;
+            while !m.is_over() {
+                let actions: Vec<f32> = (0..22)
+                    .flat_map(|i| {
+                        let t = (cycle * 7 + i * 13 + seed as usize) % 97;
+                        [
+                            100.0 - t as f32,
+                            t as f32 * 3.7 - 180.0,
+                            100.0,
+                            t as f32 - 50.0,
+                        ]
+                    })
+                    .collect();
+                m.step(&actions).unwrap();
+                assert_same_as_reference(&cfg, &m.state().players, m.state().ball.pos);
+                cycle += 1;
+            }
+        }
     }
 
     #[test]
