@@ -118,6 +118,10 @@ fn activation(x: f32) -> f32 {
 
 /// Players are laid out in lanes of this width so the per-neuron loops vectorize.
 const LANES: usize = 8;
+/// Rows (non-input neurons) computed together: 5 x 8 sums in flight keep the
+/// adders busy (with SSE2 in 10 registers, AVX2 in 5), and the default
+/// network's 10 rows are two whole blocks.
+const ROW_BLOCK: usize = 5;
 
 /// One network driving P players of a team, each with its own state.
 ///
@@ -132,12 +136,16 @@ pub struct TeamController {
     players: usize,
     /// Players rounded up to LANES.
     stride: usize,
-    /// rows x N weights, row-major.
-    weights: Vec<f32>,
-    biases: Vec<f32>,
+    /// The weights in blocks of ROW_BLOCK rows, block-major, then neuron by
+    /// neuron: `weights[block * N + i][q]` is row `block * ROW_BLOCK + q`'s
+    /// weight from neuron i. Rows past the last are zero (computed, never read).
+    weights: Vec<[f32; ROW_BLOCK]>,
+    /// The biases, in the same blocks.
+    biases: Vec<[f32; ROW_BLOCK]>,
     /// N x stride: the current outputs o(k) of every neuron for every player.
     state: Vec<f32>,
-    /// rows x stride: o(k+1) of the non-input neurons while a step is computed.
+    /// (rows rounded up to ROW_BLOCK) x stride: o(k+1) of the non-input
+    /// neurons while a step is computed.
     next: Vec<f32>,
 }
 
@@ -157,11 +165,15 @@ impl TeamController {
         let n = shape.neurons();
         let rows = shape.rows();
         let stride = players.div_ceil(LANES) * LANES;
-        let mut weights = Vec::with_capacity(rows * n);
-        let mut biases = Vec::with_capacity(rows);
-        for row in genes.chunks_exact(n + 1) {
-            weights.extend_from_slice(&row[..n]);
-            biases.push(row[n]);
+        let blocks = rows.div_ceil(ROW_BLOCK);
+        let mut weights = vec![[0.0; ROW_BLOCK]; blocks * n];
+        let mut biases = vec![[0.0; ROW_BLOCK]; blocks];
+        for (r, row) in genes.chunks_exact(n + 1).enumerate() {
+            let (block, q) = (r / ROW_BLOCK, r % ROW_BLOCK);
+            for (i, &w) in row[..n].iter().enumerate() {
+                weights[block * n + i][q] = w;
+            }
+            biases[block][q] = row[n];
         }
         Ok(Self {
             shape,
@@ -170,7 +182,7 @@ impl TeamController {
             weights,
             biases,
             state: vec![0.0; n * stride],
-            next: vec![0.0; rows * stride],
+            next: vec![0.0; blocks * ROW_BLOCK * stride],
         })
     }
 
@@ -240,28 +252,11 @@ impl TeamController {
 
     /// One synchronous step of all non-input neurons for all players.
     fn step(&mut self) {
-        let s = self.stride;
-        let n = self.shape.neurons();
         let inputs = self.shape.inputs;
-        for (r, next) in self.next.chunks_exact_mut(s).enumerate() {
-            let w = &self.weights[r * n..(r + 1) * n];
-            let b = self.biases[r];
-            for (lane, out) in next.chunks_exact_mut(LANES).enumerate() {
-                let mut acc = [b; LANES];
-                for (&wi, row) in w.iter().zip(self.state.chunks_exact(s)) {
-                    let o: &[f32; LANES] = row[lane * LANES..(lane + 1) * LANES]
-                        .try_into()
-                        .expect("LANES values");
-                    for k in 0..LANES {
-                        acc[k] += wi * o[k];
-                    }
-                }
-                for k in 0..LANES {
-                    out[k] = activation(acc[k]);
-                }
-            }
-        }
-        self.state[inputs * s..].copy_from_slice(&self.next);
+        let s = self.stride;
+        let rows = self.shape.rows();
+        step_all(&self.weights, &self.biases, &self.state, &mut self.next, s);
+        self.state[inputs * s..].copy_from_slice(&self.next[..rows * s]);
     }
 
     /// The current output of every neuron of one player (inputs, hidden, outputs).
@@ -269,6 +264,78 @@ impl TeamController {
         (0..self.shape.neurons())
             .map(|i| self.state[i * self.stride + player])
             .collect()
+    }
+}
+
+/// One step of every non-input neuron for every player, as one small matrix
+/// product: `next[r] = F(b_r + sum_i w_ri state[i])`, a row of players at a
+/// time. Each output is summed in the same order as the scalar formula (bias,
+/// then neurons 0..N), so the result does not depend on the lane width or the
+/// instruction set; Rust never fuses a multiply and an add, so the AVX2 build
+/// of this same code gives the same bits as the SSE2 one.
+fn step_all(
+    weights: &[[f32; ROW_BLOCK]],
+    biases: &[[f32; ROW_BLOCK]],
+    state: &[f32],
+    next: &mut [f32],
+    stride: usize,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has just been checked to support AVX2.
+        unsafe { step_all_avx2(weights, biases, state, next, stride) };
+        return;
+    }
+    step_all_portable(weights, biases, state, next, stride);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn step_all_avx2(
+    weights: &[[f32; ROW_BLOCK]],
+    biases: &[[f32; ROW_BLOCK]],
+    state: &[f32],
+    next: &mut [f32],
+    stride: usize,
+) {
+    step_all_portable(weights, biases, state, next, stride);
+}
+
+/// The step itself: for each block of ROW_BLOCK rows and each lane of
+/// players, ROW_BLOCK x LANES sums run side by side in registers, so no add
+/// waits for the one before it.
+#[inline(always)]
+fn step_all_portable(
+    weights: &[[f32; ROW_BLOCK]],
+    biases: &[[f32; ROW_BLOCK]],
+    state: &[f32],
+    next: &mut [f32],
+    stride: usize,
+) {
+    let n = state.len() / stride;
+    let blocks = next.chunks_exact_mut(ROW_BLOCK * stride);
+    for (b, (bias, out)) in biases.iter().zip(blocks).enumerate() {
+        let w = &weights[b * n..(b + 1) * n];
+        for lane in (0..stride).step_by(LANES) {
+            let mut acc = [[0.0f32; LANES]; ROW_BLOCK];
+            for (a, &b) in acc.iter_mut().zip(bias) {
+                *a = [b; LANES];
+            }
+            for (wi, o) in w.iter().zip(state.chunks_exact(stride)) {
+                let o: &[f32; LANES] = o[lane..lane + LANES].try_into().expect("LANES values");
+                for (a, &wq) in acc.iter_mut().zip(wi) {
+                    for k in 0..LANES {
+                        a[k] += wq * o[k];
+                    }
+                }
+            }
+            for (q, a) in acc.iter().enumerate() {
+                let row = &mut out[q * stride + lane..q * stride + lane + LANES];
+                for (v, &x) in row.iter_mut().zip(a) {
+                    *v = activation(x);
+                }
+            }
+        }
     }
 }
 
@@ -305,6 +372,83 @@ mod tests {
 
     fn shape(h: usize) -> Shape {
         Shape::new(h).unwrap()
+    }
+
+    /// The SPEC's formula for one player, neuron by neuron, in gene order:
+    /// `o_j(k+1) = F(b_j + sum_i w_ij o_i(k))`, the sum taken from the bias over
+    /// i = 0..N. The batched controller must give these bits.
+    fn one_player_cycle(sh: Shape, genes: &[f32], neurons: &mut [f32], obs: &[f32]) {
+        let n = sh.neurons();
+        neurons[..sh.inputs].copy_from_slice(obs);
+        for _ in 0..STEPS_PER_CYCLE {
+            let before = neurons.to_vec();
+            for (r, row) in genes.chunks_exact(n + 1).enumerate() {
+                let mut sum = row[n];
+                for (w, o) in row[..n].iter().zip(&before) {
+                    sum += w * o;
+                }
+                neurons[sh.inputs + r] = activation(sum);
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+
+        /// All players in one batched step against each player's own scalar
+        /// recurrence, bit for bit, over several cycles.
+        #[test]
+        fn the_batched_step_gives_every_player_the_scalar_formula_s_bits(
+            hidden in 0usize..=16,
+            players in 1usize..=30,
+            seed in proptest::prelude::any::<u64>(),
+        ) {
+            use rand::{Rng, SeedableRng};
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let sh = shape(hidden);
+            let genes: Vec<f32> = (0..sh.genes()).map(|_| rng.random_range(-3.0..3.0)).collect();
+            let mut team = TeamController::new(sh, &genes, players).unwrap();
+            let mut alone = vec![vec![0.0f32; sh.neurons()]; players];
+            let mut act = vec![0.0f32; players * ACTION_SIZE];
+            for _cycle in 0..4 {
+                let obs: Vec<f32> = (0..players * OBS_SIZE)
+                    .map(|_| rng.random_range(-180.0..180.0))
+                    .collect();
+                team.act(&obs, &mut act);
+                for (p, neurons) in alone.iter_mut().enumerate() {
+                    one_player_cycle(sh, &genes, neurons, &obs[p * OBS_SIZE..(p + 1) * OBS_SIZE]);
+                    let got: Vec<u32> = team.neuron_outputs(p).iter().map(|v| v.to_bits()).collect();
+                    let want: Vec<u32> = neurons.iter().map(|v| v.to_bits()).collect();
+                    proptest::prop_assert_eq!(got, want, "player {}", p);
+                    let outputs = &neurons[sh.inputs + hidden..];
+                    proptest::prop_assert_eq!(&act[p * ACTION_SIZE..(p + 1) * ACTION_SIZE], outputs);
+                }
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_step_gives_the_portable_step_s_bits() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let sh = shape(6);
+        let genes: Vec<f32> = (0..sh.genes())
+            .map(|i| ((i * 53 % 211) as f32 - 105.0) / 37.0)
+            .collect();
+        let team = TeamController::new(sh, &genes, 11).unwrap();
+        let state: Vec<f32> = (0..team.state.len())
+            .map(|i| ((i * 97 % 359) as f32 - 179.0) * 0.731)
+            .collect();
+        let mut portable = vec![0.0f32; team.next.len()];
+        let mut avx2 = vec![0.0f32; team.next.len()];
+        let s = team.stride;
+        step_all_portable(&team.weights, &team.biases, &state, &mut portable, s);
+        // SAFETY: AVX2 support was checked above.
+        unsafe { step_all_avx2(&team.weights, &team.biases, &state, &mut avx2, s) };
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&portable), bits(&avx2));
     }
 
     #[test]
