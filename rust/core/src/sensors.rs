@@ -160,7 +160,8 @@ fn observe_all_portable(
     ball: &Ball,
     out: &mut [f32],
 ) {
-    let n = config.players_per_team;
+    // Fewer bodies than a team (a caller's slip, never a match): all are home, as before.
+    let n = config.players_per_team.min(players.len());
     let d_max = config.max_distance;
     let hl = config.field.half_length();
     let hw = config.field.half_width();
