@@ -267,6 +267,7 @@ TRAINER_FLOORS = {
     "network": 1,
     "genome": 2,
     "ga": 3,
+    "strategy": 3,
     "evaluate": 4,
     "ranking": 5,
     "opponents": 5,

@@ -66,6 +66,20 @@ def test_play_games_equals_the_trainer(tmp_path):
         ray_executor.train(ray_executor.LocalBackend(), out=tmp_path / "c", quiet=True)  # exists
 
 
+@pytest.mark.parametrize("strategy", ["cmaes", "openai-es"])
+def test_a_strategy_plays_its_games_through_the_executor_bridge(tmp_path, strategy):
+    # CMA-ES and OpenAI-ES rank through the same executor: the Python-backed
+    # one (what the Ray executor plugs into) gives the local run bit for bit.
+    args = ["train", "--population", "6", "--generations", "2", "--hidden", "2", "--quiet",
+            "--strategy", strategy, "--opponents", "chase"]  # fmt: skip
+    assert sos_evolve([*args, "--out", str(tmp_path / "a")]) == 0
+    code = ray_executor.train_cli([*args, "--out", str(tmp_path / "b")], ray_executor.LocalBackend(1))
+    assert code == 0
+    same_run(tmp_path / "a", tmp_path / "b")
+    checkpoint = json.loads((tmp_path / "b" / "checkpoint.json").read_text())
+    assert checkpoint["strategy"]["kind"] == strategy
+
+
 def test_play_games_rows_and_errors():
     rng = np.random.default_rng(1)
     genes = rng.normal(0, 1, (3, 120)).astype(np.float32)

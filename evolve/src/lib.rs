@@ -1,7 +1,8 @@
 //! sos-evolve: neuroevolution of sos-soccer teams as in "Evolutionary Methods
 //! in Self-organizing System Design": the paper's recurrent networks
 //! ([`network`]), genomes and their files ([`genome`]), the genetic algorithm
-//! ([`ga`]), parallel game evaluation ([`evaluate`]), the rankings of a
+//! ([`ga`]), evolution strategies on the same networks and games
+//! ([`strategy`]: CMA-ES, OpenAI-ES), parallel game evaluation ([`evaluate`]), the rankings of a
 //! generation behind one interface ([`ranking`]: Swiss system, round robin,
 //! random pairing), training runs ([`train`]: config, checkpoint, the
 //! generation loop, progress), studies of the method ([`study`]: the
@@ -11,7 +12,8 @@
 //! Modules depend downwards only (docs/architecture.md; `tests/test_layout.py`
 //! checks it): `cli` on everything, `study` on `train`, `train` and `cost` on
 //! `ranking`, `train` on `opponents` and `benchmark`, those on `evaluate`, and
-//! that on `ga`, `genome`, `network`, `seeds` and `files`.
+//! that on `ga`, `genome`, `network`, `seeds` and `files`; `strategy` sits
+//! beside `ga`, on `genome` and `network`.
 //!
 //! Games are played only through the simulator's step API, so an evolved team
 //! plays exactly the game an RL agent plays in the Python env.
@@ -39,6 +41,7 @@ pub mod network;
 pub mod opponents;
 pub mod ranking;
 pub mod seeds;
+pub mod strategy;
 pub mod study;
 pub mod train;
 

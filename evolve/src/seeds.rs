@@ -16,6 +16,8 @@ pub mod stream {
     pub const OPPONENTS: u64 = 7;
     /// Seeds of the games against opponents.
     pub const OPPONENT_GAME: u64 = 8;
+    /// The samples of an evolution strategy (CMA-ES, OpenAI-ES), per generation.
+    pub const STRATEGY: u64 = 9;
 }
 
 /// SplitMix64's finalizer: a bijective mix of 64 bits.

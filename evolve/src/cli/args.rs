@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use crate::ranking::Ranking;
+use crate::strategy::StrategyKind;
 use crate::train::MAX_POPULATION;
 
 /// Most worker threads a command accepts.
@@ -70,7 +71,7 @@ pub enum Preset {
 
 #[derive(Args, Debug)]
 pub struct TrainArgs {
-    /// A TOML config (keys as the flags, with `_`; tables [ga], [match], [opponents] and [benchmark]); flags override it.
+    /// A TOML config (keys as the flags, with `_`; tables [ga], [cmaes], [openai_es], [match], [opponents] and [benchmark]); flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase.
@@ -100,6 +101,9 @@ pub struct TrainArgs {
     /// Ranking of each generation [default: swiss].
     #[arg(long, value_enum)]
     pub ranking: Option<Ranking>,
+    /// What makes the next generation from the ranked one: `ga`, the paper's genetic algorithm; `cmaes`, CMA-ES (settings in the config's [cmaes] table; Hansen's population for the default network is 20); `openai-es`, OpenAI-ES with antithetic samples, centered ranks and Adam ([openai_es]; an even population) [default: ga].
+    #[arg(long, value_enum)]
+    pub strategy: Option<StrategyKind>,
     /// The run seed [default: 1].
     #[arg(long, allow_negative_numbers = true, value_parser = any_u64())]
     pub seed: Option<u64>,

@@ -114,6 +114,9 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     if let Some(v) = a.ranking {
         config.ranking = v;
     }
+    if let Some(v) = a.strategy {
+        config.strategy = v;
+    }
     if let Some(v) = a.seed {
         config.seed = v;
     }
@@ -157,6 +160,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
             let fixed = a.population.is_some()
                 || a.hidden.is_some()
                 || a.ranking.is_some()
+                || a.strategy.is_some()
                 || a.seed.is_some()
                 || a.config.is_some()
                 || a.preset.is_some()

@@ -206,6 +206,8 @@ impl ExperimentConfig {
                 every: 0,
                 ..Default::default()
             },
+            // The paper's GA.
+            ..Default::default()
         }
     }
 

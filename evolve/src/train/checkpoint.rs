@@ -24,6 +24,7 @@ use super::run_dir::{
 };
 use crate::files::{atomic_write, bad_field, read_bounded, size, BoundedReadError};
 use crate::genome::{max_genome_bytes, Genome};
+use crate::strategy::{StrategyKind, StrategyState};
 
 /// Format tag and version of `checkpoint.json`.
 pub const CHECKPOINT_FORMAT: &str = "sos-evolve-checkpoint";
@@ -52,6 +53,10 @@ struct Checkpoint {
     /// Past champions the run's opponents are drawn from (only with `opponents.hall_of_fame`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     archive: Vec<serde_json::Value>,
+    /// The search distribution of a strategy other than the GA (CMA-ES,
+    /// OpenAI-ES), whole: with it `--resume` samples what the run would have.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    strategy: Option<StrategyState>,
     /// `sha256:` and the hex SHA-256 of [`content_bytes`] (version 2; written last).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     checksum: Option<String>,
@@ -86,6 +91,8 @@ pub(crate) struct RunState {
     pub(crate) wall_before: f64,
     /// Past champions for the hall-of-fame opponents.
     pub(crate) archive: Vec<Genome>,
+    /// The strategy's distribution (None for the GA, whose state is its population).
+    pub(crate) strategy: Option<StrategyState>,
 }
 
 /// Writes the checkpoint of `state` (keeping the one it replaces as
@@ -106,6 +113,7 @@ pub(crate) fn write_checkpoint(
         round_robin_games_total: state.round_robin_games_total,
         wall_s,
         archive: state.archive.iter().map(Genome::to_value).collect(),
+        strategy: state.strategy.clone(),
         checksum: None,
     };
     // The checksum covers the document as it will be read back: parsed from
@@ -207,6 +215,7 @@ impl Loaded {
             round_robin_games_total: cp.round_robin_games_total,
             wall_before: cp.wall_s,
             archive: self.archive,
+            strategy: cp.strategy,
         };
         (cp.config, state)
     }
@@ -231,6 +240,7 @@ pub fn max_checkpoint_bytes(config: &TrainConfig, next_generation: u64) -> u64 {
     let genomes = (config.population as u64 + 1).saturating_add(archive);
     MAX_CHECKPOINT_HEAD_BYTES
         .saturating_add(genomes.saturating_mul(max_genome_bytes(config.shape())))
+        .saturating_add(config.settings().max_state_bytes(config.shape()))
 }
 
 /// Reads one checkpoint file: its config, the population to rank next and the counters.
@@ -366,6 +376,7 @@ fn parse_checkpoint(
             round_robin_games_total: 0,
             wall_s: 0.0,
             archive: vec![],
+            strategy: None,
             checksum: None,
         })
         .expect("a checkpoint always serializes");
@@ -398,6 +409,25 @@ fn parse_checkpoint(
         });
     }
     let shape = cp.config.shape();
+    let strategy_problem = match (&cp.strategy, cp.config.strategy) {
+        (None, StrategyKind::Ga) => None,
+        (Some(_), StrategyKind::Ga) => {
+            Some("a `strategy` state, but its config's strategy is ga".into())
+        }
+        (None, kind) => Some(format!(
+            "no `strategy` state, but its config's strategy is {}",
+            kind.as_str()
+        )),
+        (Some(state), kind) => state
+            .problem(kind, shape.genes())
+            .map(|why| format!("its `strategy` state: {why}")),
+    };
+    if let Some(why) = strategy_problem {
+        return Err(TrainError::Checkpoint {
+            path: path.clone(),
+            message: format!("damaged checkpoint: {why}"),
+        });
+    }
     // Errors name the genome inside the file: `checkpoint.json#population[3]`.
     let inside = |what: String| PathBuf::from(format!("{}#{what}", path.display()));
     let mut population = Vec::with_capacity(cp.population.len());

@@ -12,6 +12,8 @@ use crate::ga::GaConfig;
 use crate::network::{Shape, DEFAULT_HIDDEN, MAX_HIDDEN};
 use crate::opponents::OpponentsConfig;
 use crate::ranking::Ranking;
+use crate::strategy::cmaes::MAX_CMAES_GENES;
+use crate::strategy::{CmaesConfig, OpenAiEsConfig, Settings, StrategyKind};
 
 /// Largest population accepted (a round robin of it is ~5 million games a generation).
 pub const MAX_POPULATION: usize = 100_000;
@@ -38,7 +40,14 @@ pub struct TrainConfig {
     pub hall_of_fame_interval: u64,
     /// A checkpoint every k generations (and always at the end and on Ctrl-C).
     pub checkpoint_interval: u64,
+    /// What makes the next generation from a ranked one: `ga` (the paper's,
+    /// the default), `cmaes` or `openai-es` (see [`crate::strategy`]).
+    pub strategy: StrategyKind,
     pub ga: GaConfig,
+    /// CMA-ES settings (used with `strategy = "cmaes"`).
+    pub cmaes: CmaesConfig,
+    /// OpenAI-ES settings (used with `strategy = "openai-es"`).
+    pub openai_es: OpenAiEsConfig,
     /// The simulator config of every game (raw units: `normalize` must stay false).
     #[serde(rename = "match")]
     pub game: MatchConfig,
@@ -60,7 +69,10 @@ impl Default for TrainConfig {
             out_dir: PathBuf::from("runs/default"),
             hall_of_fame_interval: 10,
             checkpoint_interval: 10,
+            strategy: StrategyKind::Ga,
             ga: GaConfig::default(),
+            cmaes: CmaesConfig::default(),
+            openai_es: OpenAiEsConfig::default(),
             game: MatchConfig::default(),
             opponents: OpponentsConfig::default(),
             benchmark: BenchmarkConfig::default(),
@@ -135,6 +147,15 @@ impl TrainConfig {
         Shape::new(self.hidden).expect("validated")
     }
 
+    /// The strategy and the settings of every strategy.
+    pub fn settings(&self) -> Settings<'_> {
+        Settings {
+            kind: self.strategy,
+            cmaes: &self.cmaes,
+            openai_es: &self.openai_es,
+        }
+    }
+
     pub fn validate(&self) -> Result<(), TrainError> {
         if !(2..=MAX_POPULATION).contains(&self.population) {
             return Err(bad(
@@ -166,6 +187,23 @@ impl TrainConfig {
             return Err(bad(option, value, allowed));
         }
         self.ga.validate()?;
+        if let Some((option, value, allowed)) = self.settings().problem(self.population) {
+            return Err(bad(option, value, &allowed));
+        }
+        if self.strategy == StrategyKind::Cmaes && self.shape().genes() > MAX_CMAES_GENES {
+            let most = (0..=MAX_HIDDEN)
+                .take_while(|&h| Shape::new(h).is_ok_and(|s| s.genes() <= MAX_CMAES_GENES))
+                .last()
+                .unwrap_or(0);
+            return Err(bad(
+                "hidden",
+                self.hidden,
+                &format!(
+                    "an integer in 0..={most} with strategy = \"cmaes\" (its covariance holds \
+                     genes^2 numbers; at most {MAX_CMAES_GENES} genes)"
+                ),
+            ));
+        }
         let islands = self.ga.islands;
         if !self.population.is_multiple_of(islands) || self.population / islands < 4 {
             return Err(bad(

@@ -1,5 +1,6 @@
 //! Training: rank the population (see [`crate::ranking`]), log it, keep the
-//! hall of fame, breed the next generation, checkpoint.
+//! hall of fame, breed the next generation (the GA, or a strategy's update
+//! and samples: [`crate::strategy`]), checkpoint.
 //!
 //! - [`config`]: what defines a run ([`TrainConfig`], its checks, its TOML file)
 //! - [`run`]: starting and resuming a run, and the generation loop
@@ -27,8 +28,9 @@
 //! hall of fame's `gen-NNNNNN.json`), never through a symlink.
 //!
 //! Every random stream is derived from the run seed and the generation (see
-//! [`crate::seeds`]), so a checkpoint holds the population and counters but no
-//! RNG state, and `--resume` reaches the same champion as an uninterrupted run.
+//! [`crate::seeds`]), so a checkpoint holds the population and counters (and
+//! a strategy's distribution) but no RNG state, and `--resume` reaches the
+//! same champion as an uninterrupted run.
 
 pub mod checkpoint;
 pub mod config;
@@ -37,6 +39,8 @@ pub mod log;
 pub mod report;
 pub mod run;
 pub mod run_dir;
+#[cfg(test)]
+mod strategy_runs;
 
 pub use checkpoint::{checkpoint_generation, CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
 pub use config::{TrainConfig, MAX_POPULATION};

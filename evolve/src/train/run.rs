@@ -24,6 +24,7 @@ use crate::genome::{Genome, Provenance};
 use crate::opponents::GenerationOpponents;
 use crate::ranking::{round_robin, RankedGeneration, RankingMethod};
 use crate::seeds::{self, stream};
+use crate::strategy::Standing;
 
 /// How a run ended.
 #[derive(Clone, Debug)]
@@ -106,7 +107,22 @@ fn check_resume(was: &TrainConfig, now: &TrainConfig) -> Result<(), TrainError> 
         now.ranking.as_str().into(),
     )?;
     same("seed", was.seed.to_string(), now.seed.to_string())?;
+    same(
+        "strategy",
+        was.strategy.as_str().into(),
+        now.strategy.as_str().into(),
+    )?;
     same("ga", format!("{:?}", was.ga), format!("{:?}", now.ga))?;
+    same(
+        "cmaes",
+        format!("{:?}", was.cmaes),
+        format!("{:?}", now.cmaes),
+    )?;
+    same(
+        "openai_es",
+        format!("{:?}", was.openai_es),
+        format!("{:?}", now.openai_es),
+    )?;
     same(
         "match",
         format!("{:?}", was.game),
@@ -325,9 +341,20 @@ pub fn train_with(
     let mut rng =
         ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::INITIAL_POPULATION]));
     let shape = config.shape();
-    let population: Vec<Genome> = (0..config.population)
+    let mut population: Vec<Genome> = (0..config.population)
         .map(|_| config.ga.random_genome(shape, &mut rng))
         .collect();
+    // A strategy starts its distribution at the GA's first fresh genome, so
+    // every strategy starts from the same network, and samples generation 0.
+    let strategy = config.settings().start(&population[0]);
+    if let Some(es) = &strategy {
+        population = es.ask(
+            &config.settings(),
+            shape,
+            config.population,
+            &mut strategy_rng(&config, 0),
+        );
+    }
     let state = RunState {
         next_generation: 0,
         champion: population[0].clone(),
@@ -336,8 +363,14 @@ pub fn train_with(
         round_robin_games_total: 0,
         wall_before: 0.0,
         archive: vec![],
+        strategy,
     };
     run(config, state, options, executor, lock)
+}
+
+/// The random stream of a strategy's samples of generation `g`.
+fn strategy_rng(config: &TrainConfig, g: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::STRATEGY, g]))
 }
 
 fn run(
@@ -404,6 +437,7 @@ fn run(
             RankedGeneration::unplayed(state.population.len())
         };
         let mut opponent_games = 0;
+        let mut opponent_scores = None;
         if !opponents.is_empty() {
             let n = state.population.len();
             let specs = opponents.games(n, config.opponents.games, config.seed, g);
@@ -416,6 +450,7 @@ fn run(
             ranked.order =
                 crate::opponents::combine(&ranked.order, &scores, config.opponents.swiss_weight);
             ranked.games.extend(played);
+            opponent_scores = Some(scores);
         }
         let games = ranked.games.len() as u64;
         state.games_total += games;
@@ -466,7 +501,23 @@ fn run(
             }
         }
         // Breed the next generation from the ranked one.
-        state.population = if config.ga.islands == 1 {
+        state.population = if let Some(es) = &mut state.strategy {
+            // Tied: the same Swiss key and the same opponent score.
+            let standing = Standing::new(ranked.order.clone(), |a, b| {
+                ranked.keys[a] == ranked.keys[b]
+                    && opponent_scores
+                        .as_ref()
+                        .is_none_or(|s: &Vec<f64>| s[a] == s[b])
+            });
+            let settings = config.settings();
+            es.tell(&settings, &state.population, &standing);
+            es.ask(
+                &settings,
+                config.shape(),
+                config.population,
+                &mut strategy_rng(&config, g + 1),
+            )
+        } else if config.ga.islands == 1 {
             let mut rng = ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::GA, g]));
             let ranked_refs: Vec<&Genome> =
                 ranked.order.iter().map(|&i| &state.population[i]).collect();
