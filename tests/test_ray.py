@@ -73,8 +73,8 @@ def test_a_strategy_plays_its_games_through_the_executor_bridge(tmp_path, strate
     args = ["train", "--population", "6", "--generations", "2", "--hidden", "2", "--quiet",
             "--strategy", strategy, "--opponents", "chase"]  # fmt: skip
     assert sos_evolve([*args, "--out", str(tmp_path / "a")]) == 0
-    code = ray_executor.train_cli([*args, "--out", str(tmp_path / "b")], ray_executor.LocalBackend(1))
-    assert code == 0
+    backend = ray_executor.LocalBackend(1)
+    assert ray_executor.train_cli([*args, "--out", str(tmp_path / "b")], backend) == 0
     same_run(tmp_path / "a", tmp_path / "b")
     checkpoint = json.loads((tmp_path / "b" / "checkpoint.json").read_text())
     assert checkpoint["strategy"]["kind"] == strategy

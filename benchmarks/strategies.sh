@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# GA, CMA-ES and OpenAI-ES at equal games: the chase preset (each candidate
+# plays chase 4 times a generation, noisy game, minimal start), population 20,
+# GENERATIONS generations (20 x 4 = 80 selection games each), for each SEED;
+# the champion meets the bot ladder every 10 generations (log.jsonl), which
+# benchmarks/plot_strategies.py plots.
+#   bash benchmarks/strategies.sh [OUT_DIR] [GENERATIONS] [SEED...]
+set -euo pipefail
+out=${1:-runs/strategies}
+generations=${2:-300}
+shift $(( $# < 2 ? $# : 2 ))
+seeds=("${@:-1 2 3}")
+bin=${SOS_EVOLVE:-target/release/sos-evolve}
+for seed in ${seeds[*]}; do
+  for strategy in ga cmaes openai-es; do
+    "$bin" train --preset chase --strategy "$strategy" --seed "$seed" \
+      --generations "$generations" --threads 1 --quiet --force \
+      --out "$out/$strategy-seed$seed"
+  done
+done
