@@ -64,8 +64,9 @@ impl Default for CmaesConfig {
 }
 
 impl CmaesConfig {
-    /// Why the table is invalid for a population (lambda) of `lambda`.
-    pub fn problem(&self, lambda: usize) -> Option<SettingProblem> {
+    /// Why the table is invalid: its ranges, and with `lambda` (the run's
+    /// strategy is CMA-ES) what a population of `lambda` needs.
+    pub fn problem(&self, lambda: Option<usize>) -> Option<SettingProblem> {
         for (option, v) in [
             ("cmaes.sigma0", self.sigma0),
             ("cmaes.weight_scale", self.weight_scale),
@@ -75,6 +76,7 @@ impl CmaesConfig {
                 return Some((option, v.to_string(), "a number in (0, 1e6]".into()));
             }
         }
+        let lambda = lambda?;
         if self.mu > lambda {
             return Some((
                 "cmaes.mu",

@@ -169,13 +169,14 @@ pub struct Settings<'a> {
 }
 
 impl Settings<'_> {
-    /// Why the chosen strategy's settings are invalid for a population of `lambda`.
+    /// Why a strategy's settings are invalid: every table's ranges (as the
+    /// `[ga]` table's are checked under any strategy), and what the chosen
+    /// strategy needs of a population of `lambda`.
     pub fn problem(&self, lambda: usize) -> Option<SettingProblem> {
-        match self.kind {
-            StrategyKind::Ga => None,
-            StrategyKind::Cmaes => self.cmaes.problem(lambda),
-            StrategyKind::OpenaiEs => self.openai_es.problem(lambda),
-        }
+        let chosen = |kind: StrategyKind| (self.kind == kind).then_some(lambda);
+        self.cmaes
+            .problem(chosen(StrategyKind::Cmaes))
+            .or_else(|| self.openai_es.problem(chosen(StrategyKind::OpenaiEs)))
     }
 
     /// The starting state around `start` (None for the GA).

@@ -61,8 +61,9 @@ impl Default for OpenAiEsConfig {
 }
 
 impl OpenAiEsConfig {
-    /// Why the table is invalid for a population of `lambda`.
-    pub fn problem(&self, lambda: usize) -> Option<SettingProblem> {
+    /// Why the table is invalid: its ranges, and with `lambda` (the run's
+    /// strategy is OpenAI-ES) what a population of `lambda` needs.
+    pub fn problem(&self, lambda: Option<usize>) -> Option<SettingProblem> {
         for (option, v) in [
             ("openai_es.sigma", self.sigma),
             ("openai_es.learning_rate", self.learning_rate),
@@ -89,6 +90,7 @@ impl OpenAiEsConfig {
                 "a number in [0, 1]".into(),
             ));
         }
+        let lambda = lambda?;
         if !lambda.is_multiple_of(2) {
             return Some((
                 "population",

@@ -279,9 +279,14 @@ fn bad_strategy_settings_name_the_key_and_what_is_allowed() {
         "strategy = \"openai-es\"\n[openai_es]\nlearning_rate = 0.0",
         "invalid option `openai_es.learning_rate` = 0: expected a number in (0, 1e6]",
     );
-    // A strategy's table is checked only when it is the run's strategy.
+    // What a strategy needs of the population only when it is the run's
+    // strategy; every table's ranges always (a NaN does not read back equal).
     let c: TrainConfig = toml::from_str("population = 7\n[openai_es]\nsigma = 0.5").unwrap();
     c.validate().unwrap();
+    check(
+        "strategy = \"ga\"\n[cmaes]\nsigma0 = nan",
+        "invalid option `cmaes.sigma0` = NaN: expected a number in (0, 1e6]",
+    );
     // The written config reads back with the strategy.
     let c: TrainConfig = toml::from_str("strategy = \"openai-es\"").unwrap();
     assert_eq!(c.strategy, StrategyKind::OpenaiEs);
