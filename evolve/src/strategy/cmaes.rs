@@ -407,6 +407,49 @@ mod tests {
     }
 
     #[test]
+    fn the_state_round_trips_through_json_across_eigendecompositions() {
+        // Hidden 0 (72 genes) and lambda 10: an eigendecomposition every 15
+        // generations. A copy read back from JSON after generation 15 goes on
+        // bit for bit with the original.
+        let shape = Shape::new(0).unwrap();
+        let config = CmaesConfig {
+            weight_scale: 1.0,
+            bias_scale: 1.0,
+            sigma0: 0.3,
+            ..Default::default()
+        };
+        let start = Genome::from_genes(shape, vec![1.0; shape.genes()]).unwrap();
+        let step = |state: &mut CmaesState, g: u64| {
+            let mut rng = ChaCha8Rng::seed_from_u64(g);
+            let population = state.ask(&config, shape, 10, &mut rng);
+            let values: Vec<f64> = population
+                .iter()
+                .map(|x| sphere(&point_of(x, &[1.0; 72])))
+                .collect();
+            let mut order: Vec<usize> = (0..10).collect();
+            order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+            state.tell(&config, &population, &Standing::strict(order));
+        };
+        let mut state = CmaesState::new(&config, &start);
+        for g in 0..15 {
+            step(&mut state, g);
+        }
+        let text = serde_json::to_string(&state).unwrap();
+        let mut copy: CmaesState = serde_json::from_str(&text).unwrap();
+        assert_eq!(copy, state);
+        let mut decompositions = 0;
+        for g in 15..60 {
+            let before = state.decomposed_at;
+            step(&mut state, g);
+            step(&mut copy, g);
+            decompositions += usize::from(state.decomposed_at != before);
+        }
+        assert!(decompositions >= 3, "{decompositions}");
+        assert_eq!(copy, state);
+        assert!(state.problem(72).is_none());
+    }
+
+    #[test]
     fn cmaes_solves_the_240_dimensional_sphere() {
         // From all ones (f = 240) to within 1e-3 of the optimum 0 in 600
         // generations of 20 (random search of that budget stays near 240).
