@@ -268,6 +268,9 @@ pub(crate) mod test_functions {
     //! Known functions with a known optimum (minimum 0 at the origin), to
     //! check that a strategy optimizes at all.
 
+    use crate::genome::Genome;
+    use crate::network::Shape;
+
     /// The sphere: sum of x^2.
     pub fn sphere(x: &[f64]) -> f64 {
         x.iter().map(|v| v * v).sum()
@@ -280,6 +283,22 @@ pub(crate) mod test_functions {
             + x.iter()
                 .map(|v| v * v - 10.0 * (std::f64::consts::TAU * v).cos())
                 .sum::<f64>()
+    }
+
+    /// All genes `x0`, or (x0 < 0) uniform in Rastrigin's domain [-5.12, 5.12].
+    pub fn start_point(shape: Shape, x0: f64) -> Genome {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let genes = (0..shape.genes())
+            .map(|_| {
+                if x0 < 0.0 {
+                    rng.random_range(-5.12f32..=5.12)
+                } else {
+                    x0 as f32
+                }
+            })
+            .collect();
+        Genome::from_genes(shape, genes).unwrap()
     }
 }
 

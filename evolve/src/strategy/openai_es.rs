@@ -208,26 +208,10 @@ impl OpenAiEsState {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_functions::{rastrigin, sphere};
+    use super::super::test_functions::{rastrigin, sphere, start_point};
     use super::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
-
-    /// All genes `x0`, or (x0 < 0) uniform in Rastrigin's domain [-5.12, 5.12].
-    fn start_point(shape: Shape, x0: f64) -> Genome {
-        use rand::Rng;
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let genes = (0..shape.genes())
-            .map(|_| {
-                if x0 < 0.0 {
-                    rng.random_range(-5.12f32..=5.12)
-                } else {
-                    x0 as f32
-                }
-            })
-            .collect();
-        Genome::from_genes(shape, genes).unwrap()
-    }
 
     fn minimize(
         f: fn(&[f64]) -> f64,
