@@ -592,7 +592,7 @@ fn load_opponent_genomes(config: &TrainConfig) -> Result<Vec<Genome>, TrainError
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::ranking::{swiss, Ranking};
     use crate::train::checkpoint::{checkpoint_generation, checksum_of};
@@ -627,7 +627,7 @@ mod tests {
     }
 
     /// A run's log lines with the wall-clock fields zeroed: what two runs must share.
-    fn log_without_timings(p: &Path) -> Vec<serde_json::Value> {
+    pub(in crate::train) fn log_without_timings(p: &Path) -> Vec<serde_json::Value> {
         std::fs::read_to_string(p)
             .unwrap()
             .lines()
@@ -640,7 +640,7 @@ mod tests {
             .collect()
     }
 
-    fn bits(g: &Genome) -> Vec<u32> {
+    pub(in crate::train) fn bits(g: &Genome) -> Vec<u32> {
         g.genes.iter().map(|x| x.to_bits()).collect()
     }
 

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use sos_soccer::{BotKind, MatchConfig};
 
 use super::checkpoint::checksum_of;
+use super::run::tests::{bits, log_without_timings};
 use super::run::{resume, train, ResumeOverrides, RunOptions};
 use super::{TrainConfig, CHECKPOINT_FILE, PREV_CHECKPOINT_FILE};
-use crate::genome::Genome;
 use crate::opponents::OpponentsConfig;
 use crate::ranking::swiss;
 use crate::strategy::StrategyKind;
@@ -52,26 +52,13 @@ fn small(name: &str, strategy: StrategyKind, threads: usize) -> TrainConfig {
     }
 }
 
-fn bits(g: &Genome) -> Vec<u32> {
-    g.genes.iter().map(|x| x.to_bits()).collect()
-}
-
 fn checkpoint(dir: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join(CHECKPOINT_FILE)).unwrap()).unwrap()
 }
 
 /// The log without its wall-clock fields.
 fn log(dir: &Path) -> Vec<serde_json::Value> {
-    std::fs::read_to_string(dir.join(super::LOG_FILE))
-        .unwrap()
-        .lines()
-        .map(|l| {
-            let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
-            v["wall_s"] = 0.into();
-            v["generation_s"] = 0.into();
-            v
-        })
-        .collect()
+    log_without_timings(&dir.join(super::LOG_FILE))
 }
 
 #[test]
