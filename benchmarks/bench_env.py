@@ -49,7 +49,9 @@ def bench_aec(steps: int) -> float:
     for _ in range(steps * n):
         if not env.agents:
             env.reset()
-        env.step(fixed)
+        agent = env.agent_selection
+        # After the final whistle each agent's last turn takes None (PettingZoo's rule).
+        env.step(None if env.terminations[agent] or env.truncations[agent] else fixed)
     return steps / (time.perf_counter() - start)
 
 

@@ -18,6 +18,7 @@ from sos_soccer_env.envs.config import (
     build_env_config,
     check_seed,
     result_by_team,
+    scoreboard,
 )
 from sos_soccer_env.envs.guard import OneCallerAtATime
 from sos_soccer_env.teams.policies import Policy
@@ -203,18 +204,28 @@ class SoccerParallelEnv(ParallelEnv):
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ValueError(f"actions missing for agent(s) {missing}; every live agent must act")
-        buf = self._actions[0]
-        for agent, action in actions.items():
-            i = self._index.get(agent)
-            if i is None:
+        if len(actions) != len(self.agents):
+            for agent in actions:
                 self._check_agent(agent)
-            buf[i] = check_action(agent, action, finite=False)
+        # While a game runs every agent is live, so the rows are the agents in order: one
+        # conversion for all of them, and the per-agent checks only to name a bad one.
+        try:
+            stacked = np.asarray([actions[a] for a in self.agents], dtype=np.float32)
+        except (TypeError, ValueError):
+            stacked = None
+        if stacked is None or stacked.shape != self._actions.shape[1:]:
+            for agent in self.agents:
+                check_action(agent, actions[agent], finite=False)
+            raise ValueError(
+                f"actions do not stack to {self._actions.shape[1:]}: give every agent 4 numbers"
+            )
+        self._actions[0] = stacked
         obs = np.empty((1, len(self.possible_agents), soccer_spaces.OBS_SIZE), dtype=np.float32)
         rewards = np.empty((1, len(self.possible_agents)), dtype=np.float32)
         self._batch.step(self._actions, obs, rewards, self._over)
         over = bool(self._over[0])
         obs_d = self._obs_dict(obs[0])
-        rew_d = {a: float(r) for a, r in zip(self.agents, rewards[0])}
+        rew_d = dict(zip(self.agents, rewards[0].tolist()))
         term_d = dict.fromkeys(self.agents, over)
         trunc_d = dict.fromkeys(self.agents, False)
         info_d = self._infos(self.agents)
@@ -228,17 +239,11 @@ class SoccerParallelEnv(ParallelEnv):
         return dict(zip(self.possible_agents, obs))
 
     def _infos(self, agents: list[str]) -> dict[str, dict[str, Any]]:
-        """The infos of a step: numbers and arrays only, the same keys every step."""
-        r = json.loads(self._batch.result_json(0))
-        score = np.asarray(r["score"], dtype=np.int64)
-        fitness = np.asarray(r["fitness"], dtype=np.float64)
+        """The infos of a step: numbers and arrays only, the same keys every step. The
+        agents of one step share its score and fitness arrays (no copy per agent)."""
+        score, fitness, cycles = scoreboard(self._batch)
         return {
-            a: {
-                "team": self._team[a],
-                "score": score.copy(),
-                "fitness": fitness.copy(),
-                "cycles": r["cycles"],
-            }
+            a: {"team": self._team[a], "score": score, "fitness": fitness, "cycles": cycles}
             for a in agents
         }
 
@@ -252,8 +257,8 @@ class SoccerParallelEnv(ParallelEnv):
         players = len(self.possible_agents)
         out = np.empty(players * STATE_PER_PLAYER + 4, dtype=np.float32)
         self._batch.state_into(0, out)
-        r = json.loads(self._batch.result_json(0))
-        tail = np.array([r["cycles"], r["score"][0], r["score"][1]], dtype=np.float32)
+        score, _, cycles = scoreboard(self._batch)
+        tail = np.array([cycles, score[0], score[1]], dtype=np.float32)
         return np.concatenate([out, tail])
 
     def physical_state(self) -> dict[str, Any]:
@@ -297,6 +302,12 @@ class CheckedAECWrapper(BaseWrapper):
     def __init__(self, env):
         super().__init__(env)
         self._guard = OneCallerAtATime()
+        # The turn state lives in the innermost AEC env (parallel_to_aec's); reading it
+        # there skips a __getattr__ chain per attribute through each wrapper.
+        inner = env
+        while isinstance(inner, BaseWrapper):
+            inner = inner.env
+        self._turns = inner
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         with self._guard:
@@ -304,11 +315,12 @@ class CheckedAECWrapper(BaseWrapper):
 
     def step(self, action):
         with self._guard:
+            turns = self._turns
             try:
-                agent = self.agent_selection
+                agent = turns.agent_selection
             except AttributeError:  # before reset: PettingZoo's own error
                 return super().step(action)
-            live = not (self.terminations.get(agent) or self.truncations.get(agent))
+            live = not (turns.terminations.get(agent) or turns.truncations.get(agent))
             if live:
                 if action is None:
                     raise ValueError(

@@ -12,7 +12,7 @@ import numpy as np
 from sos_soccer_env import _core
 from sos_soccer_env.envs import render as soccer_render
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_env_config, check_seed, result_by_team
+from sos_soccer_env.envs.config import build_env_config, check_seed, result_by_team, scoreboard
 from sos_soccer_env.envs.guard import OneCallerAtATime
 from sos_soccer_env.teams.bots import BOTS, Bot, make_bot
 
@@ -159,13 +159,9 @@ class SoccerTeamEnv(gym.Env):
 
     def _info(self) -> dict[str, Any]:
         """Numbers and arrays only, the same keys every step."""
-        r = json.loads(self._batch.result_json(0))
-        return {
-            "team": TEAMS.index(self.team),
-            "score": np.asarray(r["score"], dtype=np.int64),
-            "fitness": np.asarray(r["fitness"], dtype=np.float64),
-            "cycles": r["cycles"],
-        }
+        score, fitness, cycles = scoreboard(self._batch)
+        return {"team": TEAMS.index(self.team), "score": score, "fitness": fitness,
+                "cycles": cycles}  # fmt: skip
 
     def result(self) -> dict[str, Any]:
         """Score, fitness and guideline counts of the game so far, by team (after the

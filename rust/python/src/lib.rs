@@ -254,6 +254,13 @@ impl Batch {
         serde_json::to_string(&m.result()).map_err(value_error)
     }
 
+    /// The scoreboard of match `index` so far, without a JSON round trip (the envs' infos
+    /// of every step): `(home goals, away goals, home fitness, away fitness, cycles)`.
+    fn scoreboard(&self, index: usize) -> PyResult<(u32, u32, f64, f64, u32)> {
+        let r = self.match_at(index)?.result();
+        Ok((r.score[0], r.score[1], r.fitness[0], r.fitness[1], r.cycles))
+    }
+
     /// The result of match `index`'s most recently finished game under autoreset, as JSON.
     fn last_result_json(&self, index: usize) -> PyResult<String> {
         self.match_at(index)?;
