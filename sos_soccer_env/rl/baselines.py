@@ -265,12 +265,20 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
         verbose=args.verbose,
         tensorboard_log=str(out / "tb"),
     )
+    start = time.perf_counter()  # the warm start counts against the time budget
     model = PPO("MlpPolicy", VecMonitor(raw_env), **model_kwargs)
+    warm_start = None
+    if args.warm_start:
+        from sos_soccer_env.rl import imitation
+
+        demos = imitation.demonstrations(args, options, schedule)
+        warm_start = imitation.record(args, demos)
+        warm_start |= imitation.clone_into_sb3(model.policy, demos, args.warm_start_epochs,
+                                              args.seed)  # fmt: skip
     # The initial policy is the self-play pool's first member.
     frozen = copy.deepcopy(model.policy)
     frozen.set_training_mode(False)
     schedule.add_snapshot("self@0", PPOTeam(frozen, normalize=True, name="self@0"))
-    start = time.perf_counter()
     callbacks, evaluation, timings = make_callbacks(
         out, raw_env, schedule, evaluator, args, start
     )
@@ -307,6 +315,7 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
         },
         "model": str(out / "model.zip"),
         "best_model": str(out / "best_model.zip"),
+        "warm_start": warm_start,
     }
 
 
@@ -426,6 +435,15 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
         "--shaping", action="append", metavar="KEY=VALUE",
         help="override a shaping option of the reward preset (e.g. ball_approach=0.5)",
     )  # fmt: skip
+    p.add_argument(
+        "--warm-start", default=None, metavar="SPEC",
+        help="behaviour-clone this team (a bot, evolved:PATH, ppo:PATH) before RL "
+        "(rl/imitation.py); the run then counts as kickstarted, not from scratch",
+    )  # fmt: skip
+    p.add_argument("--warm-start-games", type=int, default=10,
+                   help="the teacher's games a match for the warm start")  # fmt: skip
+    p.add_argument("--warm-start-epochs", type=int, default=30,
+                   help="passes over the teacher's games")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0)
 
@@ -445,7 +463,7 @@ def build_parser() -> argparse.ArgumentParser:
 _POSITIVE = (
     "timesteps", "num_matches", "n_steps", "batch_size", "n_epochs", "snapshot_every",
     "checkpoint_every", "eval_every", "eval_seeds", "promote_window", "hidden", "max_cycles",
-    "pool_size", "threads",
+    "pool_size", "threads", "warm_start_games", "warm_start_epochs",
 )  # fmt: skip
 
 

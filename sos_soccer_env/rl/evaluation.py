@@ -3,7 +3,9 @@
 Every ``--eval-every`` timesteps ``sos-baselines`` plays the learner (its mean
 action) against each evaluation opponent on fixed seeds from both sides, with
 the league's options (noise on, 1 m start jitter). These games are not trained
-on. ``curves.jsonl`` gets one record per opponent and evaluation;
+on. ``curves.jsonl`` gets one record per opponent and evaluation (win and
+draw rates by goals, and by the paper's rule, the higher fitness, as
+``fitness_win_rate``);
 ``plot_curves`` draws them; ``timings_summary`` says where a run's time went.
 """
 
@@ -52,12 +54,14 @@ class Evaluator:
             games += [(opponent, learner, s) for s in self.seeds]
             results = play_games(games, max_cycles=self.max_cycles, **TRAIN_OPTIONS)
             half = len(self.seeds)
-            wins = draws = goals_for = goals_against = 0
+            wins = draws = fitness_wins = fitness_draws = goals_for = goals_against = 0
             for k, r in enumerate(results):
                 me, them = (0, 1) if k < half else (1, 0)
                 gf, ga = r["score"][me], r["score"][them]
                 wins += gf > ga
                 draws += gf == ga
+                fitness_wins += r["fitness"][me] > r["fitness"][them]
+                fitness_draws += r["fitness"][me] == r["fitness"][them]
                 goals_for += gf
                 goals_against += ga
             n = len(results)
@@ -68,6 +72,9 @@ class Evaluator:
                 "games": n,
                 "win_rate": wins / n,
                 "draw_rate": draws / n,
+                # The paper's rule (the league's default): the higher fitness wins.
+                "fitness_win_rate": fitness_wins / n,
+                "fitness_draw_rate": fitness_draws / n,
                 "goals_for": goals_for / n,
                 "goals_against": goals_against / n,
             }

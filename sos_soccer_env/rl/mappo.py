@@ -100,8 +100,18 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
         def forward(self, state):
             return self.net(state).unsqueeze(-2).expand(*state.shape[:-1], n, 1)
 
+    start = time.perf_counter()  # the warm start counts against the time budget
+    team_value = TeamValue()
+    warm_start = None
+    if args.warm_start:
+        from sos_soccer_env.rl import imitation
+
+        demos = imitation.demonstrations(args, options, schedule)
+        warm_start = imitation.record(args, demos)
+        warm_start |= imitation.clone_into_mappo(actor_net, team_value.net, demos,
+                                                 args.warm_start_epochs, args.seed)  # fmt: skip
     critic = ValueOperator(
-        TeamValue(), in_keys=["state"], out_keys=[("players", "state_value")]
+        team_value, in_keys=["state"], out_keys=[("players", "state_value")]
     )
     loss_module = ClipPPOLoss(
         actor_network=policy,
@@ -129,7 +139,6 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
 
     schedule.add_snapshot("self@0", MAPPOTeam(copy.deepcopy(actor_net).eval(), normalize=True,
                                               name="self@0"))  # fmt: skip
-    start = time.perf_counter()
     obs = env.reset().reshape(m, n, -1)
     state = env.states()
     steps = 0
@@ -238,4 +247,5 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
         },  # fmt: skip
         "model": str(out / "model.pt"),
         "best_model": str(out / "best_model.pt"),
+        "warm_start": warm_start,
     }

@@ -1,0 +1,200 @@
+"""Warm start by behaviour cloning: a learner that begins as a teacher team plays.
+
+``sos-baselines train --warm-start chase`` first plays the teacher (any team
+spec: a bot, ``evolved:PATH``, ``ppo:PATH``) as the learner's side of the
+training env against the opponent pool of the arguments, records every
+player's inputs, the teacher's actions and the rewards of the training preset,
+then fits the learner to them before PPO starts: the actor's mean action to
+the teacher's action (mean squared error, normalized units), and the critic to
+the discounted returns the teacher earned (so the first PPO updates are made
+with a critic that already knows what a state is worth, and do not undo the
+clone). This is kickstarting in its simplest form (Schmitt et al. 2018; the
+supervised start of AlphaStar, Vinyals et al. 2019): the RL that follows is
+plain IPPO or MAPPO.
+
+The demonstrations are whole games: every match of the env starts together and
+a game is ``max_cycles`` cycles, so ``games`` games a match are
+``games * max_cycles`` steps and every return is complete (no bootstrap).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Demonstrations:
+    """What the teacher saw, did and earned; one row per learner player-cycle
+    (``observations``, ``actions``, ``returns``), and one per match-cycle for the
+    centralized critic (``states``, ``team_returns``: the mean over the team)."""
+
+    observations: np.ndarray  # (N, 13) normalized
+    actions: np.ndarray  # (N, 4) normalized, clipped to [-1, 1]
+    returns: np.ndarray  # (N,) discounted return of each player
+    states: np.ndarray  # (N / players, state_size)
+    team_returns: np.ndarray  # (N / players,)
+    games: int
+    seconds: float
+
+
+def collect(env, teacher, games: int, gamma: float) -> Demonstrations:
+    """Plays ``games`` whole games in every match of ``env`` (a fresh
+    ``SharedTeamVecEnv``) with ``teacher`` (in normalized units) as the learner."""
+    if games < 1:
+        raise ValueError(f"warm-start games must be >= 1, got {games}")
+    started = time.perf_counter()
+    steps = games * env.config["max_cycles"]
+    m, n = env.num_matches, env.players_per_team
+    obs_rows, act_rows, rewards, dones, states = [], [], [], [], []
+    obs = env.reset()
+    games_before = env.games_played
+    for _ in range(steps):
+        states.append(env.states())
+        actions = np.clip(np.asarray(teacher.act(obs), np.float32), -1.0, 1.0)
+        obs_rows.append(obs)
+        act_rows.append(actions)
+        obs, r, d, _ = env.step(actions)
+        rewards.append(r)
+        dones.append(d)
+    if env.games_played - games_before != games * m:
+        raise RuntimeError(  # every game lasts max_cycles: a mismatch is a bug, not input
+            f"warm start expected {games * m} whole games, played {env.games_played - games_before}"
+        )
+    returns = discounted_returns(np.asarray(rewards), np.asarray(dones), gamma)
+    team = returns.reshape(steps, m, n).mean(axis=2)
+    return Demonstrations(
+        observations=np.concatenate(obs_rows),
+        actions=np.concatenate(act_rows),
+        returns=returns.reshape(-1).astype(np.float32),
+        states=np.concatenate(states),
+        team_returns=team.reshape(-1).astype(np.float32),
+        games=games * m,
+        seconds=time.perf_counter() - started,
+    )
+
+
+def discounted_returns(rewards: np.ndarray, dones: np.ndarray, gamma: float) -> np.ndarray:
+    """``G_t = r_t + gamma * G_{t+1}``, restarted after each ``done``; ``rewards`` and
+    ``dones`` are (steps, envs), and the last step must end every env's game."""
+    returns = np.zeros(rewards.shape, np.float64)
+    following = np.zeros(rewards.shape[1:])
+    for t in range(len(rewards) - 1, -1, -1):
+        following = rewards[t] + gamma * np.where(dones[t], 0.0, following)
+        returns[t] = following
+    return returns
+
+
+def fit(parameters, loss_of_batch, rows: int, epochs: int, batch_size: int, seed: int,
+        learning_rate: float = 1e-3) -> list[float]:  # fmt: skip
+    """Adam over ``epochs`` shuffled passes of minibatches of ``rows`` row indices,
+    the learning rate decayed linearly to a tenth; returns each epoch's mean loss."""
+    import torch
+
+    parameters = list(parameters)
+    optimizer = torch.optim.Adam(parameters, learning_rate)
+    total_steps = epochs * -(-rows // batch_size)
+    schedule = torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda step: 1.0 - 0.9 * min(step / max(total_steps, 1), 1.0)
+    )
+    generator = torch.Generator().manual_seed(seed)
+    history = []
+    for _ in range(epochs):
+        total = 0.0
+        for idx in torch.randperm(rows, generator=generator).split(batch_size):
+            loss = loss_of_batch(idx)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            schedule.step()
+            total += float(loss.detach()) * len(idx)
+        history.append(total / rows)
+    return history
+
+
+def clone_into_sb3(policy, demos: Demonstrations, epochs: int, seed: int) -> dict:
+    """Fits an SB3 ``ActorCriticPolicy``: its mean action to the teacher's, its value
+    to the teacher's returns. Returns the losses of the last epoch."""
+    import torch
+
+    started = time.perf_counter()
+    obs = torch.from_numpy(demos.observations)
+    actions = torch.from_numpy(demos.actions)
+    returns = torch.from_numpy(demos.returns)
+
+    def actor_loss(idx):
+        latent_pi, _ = policy.mlp_extractor(policy.extract_features(obs[idx]))
+        return ((policy.action_net(latent_pi) - actions[idx]) ** 2).mean()
+
+    def critic_loss(idx):
+        _, latent_vf = policy.mlp_extractor(policy.extract_features(obs[idx]))
+        return ((policy.value_net(latent_vf).squeeze(-1) - returns[idx]) ** 2).mean()
+
+    actor_params = [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
+    critic_params = [*policy.mlp_extractor.value_net.parameters(), *policy.value_net.parameters()]
+    if policy.share_features_extractor:
+        actor_params += list(policy.features_extractor.parameters())
+    a = fit(actor_params, actor_loss, len(obs), epochs, 4096, seed)
+    c = fit(critic_params, critic_loss, len(obs), epochs, 4096, seed + 1)
+    return {"actor_mse": round(a[-1], 6), "critic_mse": round(c[-1], 6),
+            "fit_s": round(time.perf_counter() - started, 1)}  # fmt: skip
+
+
+def clone_into_mappo(actor_net, critic_net, demos: Demonstrations, epochs: int,
+                     seed: int) -> dict:  # fmt: skip
+    """Fits the MAPPO actor (its tanh-squashed mean, the first 4 outputs of
+    ``actor_net``) to the teacher's actions and the state critic to the team's returns."""
+    import torch
+
+    started = time.perf_counter()
+    obs = torch.from_numpy(demos.observations)
+    actions = torch.from_numpy(demos.actions)
+    states = torch.from_numpy(demos.states)
+    team_returns = torch.from_numpy(demos.team_returns)
+    act = actions.shape[1]
+
+    def actor_loss(idx):
+        return ((torch.tanh(actor_net(obs[idx])[:, :act]) - actions[idx]) ** 2).mean()
+
+    def critic_loss(idx):
+        return ((critic_net(states[idx]).squeeze(-1) - team_returns[idx]) ** 2).mean()
+
+    a = fit(actor_net.parameters(), actor_loss, len(obs), epochs, 4096, seed)
+    players = len(obs) // len(states)
+    c = fit(critic_net.parameters(), critic_loss, len(states), epochs, max(1, 4096 // players),
+            seed + 1)  # fmt: skip
+    return {"actor_mse": round(a[-1], 6), "critic_mse": round(c[-1], 6),
+            "fit_s": round(time.perf_counter() - started, 1)}  # fmt: skip
+
+
+# -- the warm start of sos-baselines ---------------------------------------------------
+
+
+def demonstrations(args, options: dict, schedule):
+    """The teacher's games (``--warm-start``) against the ladder's teams, one drawn per
+    game, on seeds apart from training's (``--seed`` + 10^6)."""
+    from sos_soccer_env.rl.sb3 import OpponentPool, SharedTeamVecEnv
+    from sos_soccer_env.study.league import parse_participant
+    from sos_soccer_env.teams.policies import load_policy
+
+    _, spec = parse_participant(args.warm_start)
+    teacher = load_policy(spec, normalize=True)
+    opponents = [o.policy for o in schedule.ladder] or [teacher]
+    env = SharedTeamVecEnv(
+        args.num_matches, opponent=OpponentPool(opponents), learner_side=args.side,
+        seed=args.seed + 1_000_000, **options,
+    )  # fmt: skip
+    return collect(env, teacher, args.warm_start_games, args.gamma)
+
+
+def record(args, demos: Demonstrations) -> dict:
+    """What run.json keeps of a warm start."""
+    return {
+        "teacher": args.warm_start,
+        "games": demos.games,
+        "player_steps": len(demos.observations),
+        "epochs": args.warm_start_epochs,
+        "collect_s": round(demos.seconds, 1),
+    }

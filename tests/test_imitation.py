@@ -1,0 +1,79 @@
+"""The warm start (``sos-baselines train --warm-start``, ``rl/imitation.py``): returns by
+hand, a clone that plays like its teacher, and both algorithms' warm-started runs."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sos_soccer_env.rl.imitation import discounted_returns
+from tests.test_baselines import need
+
+
+def test_discounted_returns_restart_after_each_game():
+    rewards = np.array([[1.0, 0.0], [0.0, 2.0], [3.0, 0.0], [1.0, 4.0]])
+    dones = np.array([[False, False], [True, False], [False, True], [True, True]])
+    returns = discounted_returns(rewards, dones, 0.5)
+    # env 0: games [1, 0] and [3, 1]; env 1: games [0, 2, 0] and [4].
+    expected = np.array([[1.0, 0.0 + 0.5 * 2.0], [0.0, 2.0], [3.5, 0.0], [1.0, 4.0]])
+    np.testing.assert_allclose(returns, expected)
+
+
+def test_a_clone_of_chase_acts_like_chase_on_games_it_was_not_fitted_on():
+    need("stable_baselines3")
+    torch = need("torch")
+    from stable_baselines3 import PPO
+
+    from sos_soccer_env.rl import imitation
+    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
+    from sos_soccer_env.teams.policies import load_policy
+
+    torch.manual_seed(0)
+    options = {"noise": True, "start_jitter": 1.0, "max_cycles": 100}
+    chase = load_policy("chase", normalize=True)
+    train_env = SharedTeamVecEnv(4, opponent="random", learner_side="both", seed=1, **options)
+    demos = imitation.collect(train_env, chase, games=2, gamma=0.99)
+    assert demos.observations.shape == (2 * 4 * 100 * 11, 13) and demos.games == 8
+    assert demos.states.shape == (2 * 4 * 100, train_env.state_size)
+    model = PPO("MlpPolicy", train_env, policy_kwargs={"net_arch": [64, 64]}, device="cpu")
+    record = imitation.clone_into_sb3(model.policy, demos, epochs=150, seed=0)
+    assert record["actor_mse"] < 0.05
+    # Fresh games (other seeds, another opponent): the clone's mean action against
+    # the Rust chase bot's on every player-cycle.
+    test_env = SharedTeamVecEnv(2, opponent="still", learner_side="both", seed=77, **options)
+    fresh = imitation.collect(test_env, chase, games=1, gamma=0.99)
+    with torch.no_grad():
+        obs = torch.from_numpy(fresh.observations)
+        latent, _ = model.policy.mlp_extractor(model.policy.extract_features(obs))
+        mean = model.policy.action_net(latent).clamp(-1, 1).numpy()
+    error = np.abs(mean - fresh.actions).mean(axis=0)
+    # dash, turn (the ball's direction) and kick power within a few percent of the range
+    assert error[0] < 0.1 and error[1] < 0.05 and error[2] < 0.05, error
+
+
+@pytest.mark.parametrize("algo", ["ippo", "mappo"])
+def test_a_warm_started_run_records_its_teacher(tmp_path, algo):
+    need("torch")
+    need("stable_baselines3" if algo == "ippo" else "torchrl")
+    from sos_soccer_env.rl import baselines
+
+    code = baselines.main(
+        ["train", "--algo", algo, "--warm-start", "chase", "--warm-start-games", "2",
+         "--warm-start-epochs", "2", "--opponents", "still", "--no-self-play",
+         "--timesteps", "500", "--seed", "2", "--out", str(tmp_path), "--num-matches", "2",
+         "--n-steps", "16", "--batch-size", "88", "--n-epochs", "1", "--max-cycles", "20",
+         "--eval-seeds", "1", "--eval-opponents", "chase", "--no-progress"]
+    )  # fmt: skip
+    assert code == 0
+    run = json.loads((tmp_path / "run.json").read_text())
+    ws = run["warm_start"]
+    assert ws["teacher"] == "chase" and ws["games"] == 2 * 2
+    assert ws["player_steps"] == 2 * 2 * 20 * 11 and ws["epochs"] == 2
+    assert ws["actor_mse"] >= 0 and ws["critic_mse"] >= 0
+
+
+def test_warm_start_rejects_bad_arguments(capsys):
+    from sos_soccer_env.rl import baselines
+
+    assert baselines.main(["train", "--warm-start-games", "0"]) == 2
+    assert "--warm-start-games must be >= 1" in capsys.readouterr().err
