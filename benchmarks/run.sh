@@ -8,6 +8,8 @@ cd "$(dirname "$0")/.."
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load: $(cut -d' ' -f1-3 /proc/loadavg)"
 cargo build --quiet --release -p sos-soccer --example bench_steps -p sos-evolve --example bench_games --example scaling
 ./target/release/examples/bench_steps
+# The release build of the extension (the test command's is the dev profile).
+.venv/bin/pip install -q -e .
 .venv/bin/python benchmarks/bench_env.py
 ./target/release/examples/bench_games 200 7 6
 ./target/release/examples/scaling > benchmarks/scaling.json

@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the simulator's hot paths.
 //!
-//!     cargo bench -p sos-soccer --bench step
+//!     cargo bench -p sos-soccer-bench --bench step
 //!
 //! Throughput is in env-steps (one cycle of one 11 v 11 match).
 
