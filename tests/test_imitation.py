@@ -19,6 +19,16 @@ def test_discounted_returns_restart_after_each_game():
     np.testing.assert_allclose(returns, expected)
 
 
+def test_a_target_on_a_bound_is_met_by_any_mean_beyond_it():
+    torch = need("torch")
+    from sos_soccer_env.rl.imitation import saturating_error
+
+    target = torch.tensor([1.0, 1.0, -1.0, -1.0, 0.5, 0.5])
+    mean = torch.tensor([1.3, 0.9, -1.2, -0.7, 0.7, 0.2])
+    expected = [0.0, -0.1, 0.0, 0.3, 0.2, -0.3]
+    np.testing.assert_allclose(saturating_error(mean, target).numpy(), expected, atol=1e-6)
+
+
 def test_a_clone_of_chase_acts_like_chase_on_games_it_was_not_fitted_on():
     need("stable_baselines3")
     torch = need("torch")

@@ -32,7 +32,7 @@ seeds from both sides, noise on, 1 m jitter (the league's options). These
 games are not trained on. ``curves.jsonl`` gets one line per opponent and
 evaluation (timesteps, wall time, win rate, goals), TensorBoard gets
 ``eval/<opponent>/win_rate``, ``curves.png`` draws them, and the model with the
-best mean win rate so far is ``best_model.zip``.
+best mean points by the paper's rule (fitness) so far is ``best_model.zip``.
 
 DIR gets ``model.zip`` (the last), ``best_model.zip``, ``curves.jsonl``,
 ``curves.png`` (with matplotlib), ``checkpoints/``, ``pool/`` (self-play
@@ -176,6 +176,7 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float):
             )
             for name, r in records.items():
                 self.logger.record(f"eval/{name}/win_rate", r["win_rate"])
+                self.logger.record(f"eval/{name}/fitness_win_rate", r["fitness_win_rate"])
                 self.logger.record(f"eval/{name}/goals_for", r["goals_for"])
                 self.logger.record(f"eval/{name}/goals_against", r["goals_against"])
             score = evaluator.score(records)

@@ -86,8 +86,11 @@ class Evaluator:
 
     @staticmethod
     def score(records: dict[str, dict]) -> float:
-        """Mean win rate over the opponents (draws half): what ``best_model`` maximizes."""
-        return sum(r["win_rate"] + r["draw_rate"] / 2 for r in records.values()) / len(records)
+        """Mean points over the opponents by the paper's rule, the league's default (a
+        win by fitness 1, a draw half): what ``best_model`` maximizes."""
+        return sum(
+            r["fitness_win_rate"] + r["fitness_draw_rate"] / 2 for r in records.values()
+        ) / len(records)
 
 
 def timings_summary(env_step: float, rollout: float, training: float, evaluation: float,
@@ -116,9 +119,14 @@ def plot_curves(curves: list[dict[str, Any]], out: str | Path, title: str = "") 
     fig, ax = plt.subplots(figsize=(7, 4))
     for name in dict.fromkeys(r["opponent"] for r in curves):
         rows = [r for r in curves if r["opponent"] == name]
-        ax.plot([r["timesteps"] for r in rows], [r["win_rate"] for r in rows], label=name)
+        steps = [r["timesteps"] for r in rows]
+        # Solid: the paper's rule (higher fitness); dashed: more goals (older curves
+        # have only the goals).
+        line = ax.plot(steps, [r.get("fitness_win_rate", r["win_rate"]) for r in rows],
+                       label=name)[0]  # fmt: skip
+        ax.plot(steps, [r["win_rate"] for r in rows], ls="--", lw=0.8, color=line.get_color())
     ax.set_xlabel("player-steps trained")
-    ax.set_ylabel("win rate (fixed seeds, both sides)")
+    ax.set_ylabel("win rate, by fitness (solid) and goals (dashed)")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)

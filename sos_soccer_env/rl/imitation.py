@@ -114,6 +114,17 @@ def fit(parameters, loss_of_batch, rows: int, epochs: int, batch_size: int, seed
     return history
 
 
+def saturating_error(mean, target):
+    """``mean - target``, except that a target on a bound of [-1, 1] is met by any mean
+    at or beyond it: the env clips actions, and the teacher's full dash (1) learned by
+    plain squared error would come out a little short of it (0.97: slower players,
+    which lose the race to the ball; measured, the clone then won 35% against chase
+    instead of 57% with the teacher's dash and kick power)."""
+    error = mean - target
+    error = error.where(~(target >= 1.0) | (error < 0), error.new_zeros(()))
+    return error.where(~(target <= -1.0) | (error > 0), error.new_zeros(()))
+
+
 def clone_into_sb3(policy, demos: Demonstrations, epochs: int, seed: int) -> dict:
     """Fits an SB3 ``ActorCriticPolicy``: its mean action to the teacher's, its value
     to the teacher's returns. Returns the losses of the last epoch."""
@@ -126,7 +137,7 @@ def clone_into_sb3(policy, demos: Demonstrations, epochs: int, seed: int) -> dic
 
     def actor_loss(idx):
         latent_pi, _ = policy.mlp_extractor(policy.extract_features(obs[idx]))
-        return ((policy.action_net(latent_pi) - actions[idx]) ** 2).mean()
+        return (saturating_error(policy.action_net(latent_pi), actions[idx]) ** 2).mean()
 
     def critic_loss(idx):
         _, latent_vf = policy.mlp_extractor(policy.extract_features(obs[idx]))
@@ -155,8 +166,11 @@ def clone_into_mappo(actor_net, critic_net, demos: Demonstrations, epochs: int,
     team_returns = torch.from_numpy(demos.team_returns)
     act = actions.shape[1]
 
+    # The actor's tanh never reaches a bound: aim a hair inside it.
+    targets = actions.clamp(-0.999, 0.999)
+
     def actor_loss(idx):
-        return ((torch.tanh(actor_net(obs[idx])[:, :act]) - actions[idx]) ** 2).mean()
+        return ((torch.tanh(actor_net(obs[idx])[:, :act]) - targets[idx]) ** 2).mean()
 
     def critic_loss(idx):
         return ((critic_net(states[idx]).squeeze(-1) - team_returns[idx]) ** 2).mean()

@@ -150,6 +150,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
         records = evaluator.evaluate(learner_team(), steps, time.perf_counter() - start)
         for name, r in records.items():
             writer.add_scalar(f"eval/{name}/win_rate", r["win_rate"], steps)
+            writer.add_scalar(f"eval/{name}/fitness_win_rate", r["fitness_win_rate"], steps)
             writer.add_scalar(f"eval/{name}/goals_for", r["goals_for"], steps)
         score = evaluator.score(records)
         writer.add_scalar("eval/score", score, steps)
