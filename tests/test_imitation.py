@@ -80,6 +80,30 @@ def test_a_warm_started_run_records_its_teacher(tmp_path, algo):
     assert ws["teacher"] == "chase" and ws["games"] == 2 * 2
     assert ws["player_steps"] == 2 * 2 * 20 * 11 and ws["epochs"] == 2
     assert ws["actor_mse"] >= 0 and ws["critic_mse"] >= 0
+    # The anchor (default: fading out at 20 million player-steps) ran after every update.
+    assert ws["anchor_until"] == 20_000_000 and ws["anchor_steps"] >= 4
+
+
+def test_the_anchor_fades_out_and_pulls_a_drifted_actor_back():
+    torch = need("torch")
+    from sos_soccer_env.rl.imitation import Anchor
+
+    torch.manual_seed(0)
+    net = torch.nn.Linear(3, 2)
+    x = torch.randn(256, 3)
+    target = x[:, :2] * 0.5
+
+    def loss(idx):
+        return ((net(x[idx]) - target[idx]) ** 2).mean()
+
+    anchor = Anchor(loss, net.parameters(), rows=256, until=100, steps_per_update=4,
+                    batch_size=64, learning_rate=0.05)  # fmt: skip
+    before = float(loss(torch.arange(256)))
+    # ceil(4 * (1 - t / 100)) steps: 4 at the start, 2 half way, 1 just before the end.
+    assert [anchor.after_update(t) for t in (0, 50, 99, 100, 150)] == [4, 2, 1, 0, 0]
+    for _ in range(20):
+        anchor.after_update(0)
+    assert float(loss(torch.arange(256))) < 0.5 * before
 
 
 def test_warm_start_rejects_bad_arguments(capsys):
@@ -87,3 +111,5 @@ def test_warm_start_rejects_bad_arguments(capsys):
 
     assert baselines.main(["train", "--warm-start-games", "0"]) == 2
     assert "--warm-start-games must be >= 1" in capsys.readouterr().err
+    assert baselines.main(["train", "--warm-start-anchor", "-1"]) == 2
+    assert "--warm-start-anchor must be >= 0" in capsys.readouterr().err

@@ -237,6 +237,21 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float):
     return callbacks, evaluation, timings
 
 
+def anchor_callback(anchor):
+    """Runs the warm start's anchor after every PPO update (a rollout starts after one)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class AnchorSteps(BaseCallback):
+        def _on_rollout_start(self) -> None:
+            if self.num_timesteps > 0:
+                anchor.after_update(self.num_timesteps)
+
+        def _on_step(self) -> bool:
+            return True
+
+    return AnchorSteps()
+
+
 def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
     import torch
     from stable_baselines3 import PPO
@@ -276,6 +291,11 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
         warm_start = imitation.record(args, demos)
         warm_start |= imitation.clone_into_sb3(model.policy, demos, args.warm_start_epochs,
                                               args.seed)  # fmt: skip
+        anchor = imitation.Anchor(
+            imitation.sb3_actor_loss(model.policy, demos),
+            imitation.sb3_actor_parameters(model.policy), len(demos.observations),
+            until=args.warm_start_anchor, seed=args.seed,
+        )  # fmt: skip
     # The initial policy is the self-play pool's first member.
     frozen = copy.deepcopy(model.policy)
     frozen.set_training_mode(False)
@@ -283,6 +303,8 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
     callbacks, evaluation, timings = make_callbacks(
         out, raw_env, schedule, evaluator, args, start
     )
+    if warm_start is not None:
+        callbacks.append(anchor_callback(anchor))
     model.learn(
         total_timesteps=args.timesteps,
         callback=callbacks,
@@ -290,6 +312,8 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
         tb_log_name="ippo",
     )
     training_end = time.perf_counter()
+    if warm_start is not None:
+        warm_start |= {"anchor_until": args.warm_start_anchor, "anchor_steps": anchor.steps_done}
     in_training = evaluator.seconds  # the evaluations so far ran inside rollouts
     evaluation.evaluate()  # the final model's evaluation
     wall = time.perf_counter() - start
@@ -445,6 +469,11 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
                    help="the teacher's games a match for the warm start")  # fmt: skip
     p.add_argument("--warm-start-epochs", type=int, default=30,
                    help="passes over the teacher's games")  # fmt: skip
+    p.add_argument(
+        "--warm-start-anchor", type=int, default=20_000_000, metavar="STEPS",
+        help="after each update, a few steps back towards the teacher, fading out at "
+        "STEPS player-steps (0: none)",
+    )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0)
 
@@ -477,6 +506,10 @@ def main(argv: list[str] | None = None) -> int:
         if getattr(args, name) < 1:
             print(f"sos-baselines: --{name.replace('_', '-')} must be >= 1", file=sys.stderr)
             return 2
+    if args.warm_start_anchor < 0:
+        print(f"sos-baselines: --warm-start-anchor must be >= 0 (0: none), got "
+              f"{args.warm_start_anchor}", file=sys.stderr)  # fmt: skip
+        return 2
     if not 0.0 <= args.gamma <= 1.0:
         print(f"sos-baselines: --gamma must be in [0, 1], got {args.gamma}", file=sys.stderr)
         return 2

@@ -132,22 +132,15 @@ def clone_into_sb3(policy, demos: Demonstrations, epochs: int, seed: int) -> dic
 
     started = time.perf_counter()
     obs = torch.from_numpy(demos.observations)
-    actions = torch.from_numpy(demos.actions)
     returns = torch.from_numpy(demos.returns)
-
-    def actor_loss(idx):
-        latent_pi, _ = policy.mlp_extractor(policy.extract_features(obs[idx]))
-        return (saturating_error(policy.action_net(latent_pi), actions[idx]) ** 2).mean()
 
     def critic_loss(idx):
         _, latent_vf = policy.mlp_extractor(policy.extract_features(obs[idx]))
         return ((policy.value_net(latent_vf).squeeze(-1) - returns[idx]) ** 2).mean()
 
-    actor_params = [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
     critic_params = [*policy.mlp_extractor.value_net.parameters(), *policy.value_net.parameters()]
-    if policy.share_features_extractor:
-        actor_params += list(policy.features_extractor.parameters())
-    a = fit(actor_params, actor_loss, len(obs), epochs, 4096, seed)
+    a = fit(sb3_actor_parameters(policy), sb3_actor_loss(policy, demos), len(obs), epochs,
+            4096, seed)  # fmt: skip
     c = fit(critic_params, critic_loss, len(obs), epochs, 4096, seed + 1)
     return {"actor_mse": round(a[-1], 6), "critic_mse": round(c[-1], 6),
             "fit_s": round(time.perf_counter() - started, 1)}  # fmt: skip
@@ -160,27 +153,96 @@ def clone_into_mappo(actor_net, critic_net, demos: Demonstrations, epochs: int,
     import torch
 
     started = time.perf_counter()
-    obs = torch.from_numpy(demos.observations)
-    actions = torch.from_numpy(demos.actions)
+    obs = demos.observations
     states = torch.from_numpy(demos.states)
     team_returns = torch.from_numpy(demos.team_returns)
-    act = actions.shape[1]
-
-    # The actor's tanh never reaches a bound: aim a hair inside it.
-    targets = actions.clamp(-0.999, 0.999)
-
-    def actor_loss(idx):
-        return ((torch.tanh(actor_net(obs[idx])[:, :act]) - targets[idx]) ** 2).mean()
 
     def critic_loss(idx):
         return ((critic_net(states[idx]).squeeze(-1) - team_returns[idx]) ** 2).mean()
 
-    a = fit(actor_net.parameters(), actor_loss, len(obs), epochs, 4096, seed)
+    a = fit(actor_net.parameters(), mappo_actor_loss(actor_net, demos), len(obs), epochs, 4096,
+            seed)  # fmt: skip
     players = len(obs) // len(states)
     c = fit(critic_net.parameters(), critic_loss, len(states), epochs, max(1, 4096 // players),
             seed + 1)  # fmt: skip
     return {"actor_mse": round(a[-1], 6), "critic_mse": round(c[-1], 6),
             "fit_s": round(time.perf_counter() - started, 1)}  # fmt: skip
+
+
+class Anchor:
+    """Keeps the actor near the teacher early in RL: after each PPO update, a few
+    minibatch steps of the warm start's actor loss, their number fading linearly from
+    ``steps_per_update`` to none at ``until`` player-steps (``--warm-start-anchor``).
+    Without it the first updates, made on noisy advantages, walked the clone away
+    from the teacher (measured: from 50% against chase to 5-15% within 2 million
+    player-steps) before RL had found anything better. The regularizer of
+    kickstarting (Schmitt et al. 2018), as separate steps with their own optimizer."""
+
+    def __init__(self, actor_loss_of, parameters, rows: int, until: int,
+                 steps_per_update: int = 4, batch_size: int = 4096, seed: int = 0,
+                 learning_rate: float = 1e-4):  # fmt: skip
+        import torch
+
+        self.rows = rows
+        self.loss_of = actor_loss_of
+        self.optimizer = torch.optim.Adam(list(parameters), learning_rate)
+        self.until = until
+        self.steps_per_update = steps_per_update
+        self.batch_size = batch_size
+        self.generator = torch.Generator().manual_seed(seed)
+        self.steps_done = 0
+
+    def after_update(self, timesteps: int) -> int:
+        """The anchor's steps after an update at ``timesteps``; returns how many ran."""
+        import torch
+
+        if timesteps >= self.until:
+            return 0
+        count = int(np.ceil(self.steps_per_update * (1.0 - timesteps / self.until)))
+        for _ in range(count):
+            idx = torch.randint(self.rows, (self.batch_size,), generator=self.generator)
+            loss = self.loss_of(idx)
+            self.optimizer.zero_grad()
+            loss.backward()
+            self.optimizer.step()
+        self.steps_done += count
+        return count
+
+
+def sb3_actor_loss(policy, demos: Demonstrations):
+    """The warm start's actor loss of an SB3 policy, as a function of row indices."""
+    import torch
+
+    obs = torch.from_numpy(demos.observations)
+    actions = torch.from_numpy(demos.actions)
+
+    def loss(idx):
+        latent_pi, _ = policy.mlp_extractor(policy.extract_features(obs[idx]))
+        return (saturating_error(policy.action_net(latent_pi), actions[idx]) ** 2).mean()
+
+    return loss
+
+
+def sb3_actor_parameters(policy) -> list:
+    params = [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
+    if policy.share_features_extractor:
+        params += list(policy.features_extractor.parameters())
+    return params
+
+
+def mappo_actor_loss(actor_net, demos: Demonstrations):
+    """The warm start's actor loss of the MAPPO actor (its tanh-squashed mean)."""
+    import torch
+
+    obs = torch.from_numpy(demos.observations)
+    # The actor's tanh never reaches a bound: aim a hair inside it.
+    targets = torch.from_numpy(demos.actions).clamp(-0.999, 0.999)
+    act = targets.shape[1]
+
+    def loss(idx):
+        return ((torch.tanh(actor_net(obs[idx])[:, :act]) - targets[idx]) ** 2).mean()
+
+    return loss
 
 
 # -- the warm start of sos-baselines ---------------------------------------------------

@@ -110,6 +110,10 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
         warm_start = imitation.record(args, demos)
         warm_start |= imitation.clone_into_mappo(actor_net, team_value.net, demos,
                                                  args.warm_start_epochs, args.seed)  # fmt: skip
+        anchor = imitation.Anchor(
+            imitation.mappo_actor_loss(actor_net, demos), actor_net.parameters(),
+            len(demos.observations), until=args.warm_start_anchor, seed=args.seed,
+        )  # fmt: skip
     critic = ValueOperator(
         team_value, in_keys=["state"], out_keys=[("players", "state_value")]
     )
@@ -210,6 +214,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
                 loss.backward()
                 nn.utils.clip_grad_norm_(loss_module.parameters(), 0.5)
                 optim.step()
+        if warm_start is not None:
+            anchor.after_update(steps)
         timings["update_s"] += time.perf_counter() - t
         writer.add_scalar("train/loss_objective", float(losses["loss_objective"]), steps)
         writer.add_scalar("train/loss_critic", float(losses["loss_critic"]), steps)
@@ -223,6 +229,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
                 MAPPOTeam(copy.deepcopy(actor_net).eval(), normalize=True, name=f"self@{steps}"),
             )
     training = timings["rollout_s"] + timings["update_s"]
+    if warm_start is not None:
+        warm_start |= {"anchor_until": args.warm_start_anchor, "anchor_steps": anchor.steps_done}
     evaluate()
     wall = time.perf_counter() - start
     save_model(actor_net, args.hidden, out / "model.pt")
