@@ -70,6 +70,7 @@ def test_a_warm_started_run_records_its_teacher(tmp_path, algo):
     code = baselines.main(
         ["train", "--algo", algo, "--warm-start", "chase", "--warm-start-games", "2",
          "--warm-start-epochs", "2", "--opponents", "still", "--no-self-play",
+         "--target-kl", "0.01", "--warm-start-anchor-steps", "2",
          "--timesteps", "500", "--seed", "2", "--out", str(tmp_path), "--num-matches", "2",
          "--n-steps", "16", "--batch-size", "88", "--n-epochs", "1", "--max-cycles", "20",
          "--eval-seeds", "1", "--eval-opponents", "chase", "--no-progress"]
@@ -81,7 +82,9 @@ def test_a_warm_started_run_records_its_teacher(tmp_path, algo):
     assert ws["player_steps"] == 2 * 2 * 20 * 11 and ws["epochs"] == 2
     assert ws["actor_mse"] >= 0 and ws["critic_mse"] >= 0
     # The anchor (default: fading out at 20 million player-steps) ran after every update.
-    assert ws["anchor_until"] == 20_000_000 and ws["anchor_steps"] >= 4
+    assert ws["anchor_until"] == 20_000_000 and ws["anchor_steps"] >= 2
+    settings = run["ppo"] if algo == "ippo" else run["mappo"]
+    assert settings["target_kl"] == 0.01
 
 
 def test_the_anchor_fades_out_and_pulls_a_drifted_actor_back():

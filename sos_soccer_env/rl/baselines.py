@@ -271,6 +271,7 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
         gamma=args.gamma,
         gae_lambda=args.gae_lambda,
         ent_coef=args.ent_coef,
+        target_kl=args.target_kl,
         policy_kwargs={
             "net_arch": [args.hidden, args.hidden],
             "activation_fn": torch.nn.Tanh,
@@ -294,7 +295,8 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
         anchor = imitation.Anchor(
             imitation.sb3_actor_loss(model.policy, demos),
             imitation.sb3_actor_parameters(model.policy), len(demos.observations),
-            until=args.warm_start_anchor, seed=args.seed,
+            until=args.warm_start_anchor, steps_per_update=args.warm_start_anchor_steps,
+            seed=args.seed,
         )  # fmt: skip
     # The initial policy is the self-play pool's first member.
     frozen = copy.deepcopy(model.policy)
@@ -433,6 +435,11 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--gae-lambda", type=float, default=0.95)
     p.add_argument("--ent-coef", type=float, default=0.0)
+    p.add_argument(
+        "--target-kl", type=float, default=None,
+        help="stop an update's epochs once the approximate KL to the rollout's policy "
+        "exceeds 1.5 x this (SB3's rule; off by default)",
+    )  # fmt: skip
     p.add_argument("--hidden", type=int, default=64, help="units of each of the 2 hidden layers")
     p.add_argument(
         "--log-std-init", type=float, default=-1.0,
@@ -474,6 +481,8 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
         help="after each update, a few steps back towards the teacher, fading out at "
         "STEPS player-steps (0: none)",
     )  # fmt: skip
+    p.add_argument("--warm-start-anchor-steps", type=int, default=4,
+                   help="the anchor's minibatch steps after an update, at its start")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0)
 
@@ -493,7 +502,7 @@ def build_parser() -> argparse.ArgumentParser:
 _POSITIVE = (
     "timesteps", "num_matches", "n_steps", "batch_size", "n_epochs", "snapshot_every",
     "checkpoint_every", "eval_every", "eval_seeds", "promote_window", "hidden", "max_cycles",
-    "pool_size", "threads", "warm_start_games", "warm_start_epochs",
+    "pool_size", "threads", "warm_start_games", "warm_start_epochs", "warm_start_anchor_steps",
 )  # fmt: skip
 
 

@@ -181,6 +181,8 @@ class Anchor:
     def __init__(self, actor_loss_of, parameters, rows: int, until: int,
                  steps_per_update: int = 4, batch_size: int = 4096, seed: int = 0,
                  learning_rate: float = 1e-4):  # fmt: skip
+        if steps_per_update < 1:
+            raise ValueError(f"anchor steps per update must be >= 1, got {steps_per_update}")
         import torch
 
         self.rows = rows

@@ -112,7 +112,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
                                                  args.warm_start_epochs, args.seed)  # fmt: skip
         anchor = imitation.Anchor(
             imitation.mappo_actor_loss(actor_net, demos), actor_net.parameters(),
-            len(demos.observations), until=args.warm_start_anchor, seed=args.seed,
+            len(demos.observations), until=args.warm_start_anchor,
+            steps_per_update=args.warm_start_anchor_steps, seed=args.seed,
         )  # fmt: skip
     critic = ValueOperator(
         team_value, in_keys=["state"], out_keys=[("players", "state_value")]
@@ -206,14 +207,20 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
             )
         flat = data.reshape(-1)
         minibatch = max(1, args.batch_size // n)  # batch_size counts player-steps
+        stop = False
         for _ in range(args.n_epochs):
             for idx in torch.randperm(flat.shape[0]).split(minibatch):
                 losses = loss_module(flat[idx])
+                if args.target_kl is not None and float(losses["kl_approx"]) > 1.5 * args.target_kl:
+                    stop = True  # SB3's rule: the update has moved the policy far enough
+                    break
                 loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
                 optim.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(loss_module.parameters(), 0.5)
                 optim.step()
+            if stop:
+                break
         if warm_start is not None:
             anchor.after_update(steps)
         timings["update_s"] += time.perf_counter() - t
@@ -252,7 +259,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
             "learning_rate": args.learning_rate, "gamma": args.gamma,
             "gae_lambda": args.gae_lambda, "ent_coef": args.ent_coef, "hidden": args.hidden,
             "clip_epsilon": 0.2, "max_grad_norm": 0.5, "state_size": state_size,
-            "log_std_init": args.log_std_init,
+            "log_std_init": args.log_std_init, "target_kl": args.target_kl,
         },  # fmt: skip
         "model": str(out / "model.pt"),
         "best_model": str(out / "best_model.pt"),
