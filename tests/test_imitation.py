@@ -85,6 +85,12 @@ def test_a_warm_started_run_records_its_teacher(tmp_path, algo):
     assert ws["anchor_until"] == 20_000_000 and ws["anchor_steps"] >= 2
     settings = run["ppo"] if algo == "ippo" else run["mappo"]
     assert settings["target_kl"] == 0.01
+    # The clone RL started from is kept, and plays as a team.
+    from sos_soccer_env.teams.policies import load_policy
+
+    clone = load_policy(("ppo:" if algo == "ippo" else "mappo:")
+                        + str(tmp_path / ("warm_start.zip" if algo == "ippo" else "warm_start.pt")))
+    assert clone.act(np.zeros((11, 13), np.float32)).shape == (11, 4)
 
 
 def test_the_anchor_fades_out_and_pulls_a_drifted_actor_back():

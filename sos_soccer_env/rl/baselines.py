@@ -292,6 +292,7 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
         warm_start = imitation.record(args, demos)
         warm_start |= imitation.clone_into_sb3(model.policy, demos, args.warm_start_epochs,
                                               args.seed)  # fmt: skip
+        model.save(out / "warm_start.zip")  # where RL starts from: the clone itself
         anchor = imitation.Anchor(
             imitation.sb3_actor_loss(model.policy, demos),
             imitation.sb3_actor_parameters(model.policy), len(demos.observations),

@@ -110,6 +110,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
         warm_start = imitation.record(args, demos)
         warm_start |= imitation.clone_into_mappo(actor_net, team_value.net, demos,
                                                  args.warm_start_epochs, args.seed)  # fmt: skip
+        save_model(actor_net, args.hidden, out / "warm_start.pt")  # the clone itself
         anchor = imitation.Anchor(
             imitation.mappo_actor_loss(actor_net, demos), actor_net.parameters(),
             len(demos.observations), until=args.warm_start_anchor,
