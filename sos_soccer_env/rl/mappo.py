@@ -150,7 +150,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
     steps = 0
     next_eval = 0
     next_snapshot = args.snapshot_every
-    timings = {"rollout_s": 0.0, "update_s": 0.0}
+    timings = {"rollout_s": 0.0, "update_s": 0.0, "skipped_minibatches": 0}
 
     def evaluate():
         records = evaluator.evaluate(learner_team(), steps, time.perf_counter() - start)
@@ -216,9 +216,17 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
                     stop = True  # SB3's rule: the update has moved the policy far enough
                     break
                 loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
+                if not torch.isfinite(loss):
+                    # Skip a non-finite step instead of taking it: a warm-started run's
+                    # actor turned NaN at 16 M player-steps (the likely cause: an action
+                    # that tanh rounds onto a bound has log-probability -inf).
+                    timings["skipped_minibatches"] += 1
+                    continue
                 optim.zero_grad()
                 loss.backward()
-                nn.utils.clip_grad_norm_(loss_module.parameters(), 0.5)
+                if not torch.isfinite(nn.utils.clip_grad_norm_(loss_module.parameters(), 0.5)):
+                    timings["skipped_minibatches"] += 1  # the same, found in the gradient
+                    continue
                 optim.step()
             if stop:
                 break
@@ -261,6 +269,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
             "gae_lambda": args.gae_lambda, "ent_coef": args.ent_coef, "hidden": args.hidden,
             "clip_epsilon": 0.2, "max_grad_norm": 0.5, "state_size": state_size,
             "log_std_init": args.log_std_init, "target_kl": args.target_kl,
+            "skipped_minibatches": timings["skipped_minibatches"],
         },  # fmt: skip
         "model": str(out / "model.pt"),
         "best_model": str(out / "best_model.pt"),
