@@ -46,8 +46,12 @@ def test_a_clone_of_chase_acts_like_chase_on_games_it_was_not_fitted_on():
     assert demos.observations.shape == (2 * 4 * 100 * 11, 13) and demos.games == 8
     assert demos.states.shape == (2 * 4 * 100, train_env.state_size)
     model = PPO("MlpPolicy", train_env, policy_kwargs={"net_arch": [64, 64]}, device="cpu")
-    record = imitation.clone_into_sb3(model.policy, demos, epochs=150, seed=0)
-    assert record["actor_mse"] < 0.05
+    # The warm start's actor fit alone (clone_into_sb3 also fits the critic).
+    torch.set_num_threads(1)  # a worker of its own per test file (pytest-xdist)
+    losses = imitation.fit(imitation.sb3_actor_parameters(model.policy),
+                           imitation.sb3_actor_loss(model.policy, demos),
+                           len(demos.observations), 150, 4096, seed=0)  # fmt: skip
+    assert losses[-1] < 0.05 and losses[-1] < 0.2 * losses[0]
     # Fresh games (other seeds, another opponent): the clone's mean action against
     # the Rust chase bot's on every player-cycle.
     test_env = SharedTeamVecEnv(2, opponent="still", learner_side="both", seed=77, **options)
