@@ -9,32 +9,20 @@ their figures: RELIABILITY.md).
   never an abort.
 """
 
-import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from trainer_binary import trainer_binary
 
 ROOT = Path(__file__).resolve().parent.parent
-BINARY = Path(os.environ.get("SOS_EVOLVE_BIN", ROOT / "target" / "release" / "sos-evolve"))
 CAMPAIGNS = ROOT / "tests" / "campaigns"
-
-
-def binary() -> Path:
-    if not BINARY.exists():
-        if shutil.which("cargo") is None:
-            pytest.skip(f"no {BINARY} and no cargo to build it")
-        subprocess.run(
-            ["cargo", "build", "--release", "-q", "-p", "sos-evolve"], cwd=ROOT, check=True
-        )
-    return BINARY
 
 
 def campaign(script: str, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, str(CAMPAIGNS / script), "--binary", str(binary()), *args],
+        [sys.executable, str(CAMPAIGNS / script), "--binary", str(trainer_binary()), *args],
         capture_output=True,
         text=True,
         timeout=600,

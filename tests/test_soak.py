@@ -5,25 +5,18 @@ checkpoint. The long run and its figures: RELIABILITY.md."""
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from trainer_binary import trainer_binary
 
 ROOT = Path(__file__).resolve().parent.parent
-BINARY = Path(os.environ.get("SOS_EVOLVE_BIN", ROOT / "target" / "release" / "sos-evolve"))
 
 
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads /proc (Linux only)")
 def test_soak_memory_stays_flat(tmp_path):
-    if not BINARY.exists():
-        if shutil.which("cargo") is None:
-            pytest.skip(f"no {BINARY} and no cargo to build it")
-        subprocess.run(
-            ["cargo", "build", "--release", "-q", "-p", "sos-evolve"], cwd=ROOT, check=True
-        )
     seconds = os.environ.get("SOS_SOAK_SECONDS", "30")
     report = tmp_path / "soak.json"
     proc = subprocess.run(
@@ -35,7 +28,7 @@ def test_soak_memory_stays_flat(tmp_path):
             "--interval",
             "1",
             "--binary",
-            str(BINARY),
+            str(trainer_binary()),
             "--out",
             str(tmp_path / "run"),
             "--json",
