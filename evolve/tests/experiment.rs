@@ -27,6 +27,7 @@ snapshots = [0, 2]
 [accuracy]
 arms = ["swiss", "random-pairing"]
 trials = 2
+reference_round_robins = 2
 [outcome]
 games_per_side = 1
 curve_points = 3
@@ -93,11 +94,25 @@ fn tiny_experiment_end_to_end() {
     )
     .unwrap();
     assert_eq!(acc["populations"].as_array().unwrap().len(), 8);
+    // The reference pools 2 round robins of 10 games.
+    assert_eq!(acc["populations"][0]["trials"][0]["reference_games"], 20);
+    // Swiss, random pairing and TrueSkill after 1, 2 and 3 rounds (2 games a
+    // round), then one round robin.
     let overall = s.accuracy.as_ref().unwrap();
-    assert_eq!(overall.len(), 3);
-    assert_eq!(overall[0].method, "swiss");
-    assert_eq!(overall[0].elite_overlap.n, 16);
+    let costs: Vec<(&str, Option<usize>, usize)> = overall
+        .iter()
+        .map(|m| (m.method.as_str(), m.rounds, m.games_per_ranking))
+        .collect();
+    let mut expected = Vec::new();
+    for m in ["swiss", "random-pairing", "trueskill"] {
+        for r in 1..=3 {
+            expected.push((m, Some(r), 2 * r));
+        }
+    }
+    expected.push(("round-robin", None, 10));
+    assert_eq!(costs, expected);
     for m in overall {
+        assert_eq!(m.elite_overlap.n, 16, "{} {:?}", m.method, m.rounds);
         assert!((0.0..=1.0).contains(&m.elite_overlap.mean));
         assert!((-1.0..=1.0).contains(&m.tau_b.mean));
     }

@@ -243,6 +243,9 @@ pub struct AccuracyArgs {
     /// Tournament seeds per population.
     #[arg(long, default_value_t = 5, allow_negative_numbers = true, value_parser = at_least(1))]
     pub trials: u64,
+    /// Round robins pooled into the reference ranking (more = a less noisy reference).
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = at_least(1))]
+    pub reference_round_robins: u64,
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = threads())]
     pub threads: u64,

@@ -20,9 +20,26 @@ fn fmt_stat(s: &Stat) -> String {
     format!("{:.3} ± {:.3}", s.mean, s.sd)
 }
 
+/// The rankings at their full cost only (the per-round rows are in the JSON).
+fn full_cost(summaries: &[Summary], n: usize) -> Vec<Summary> {
+    let full = crate::ranking::swiss::rounds(n);
+    summaries
+        .iter()
+        .filter(|s| s.rounds.is_none_or(|r| r == full))
+        .cloned()
+        .collect()
+}
+
+fn method_label(s: &Summary) -> String {
+    match s.rounds {
+        Some(r) => format!("{} ({r} rd)", s.method),
+        None => s.method.clone(),
+    }
+}
+
 fn print_summaries(summaries: &[Summary]) {
     out_line(&format!(
-        "{:<18} {:>6}  {:>15}  {:>15}  {:>15}  {:>15}  {:>10}",
+        "{:<22} {:>6}  {:>15}  {:>15}  {:>15}  {:>15}  {:>10}",
         "method",
         "games",
         "tau-b (keys)",
@@ -33,8 +50,8 @@ fn print_summaries(summaries: &[Summary]) {
     ));
     for s in summaries {
         out_line(&format!(
-            "{:<18} {:>6}  {:>15}  {:>15}  {:>15}  {:>15}  {:>10.2}",
-            s.method,
+            "{:<22} {:>6}  {:>15}  {:>15}  {:>15}  {:>15}  {:>10.2}",
+            method_label(s),
             s.games_per_ranking,
             fmt_stat(&s.tau_b),
             fmt_stat(&s.tau_order),
@@ -80,8 +97,11 @@ pub(super) fn experiment(a: ExperimentArgs) -> Result<i32, String> {
         ));
     }
     if let Some(acc) = &summary.accuracy {
-        out_line("ranking accuracy against the round robin of the same population:");
-        print_summaries(acc);
+        out_line(&format!(
+            "ranking accuracy against the pooled round robins of the same population ({} pooled; mean ± sd over populations and trials):",
+            config.accuracy.reference_round_robins
+        ));
+        print_summaries(&full_cost(acc, summary.population));
     }
     for (label, rows) in [
         (
@@ -119,8 +139,14 @@ pub(super) fn accuracy(a: AccuracyArgs) -> Result<i32, String> {
     let first = accuracy::load_population(&files[0]).map_err(|e| e.to_string())?;
     let executor = LocalExecutor::new(first.config.game.clone(), a.threads as usize)
         .map_err(|e| e.to_string())?;
-    let pops = accuracy::measure_files(&executor, &files, a.generations.as_deref(), a.trials)
-        .map_err(|e| e.to_string())?;
+    let pops = accuracy::measure_files(
+        &executor,
+        &files,
+        a.generations.as_deref(),
+        a.trials,
+        a.reference_round_robins,
+    )
+    .map_err(|e| e.to_string())?;
     if pops.is_empty() {
         return Err(format!(
             "{}: no saved population of the generations asked for",
@@ -128,7 +154,7 @@ pub(super) fn accuracy(a: AccuracyArgs) -> Result<i32, String> {
         ));
     }
     let n = first.population.len();
-    let (overall, by_generation, _) = summarize_accuracy(&pops, n);
+    let (overall, by_generation, _) = summarize_accuracy(&pops);
     if a.json {
         #[derive(Serialize)]
         struct Out<'a> {
@@ -149,15 +175,16 @@ pub(super) fn accuracy(a: AccuracyArgs) -> Result<i32, String> {
         return Ok(0);
     }
     out_line(&format!(
-        "ranking accuracy of {} (population {n}, {} trials per population) against the round robin:",
+        "ranking accuracy of {} (population {n}, {} trials per population) against {} pooled round robin(s):",
         a.run_dir.display(),
-        a.trials
+        a.trials,
+        a.reference_round_robins
     ));
     for g in &by_generation {
         out_line(&format!("{}:", g.group));
-        print_summaries(&g.summaries);
+        print_summaries(&full_cost(&g.summaries, n));
     }
-    out_line("all populations:");
+    out_line("all populations, every round count:");
     print_summaries(&overall);
     Ok(0)
 }

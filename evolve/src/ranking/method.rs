@@ -2,7 +2,8 @@
 
 use sos_soccer::GameResult;
 
-use crate::evaluate::{EvalError, Executor, GameSpec, Outcome};
+use super::swiss::Pairing;
+use crate::evaluate::{round_specs, EvalError, Executor, GameSpec, Outcome};
 use crate::genome::Genome;
 
 /// Points for a win, a draw and a loss (a bye counts as a win).
@@ -38,6 +39,18 @@ impl RankedGeneration {
     }
 }
 
+/// The last of a tournament's round-by-round rankings, with every round's games.
+fn after_every_round(rounds: Vec<RankedGeneration>, n: usize) -> RankedGeneration {
+    let mut games = Vec::with_capacity(rounds.iter().map(|r| r.games.len()).sum());
+    let mut last = RankedGeneration::unplayed(n);
+    for mut r in rounds {
+        games.append(&mut r.games);
+        last = r;
+    }
+    last.games = games;
+    last
+}
+
 /// A way to rank a generation from games.
 pub trait RankingMethod: Sync {
     /// Games it plays to rank a population of n.
@@ -53,6 +66,64 @@ pub trait RankingMethod: Sync {
         run_seed: u64,
         generation: u64,
     ) -> Result<RankedGeneration, EvalError>;
+
+    /// The ranking after each round of the tournament `rank` plays, for the
+    /// rankings played in rounds whose pairings depend only on earlier rounds
+    /// (Swiss, random pairing, TrueSkill): element r is the ranking a
+    /// tournament cut after r + 1 rounds gives, with that round's games. The
+    /// last element is `rank`'s ranking. Others return `rank` alone.
+    fn rank_each_round(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<Vec<RankedGeneration>, EvalError> {
+        Ok(vec![self.rank(executor, population, run_seed, generation)?])
+    }
+}
+
+/// A tournament played in rounds, each paired from the results so far.
+pub trait RoundTournament {
+    fn rounds(&self) -> usize;
+    fn pair_next_round(&self) -> Pairing;
+    fn record(&mut self, pairing: &Pairing, outcomes: &[Outcome]);
+    /// The standings so far: the order (best first) and each player's score key.
+    fn standings_and_keys(&self) -> (Vec<usize>, Vec<[i64; 3]>);
+}
+
+/// Plays every round of `tournament` on `executor` (a round is one executor
+/// call; game seeds from run seed, generation, round and game) and returns the
+/// ranking after each round.
+pub fn play_rounds(
+    tournament: &mut dyn RoundTournament,
+    executor: &dyn Executor,
+    population: &[Genome],
+    run_seed: u64,
+    generation: u64,
+) -> Result<Vec<RankedGeneration>, EvalError> {
+    (0..tournament.rounds())
+        .map(|round| {
+            let pairing = tournament.pair_next_round();
+            let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
+            let (outcomes, games) = play_round(executor, population, specs)?;
+            tournament.record(&pairing, &outcomes);
+            let (order, keys) = tournament.standings_and_keys();
+            Ok(RankedGeneration { order, games, keys })
+        })
+        .collect()
+}
+
+/// [`play_rounds`], kept whole: the final ranking with every game.
+pub fn play_all_rounds(
+    tournament: &mut dyn RoundTournament,
+    executor: &dyn Executor,
+    population: &[Genome],
+    run_seed: u64,
+    generation: u64,
+) -> Result<RankedGeneration, EvalError> {
+    let rounds = play_rounds(tournament, executor, population, run_seed, generation)?;
+    Ok(after_every_round(rounds, population.len()))
 }
 
 /// Plays one round on `executor`: each game's outcome for its pair (a, b),
@@ -69,4 +140,107 @@ pub fn play_round(
         .map(|(s, r)| s.outcome(r))
         .collect();
     Ok((outcomes, specs.into_iter().zip(results).collect()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::Shape;
+    use crate::ranking::{
+        random_pairing::RandomPairing, swiss::Swiss, trueskill::Ratings, Ranking,
+    };
+    use sos_soccer::BotKind;
+
+    /// A game decided by its seed alone: home wins, away wins or a draw.
+    struct SeedGame;
+
+    impl Executor for SeedGame {
+        fn play_games(
+            &self,
+            _teams: &[Genome],
+            _bots: &[BotKind],
+            games: &[GameSpec],
+        ) -> Result<Vec<GameResult>, EvalError> {
+            Ok(games
+                .iter()
+                .map(|g| GameResult {
+                    score: [0, 0],
+                    fitness: match (g.seed >> 7) % 5 {
+                        0 => [1.0, 1.0],
+                        1 | 2 => [2.0, 1.0],
+                        _ => [1.0, 2.0],
+                    },
+                    counts: Default::default(),
+                    cycles: 0,
+                })
+                .collect())
+        }
+    }
+
+    /// A tournament cut after `rounds` rounds, played by hand round by round.
+    fn cut_after(
+        t: &mut dyn RoundTournament,
+        rounds: usize,
+        population: &[Genome],
+        seed: u64,
+        generation: u64,
+    ) -> (Vec<usize>, Vec<[i64; 3]>) {
+        for round in 0..rounds {
+            let pairing = t.pair_next_round();
+            let specs = round_specs(&pairing.games, seed, generation, round as u64);
+            let results = SeedGame.play_round(population, &specs).unwrap();
+            let outcomes: Vec<Outcome> = specs
+                .iter()
+                .zip(&results)
+                .map(|(s, r)| s.outcome(r))
+                .collect();
+            t.record(&pairing, &outcomes);
+        }
+        t.standings_and_keys()
+    }
+
+    #[test]
+    fn each_round_is_the_tournament_cut_there_and_the_last_is_rank() {
+        for n in [5, 8, 13] {
+            let population = vec![Genome::zeros(Shape::new(1).unwrap()); n];
+            let (seed, generation) = (41, 3);
+            for ranking in [Ranking::Swiss, Ranking::RandomPairing, Ranking::TrueSkill] {
+                let each = ranking
+                    .rank_each_round(&SeedGame, &population, seed, generation)
+                    .unwrap();
+                assert_eq!(each.len(), crate::ranking::swiss::rounds(n));
+                for (r, ranked) in each.iter().enumerate() {
+                    assert_eq!(ranked.games.len(), n / 2, "{ranking:?} n {n} round {r}");
+                    let mut fresh: Box<dyn RoundTournament> = match ranking {
+                        Ranking::Swiss => Box::new(Swiss::new(n)),
+                        Ranking::RandomPairing => Box::new(RandomPairing::new(n, seed, generation)),
+                        _ => Box::new(Ratings::new(n)),
+                    };
+                    let (order, keys) =
+                        cut_after(fresh.as_mut(), r + 1, &population, seed, generation);
+                    assert_eq!(
+                        (&ranked.order, &ranked.keys),
+                        (&order, &keys),
+                        "{ranking:?} n {n} round {r}"
+                    );
+                }
+                let whole = ranking
+                    .rank(&SeedGame, &population, seed, generation)
+                    .unwrap();
+                let last = each.last().unwrap();
+                assert_eq!((&whole.order, &whole.keys), (&last.order, &last.keys));
+                let games: Vec<_> = each
+                    .iter()
+                    .flat_map(|r| r.games.iter().map(|g| g.0))
+                    .collect();
+                assert_eq!(whole.games.iter().map(|g| g.0).collect::<Vec<_>>(), games);
+            }
+            // Orders that ignore rounds give one ranking.
+            let rr = Ranking::RoundRobin
+                .rank_each_round(&SeedGame, &population, seed, generation)
+                .unwrap();
+            assert_eq!(rr.len(), 1);
+            assert_eq!(rr[0].games.len(), n * (n - 1) / 2);
+        }
+    }
 }

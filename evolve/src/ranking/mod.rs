@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use crate::evaluate::{EvalError, Executor};
 use crate::genome::Genome;
 
-pub use method::{RankedGeneration, RankingMethod, DRAW, LOSS, WIN};
+pub use method::{RankedGeneration, RankingMethod, RoundTournament, DRAW, LOSS, WIN};
 pub use random_pairing::RandomPairingRanking;
 pub use round_robin::RoundRobinRanking;
 pub use swiss::SwissRanking;
@@ -80,5 +80,16 @@ impl RankingMethod for Ranking {
     ) -> Result<RankedGeneration, EvalError> {
         self.method()
             .rank(executor, population, run_seed, generation)
+    }
+
+    fn rank_each_round(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<Vec<RankedGeneration>, EvalError> {
+        self.method()
+            .rank_each_round(executor, population, run_seed, generation)
     }
 }

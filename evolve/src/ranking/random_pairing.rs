@@ -17,9 +17,11 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::method::{play_round, RankedGeneration, RankingMethod, DRAW, WIN};
+use super::method::{
+    play_all_rounds, play_rounds, RankedGeneration, RankingMethod, RoundTournament, DRAW, WIN,
+};
 use super::swiss::{self, Pairing};
-use crate::evaluate::{round_specs, EvalError, Executor, Outcome};
+use crate::evaluate::{EvalError, Executor, Outcome};
 use crate::genome::Genome;
 use crate::seeds::{self, stream};
 
@@ -75,6 +77,53 @@ pub fn order_by_points(points: &[u32]) -> Vec<usize> {
     order
 }
 
+/// One generation's random-pairing tournament: the rounds recorded so far.
+#[derive(Clone, Debug)]
+pub struct RandomPairing {
+    n: usize,
+    run_seed: u64,
+    generation: u64,
+    record: Vec<(Pairing, Vec<Outcome>)>,
+}
+
+impl RandomPairing {
+    pub fn new(n: usize, run_seed: u64, generation: u64) -> Self {
+        Self {
+            n,
+            run_seed,
+            generation,
+            record: Vec::with_capacity(rounds(n)),
+        }
+    }
+}
+
+impl RoundTournament for RandomPairing {
+    fn rounds(&self) -> usize {
+        rounds(self.n)
+    }
+
+    fn pair_next_round(&self) -> Pairing {
+        pair_round(
+            self.n,
+            self.run_seed,
+            self.generation,
+            self.record.len() as u64,
+        )
+    }
+
+    fn record(&mut self, pairing: &Pairing, outcomes: &[Outcome]) {
+        self.record.push((pairing.clone(), outcomes.to_vec()));
+    }
+
+    fn standings_and_keys(&self) -> (Vec<usize>, Vec<[i64; 3]>) {
+        let p = points(self.n, &self.record);
+        (
+            order_by_points(&p),
+            p.iter().map(|&x| [x.into(), 0, 0]).collect(),
+        )
+    }
+}
+
 /// Random pairing of a generation, ranked by points: a round is one executor call.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RandomPairingRanking;
@@ -91,22 +140,19 @@ impl RankingMethod for RandomPairingRanking {
         run_seed: u64,
         generation: u64,
     ) -> Result<RankedGeneration, EvalError> {
-        let n = population.len();
-        let mut played = Vec::with_capacity(games(n));
-        let mut record = Vec::with_capacity(rounds(n));
-        for round in 0..rounds(n) {
-            let pairing = pair_round(n, run_seed, generation, round as u64);
-            let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
-            let (outcomes, games) = play_round(executor, population, specs)?;
-            played.extend(games);
-            record.push((pairing, outcomes));
-        }
-        let p = points(n, &record);
-        Ok(RankedGeneration {
-            order: order_by_points(&p),
-            games: played,
-            keys: p.iter().map(|&x| [x.into(), 0, 0]).collect(),
-        })
+        let mut t = RandomPairing::new(population.len(), run_seed, generation);
+        play_all_rounds(&mut t, executor, population, run_seed, generation)
+    }
+
+    fn rank_each_round(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<Vec<RankedGeneration>, EvalError> {
+        let mut t = RandomPairing::new(population.len(), run_seed, generation);
+        play_rounds(&mut t, executor, population, run_seed, generation)
     }
 }
 

@@ -20,8 +20,10 @@ use std::cmp::Ordering;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::method::{play_round, RankedGeneration, RankingMethod, DRAW, LOSS, WIN};
-use crate::evaluate::{round_specs, EvalError, Executor, Outcome};
+use super::method::{
+    play_all_rounds, play_rounds, RankedGeneration, RankingMethod, RoundTournament, DRAW, LOSS, WIN,
+};
+use crate::evaluate::{EvalError, Executor, Outcome};
 use crate::genome::Genome;
 
 /// Rounds for n players: ceil(log2 n) (0 for n < 2).
@@ -379,6 +381,28 @@ pub fn run<E>(
 #[derive(Clone, Copy, Debug, Default)]
 pub struct SwissRanking;
 
+impl RoundTournament for Swiss {
+    fn rounds(&self) -> usize {
+        rounds(self.n)
+    }
+
+    fn pair_next_round(&self) -> Pairing {
+        Swiss::pair_next_round(self)
+    }
+
+    fn record(&mut self, pairing: &Pairing, outcomes: &[Outcome]) {
+        Swiss::record(self, pairing, outcomes)
+            .expect("the pairing comes from this tournament and play returns one outcome a game");
+    }
+
+    fn standings_and_keys(&self) -> (Vec<usize>, Vec<[i64; 3]>) {
+        (
+            self.standings(),
+            (0..self.n).map(|i| self.score_key(i)).collect(),
+        )
+    }
+}
+
 impl RankingMethod for SwissRanking {
     fn games(&self, n: usize) -> usize {
         games(n)
@@ -391,19 +415,19 @@ impl RankingMethod for SwissRanking {
         run_seed: u64,
         generation: u64,
     ) -> Result<RankedGeneration, EvalError> {
-        let n = population.len();
-        let mut played = Vec::with_capacity(games(n));
-        let tournament = run(n, |round, pairing| {
-            let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
-            let (outcomes, games) = play_round(executor, population, specs)?;
-            played.extend(games);
-            Ok::<_, EvalError>(outcomes)
-        })?;
-        Ok(RankedGeneration {
-            order: tournament.standings(),
-            games: played,
-            keys: (0..n).map(|i| tournament.score_key(i)).collect(),
-        })
+        let mut swiss = Swiss::new(population.len());
+        play_all_rounds(&mut swiss, executor, population, run_seed, generation)
+    }
+
+    fn rank_each_round(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<Vec<RankedGeneration>, EvalError> {
+        let mut swiss = Swiss::new(population.len());
+        play_rounds(&mut swiss, executor, population, run_seed, generation)
     }
 }
 

@@ -24,9 +24,11 @@
 use skillratings::trueskill::{expected_score, trueskill, TrueSkillConfig, TrueSkillRating};
 use skillratings::Outcomes;
 
-use super::method::{play_round, RankedGeneration, RankingMethod};
+use super::method::{
+    play_all_rounds, play_rounds, RankedGeneration, RankingMethod, RoundTournament,
+};
 use super::swiss::{self, Pairing};
-use crate::evaluate::{round_specs, EvalError, Executor, Outcome};
+use crate::evaluate::{EvalError, Executor, Outcome};
 use crate::genome::Genome;
 
 /// Rounds for n players: ceil(log2 n), as in the Swiss system.
@@ -161,6 +163,27 @@ pub fn run(
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TrueSkillRanking;
 
+impl RoundTournament for Ratings {
+    fn rounds(&self) -> usize {
+        rounds(self.players())
+    }
+
+    fn pair_next_round(&self) -> Pairing {
+        Ratings::pair_next_round(self)
+    }
+
+    fn record(&mut self, pairing: &Pairing, outcomes: &[Outcome]) {
+        Ratings::record(self, pairing, outcomes)
+    }
+
+    fn standings_and_keys(&self) -> (Vec<usize>, Vec<[i64; 3]>) {
+        (
+            self.standings(),
+            (0..self.players()).map(|i| self.score_key(i)).collect(),
+        )
+    }
+}
+
 impl RankingMethod for TrueSkillRanking {
     fn games(&self, n: usize) -> usize {
         games(n)
@@ -173,19 +196,19 @@ impl RankingMethod for TrueSkillRanking {
         run_seed: u64,
         generation: u64,
     ) -> Result<RankedGeneration, EvalError> {
-        let n = population.len();
-        let mut played = Vec::with_capacity(games(n));
-        let ratings = run(n, |round, pairing| {
-            let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
-            let (outcomes, games) = play_round(executor, population, specs)?;
-            played.extend(games);
-            Ok(outcomes)
-        })?;
-        Ok(RankedGeneration {
-            order: ratings.standings(),
-            games: played,
-            keys: (0..n).map(|i| ratings.score_key(i)).collect(),
-        })
+        let mut ratings = Ratings::new(population.len());
+        play_all_rounds(&mut ratings, executor, population, run_seed, generation)
+    }
+
+    fn rank_each_round(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<Vec<RankedGeneration>, EvalError> {
+        let mut ratings = Ratings::new(population.len());
+        play_rounds(&mut ratings, executor, population, run_seed, generation)
     }
 }
 

@@ -1,19 +1,26 @@
 //! Ranking accuracy: how close a cheap ranking of a population (Swiss, random
-//! pairing) comes to the full round robin of the same population.
+//! pairing, TrueSkill pairing) comes to a long round robin of the same
+//! population, and how that changes with the games it spends.
 //!
-//! Measures, each against the round-robin ranking of the same population
-//! played with the same tournament seed:
+//! The reference is `reference_round_robins` round robins of the population
+//! pooled (points and wins summed), the first with the trial's tournament
+//! seed, which the cheap rankings also use. Each cheap ranking is measured
+//! after every round (after r rounds it is the ranking a tournament of r
+//! rounds gives, since pairings depend only on earlier rounds), so one
+//! tournament gives its accuracy at floor(n/2), 2 floor(n/2), ... games. A
+//! single round robin with another seed, the paper's baseline, is measured
+//! the same way: the top of the games axis.
+//!
+//! Measures, each against the reference:
 //! - Kendall tau-b between the two rankings' score keys, ties kept as ties
 //!   (Swiss: points, Buchholz, extended Buchholz; random pairing: points;
-//!   round robin: points, wins). Generation order, the last tie-break of every
-//!   ranking, is left out: it carries no information about play.
+//!   TrueSkill: rating mean, conservative rating; round robin: points, wins).
+//!   Generation order, the last tie-break of every ranking, is left out: it
+//!   carries no information about play.
 //! - Kendall tau between the final orders the GA sees (every tie broken).
 //! - Champion agreement: both rankings put the same genome first.
 //! - Elite overlap: |top-k ∩ top-k| / k for the GA's elite count k.
-//! - The round-robin place of the cheap ranking's champion (0 = best).
-//!
-//! A second round robin with another seed gives the ceiling: how well the
-//! reference agrees with itself when games are noisy.
+//! - The reference place of the cheap ranking's champion (0 = best).
 //!
 //! `sos-evolve accuracy RUN_DIR` measures a run's saved populations; the
 //! experiment's accuracy phase ([`accuracy_phase`]) those of its runs.
@@ -137,31 +144,85 @@ pub fn agreement(method: &Ranked, reference: &Ranked, elite: usize) -> Agreement
     }
 }
 
-/// The methods compared with the reference: the cheap ones and a second
-/// round robin (the reference's agreement with itself).
-pub const METHODS: [&str; 3] = ["swiss", "random-pairing", "round-robin-again"];
+/// The rankings played in rounds, measured after every round: at r rounds
+/// each is the ranking a tournament of r rounds gives, so one tournament
+/// gives the whole accuracy-per-game curve.
+pub const ROUND_RANKINGS: [Ranking; 3] =
+    [Ranking::Swiss, Ranking::RandomPairing, Ranking::TrueSkill];
 
-/// Agreements of every method on one population with one tournament seed.
+/// The name of the single round robin measured against the reference (with
+/// seeds the reference does not use): how far one round robin, the paper's
+/// baseline, is from the reference, and the top of the curve.
+pub const ROUND_ROBIN: &str = "round-robin";
+
+/// One ranking at one cost, measured against the reference.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Measured {
+    /// `swiss`, `random-pairing`, `trueskill` or `round-robin`.
+    pub method: String,
+    /// Rounds played (None for the round robin).
+    pub rounds: Option<usize>,
+    /// Games the ranking played.
+    pub games: usize,
+    #[serde(flatten)]
+    pub agreement: Agreement,
+}
+
+impl Measured {
+    /// Whether this is a ranking at its full cost (every round it would play).
+    pub fn is_full(&self, n: usize) -> bool {
+        self.rounds
+            .is_none_or(|r| r == crate::ranking::swiss::rounds(n))
+    }
+}
+
+/// Agreements of every method and cost on one population with one tournament seed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Trial {
     pub tournament_seed: u64,
-    pub swiss: Agreement,
-    pub random_pairing: Agreement,
-    pub round_robin_again: Agreement,
+    /// Games the reference played (`reference_round_robins` round robins).
+    pub reference_games: usize,
+    pub measured: Vec<Measured>,
 }
 
 impl Trial {
-    pub fn get(&self, method: &str) -> &Agreement {
-        match method {
-            "swiss" => &self.swiss,
-            "random-pairing" => &self.random_pairing,
-            _ => &self.round_robin_again,
+    /// The measurement of `method` at `rounds` (None: the round robin).
+    pub fn get(&self, method: &str, rounds: Option<usize>) -> Option<&Measured> {
+        self.measured
+            .iter()
+            .find(|m| m.method == method && m.rounds == rounds)
+    }
+}
+
+/// The reference ranking: `seeds.len()` round robins of the same population
+/// pooled (points and wins summed over them), best first, generation order
+/// breaking the remaining ties.
+pub fn pooled_round_robin(
+    executor: &dyn Executor,
+    population: &[Genome],
+    seeds: &[u64],
+    generation: u64,
+) -> Result<Ranked, EvalError> {
+    let n = population.len();
+    let mut keys = vec![[0i64; 3]; n];
+    for &seed in seeds {
+        let r = rank_with_keys(Ranking::RoundRobin, executor, population, seed, generation)?;
+        for (k, r) in keys.iter_mut().zip(&r.keys) {
+            for (a, b) in k.iter_mut().zip(r) {
+                *a += b;
+            }
         }
     }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| keys[b].cmp(&keys[a]).then(a.cmp(&b)));
+    Ok(Ranked { order, keys })
 }
 
 /// Measures one population over `trials` tournament seeds. Seeds derive from
 /// `key` (e.g. run seed and generation), so every population gets its own.
+/// The reference pools `reference_round_robins` round robins: the first with
+/// the trial's seed (the seed the cheap rankings use), the others with seeds
+/// derived from it; the single round robin measured uses yet another seed.
 pub fn measure_population(
     executor: &dyn Executor,
     population: &[Genome],
@@ -169,7 +230,9 @@ pub fn measure_population(
     key: &[u64],
     generation: u64,
     trials: u64,
+    reference_round_robins: u64,
 ) -> Result<Vec<Trial>, EvalError> {
+    let n = population.len();
     (0..trials)
         .map(|t| {
             let mut path = vec![stream::EXPERIMENT, 1];
@@ -177,22 +240,42 @@ pub fn measure_population(
             path.push(t);
             let seed = seeds::derive(0, &path);
             let again = seeds::derive(seed, &[1]);
-            let reference =
-                rank_with_keys(Ranking::RoundRobin, executor, population, seed, generation)?;
-            let s = rank_with_keys(Ranking::Swiss, executor, population, seed, generation)?;
-            let r = rank_with_keys(
-                Ranking::RandomPairing,
-                executor,
-                population,
-                seed,
-                generation,
-            )?;
+            let reference_seeds: Vec<u64> = std::iter::once(seed)
+                .chain((1..reference_round_robins).map(|k| seeds::derive(seed, &[2, k])))
+                .collect();
+            let reference = pooled_round_robin(executor, population, &reference_seeds, generation)?;
+            let mut measured = Vec::new();
+            for ranking in ROUND_RANKINGS {
+                let mut games = 0;
+                for (r, ranked) in ranking
+                    .rank_each_round(executor, population, seed, generation)?
+                    .into_iter()
+                    .enumerate()
+                {
+                    games += ranked.games.len();
+                    let ranked = Ranked {
+                        order: ranked.order,
+                        keys: ranked.keys,
+                    };
+                    measured.push(Measured {
+                        method: ranking.as_str().into(),
+                        rounds: Some(r + 1),
+                        games,
+                        agreement: agreement(&ranked, &reference, elite),
+                    });
+                }
+            }
             let rr = rank_with_keys(Ranking::RoundRobin, executor, population, again, generation)?;
+            measured.push(Measured {
+                method: ROUND_ROBIN.into(),
+                rounds: None,
+                games: Ranking::RoundRobin.games(n),
+                agreement: agreement(&rr, &reference, elite),
+            });
             Ok(Trial {
                 tournament_seed: seed,
-                swiss: agreement(&s, &reference, elite),
-                random_pairing: agreement(&r, &reference, elite),
-                round_robin_again: agreement(&rr, &reference, elite),
+                reference_games: reference_seeds.len() * Ranking::RoundRobin.games(n),
+                measured,
             })
         })
         .collect()
@@ -226,10 +309,12 @@ impl Stat {
     }
 }
 
-/// A method's agreement with the reference over many trials.
+/// A method's agreement with the reference over many trials, at one cost.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     pub method: String,
+    /// Rounds played (None for the round robin).
+    pub rounds: Option<usize>,
     pub games_per_ranking: usize,
     pub tau_b: Stat,
     pub tau_order: Stat,
@@ -238,21 +323,29 @@ pub struct Summary {
     pub champion_reference_place: Stat,
 }
 
-pub fn summarize(trials: &[&Trial], n: usize) -> Vec<Summary> {
-    METHODS
-        .iter()
-        .map(|&m| {
-            let a: Vec<&Agreement> = trials.iter().map(|t| t.get(m)).collect();
+/// One summary per (method, rounds), in the order the trials list them.
+pub fn summarize(trials: &[&Trial]) -> Vec<Summary> {
+    let mut costs: Vec<(String, Option<usize>, usize)> = Vec::new();
+    for m in trials.iter().flat_map(|t| &t.measured) {
+        if !costs.iter().any(|c| c.0 == m.method && c.1 == m.rounds) {
+            costs.push((m.method.clone(), m.rounds, m.games));
+        }
+    }
+    costs
+        .into_iter()
+        .map(|(method, rounds, games)| {
+            let a: Vec<&Agreement> = trials
+                .iter()
+                .filter_map(|t| t.get(&method, rounds))
+                .map(|m| &m.agreement)
+                .collect();
             let f = |g: &dyn Fn(&Agreement) -> Option<f64>| -> Stat {
                 Stat::of(&a.iter().filter_map(|x| g(x)).collect::<Vec<_>>())
             };
             Summary {
-                method: m.into(),
-                games_per_ranking: match m {
-                    "swiss" => Ranking::Swiss.games(n),
-                    "random-pairing" => Ranking::RandomPairing.games(n),
-                    _ => Ranking::RoundRobin.games(n),
-                },
+                method,
+                rounds,
+                games_per_ranking: games,
                 tau_b: f(&|x| x.tau_b),
                 tau_order: f(&|x| x.tau_order),
                 champion_agreement: f(&|x| Some(f64::from(u8::from(x.champion_agrees)))),
@@ -359,6 +452,7 @@ pub fn measure_files(
     files: &[PathBuf],
     generations: Option<&[u64]>,
     trials: u64,
+    reference_round_robins: u64,
 ) -> Result<Vec<PopulationAccuracy>, TrainError> {
     let mut out: Vec<PopulationAccuracy> = Vec::new();
     for f in files {
@@ -378,6 +472,7 @@ pub fn measure_files(
             &key,
             saved.generation,
             trials,
+            reference_round_robins,
         )?;
         out.push(PopulationAccuracy {
             file: f.display().to_string(),
@@ -414,7 +509,6 @@ pub struct GroupSummary {
 /// Summaries of a set of measured populations, overall and grouped.
 pub fn summarize_accuracy(
     pops: &[PopulationAccuracy],
-    n: usize,
 ) -> (Vec<Summary>, Vec<GroupSummary>, Vec<GroupSummary>) {
     let all: Vec<&Trial> = pops.iter().flat_map(|p| &p.trials).collect();
     let group = |key: &dyn Fn(&PopulationAccuracy) -> String| -> Vec<GroupSummary> {
@@ -434,7 +528,7 @@ pub fn summarize_accuracy(
                     .collect();
                 GroupSummary {
                     group: k,
-                    summaries: summarize(&t, n),
+                    summaries: summarize(&t),
                 }
             })
             .collect()
@@ -447,7 +541,7 @@ pub fn summarize_accuracy(
             .unwrap_or(0)
     });
     (
-        summarize(&all, n),
+        summarize(&all),
         by_gen,
         group(&|p| p.ranking_of_run.clone()),
     )
@@ -488,7 +582,13 @@ pub(crate) fn accuracy_phase(
                 .collect();
             files.sort();
             let t = std::time::Instant::now();
-            let measured = measure_files(executor, &files, None, config.accuracy.trials)?;
+            let measured = measure_files(
+                executor,
+                &files,
+                None,
+                config.accuracy.trials,
+                config.accuracy.reference_round_robins,
+            )?;
             options.say(format_args!(
                 "accuracy: {} seed {seed}: {} populations, {:.1} s",
                 arm.as_str(),
@@ -498,7 +598,7 @@ pub(crate) fn accuracy_phase(
             pops.extend(measured);
         }
     }
-    let (overall, by_generation, by_arm) = summarize_accuracy(&pops, config.population);
+    let (overall, by_generation, by_arm) = summarize_accuracy(&pops);
     let report = AccuracyReport {
         config: config.accuracy.clone(),
         population: config.population,
@@ -514,6 +614,95 @@ pub(crate) fn accuracy_phase(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::evaluate::GameSpec;
+    use crate::network::Shape;
+    use sos_soccer::{BotKind, GameResult};
+
+    /// A noiseless, transitive game: the lower population index always wins,
+    /// whatever the side or seed.
+    struct IndexOrderGame;
+
+    impl Executor for IndexOrderGame {
+        fn play_games(
+            &self,
+            _teams: &[Genome],
+            _bots: &[BotKind],
+            games: &[GameSpec],
+        ) -> Result<Vec<GameResult>, EvalError> {
+            Ok(games
+                .iter()
+                .map(|g| {
+                    let home = if g.a_is_home() { g.a } else { g.b };
+                    let away = g.a + g.b - home;
+                    let fitness = if home < away { [1.0, 0.0] } else { [0.0, 1.0] };
+                    GameResult {
+                        score: [0, 0],
+                        fitness,
+                        counts: Default::default(),
+                        cycles: 0,
+                    }
+                })
+                .collect())
+        }
+    }
+
+    fn genomes(n: usize) -> Vec<Genome> {
+        vec![Genome::zeros(Shape::new(1).unwrap()); n]
+    }
+
+    #[test]
+    fn pooled_reference_sums_the_round_robins() {
+        // n = 6: player i beats the 5 - i players after it in every round
+        // robin, so 3 pooled give 3 x (2 points x (5 - i)) points and 3 x (5 - i) wins.
+        let r = pooled_round_robin(&IndexOrderGame, &genomes(6), &[1, 2, 3], 0).unwrap();
+        assert_eq!(r.order, vec![0, 1, 2, 3, 4, 5]);
+        for i in 0..6 {
+            let left = 5 - i as i64;
+            assert_eq!(r.keys[i], [6 * left, 3 * left, 0], "player {i}");
+        }
+    }
+
+    #[test]
+    fn every_round_count_is_measured_and_a_transitive_game_is_ranked_exactly() {
+        let n = 8;
+        let trials = measure_population(&IndexOrderGame, &genomes(n), 2, &[7, 1], 1, 2, 3).unwrap();
+        assert_eq!(trials.len(), 2);
+        assert_ne!(trials[0].tournament_seed, trials[1].tournament_seed);
+        for t in &trials {
+            assert_eq!(t.reference_games, 3 * 28);
+            // 3 rankings x 3 rounds of 4 games, then the round robin (28 games).
+            let costs: Vec<(&str, Option<usize>, usize)> = t
+                .measured
+                .iter()
+                .map(|m| (m.method.as_str(), m.rounds, m.games))
+                .collect();
+            let mut expected = Vec::new();
+            for m in ["swiss", "random-pairing", "trueskill"] {
+                for r in 1..=3 {
+                    expected.push((m, Some(r), 4 * r));
+                }
+            }
+            expected.push(("round-robin", None, 28));
+            assert_eq!(costs, expected);
+            // Without noise a round robin is the truth; after log2(8) rounds
+            // the Swiss system's only unbeaten player is the best one.
+            let rr = t.get("round-robin", None).unwrap();
+            assert_eq!(rr.agreement.tau_b, Some(1.0));
+            assert!(rr.agreement.champion_agrees);
+            assert!(t.get("swiss", Some(3)).unwrap().agreement.champion_agrees);
+            assert!(t.get("swiss", Some(3)).unwrap().is_full(n));
+            assert!(!t.get("swiss", Some(2)).unwrap().is_full(n));
+            for m in &t.measured {
+                let tau = m.agreement.tau_b.unwrap();
+                assert!(
+                    tau > 0.0 && tau <= 1.0,
+                    "{} {:?}: {tau}",
+                    m.method,
+                    m.rounds
+                );
+            }
+        }
+    }
 
     fn close(a: Option<f64>, b: f64) -> bool {
         a.is_some_and(|a| (a - b).abs() < 1e-12)

@@ -52,6 +52,9 @@ pub struct AccuracyConfig {
     pub arms: Vec<Ranking>,
     /// Tournament seeds per population.
     pub trials: u64,
+    /// Round robins pooled into the reference ranking (1 = a single round
+    /// robin; more = a longer, less noisy reference).
+    pub reference_round_robins: u64,
 }
 
 /// Settings of the outcome phase.
@@ -78,6 +81,7 @@ impl Default for AccuracyConfig {
         Self {
             arms: vec![Ranking::Swiss],
             trials: 5,
+            reference_round_robins: 1,
         }
     }
 }
@@ -245,6 +249,12 @@ impl ExperimentConfig {
         if !self.accuracy.arms.is_empty() && self.accuracy.trials == 0 {
             return Err(option("accuracy.trials", "an integer >= 1"));
         }
+        if self.accuracy.reference_round_robins == 0 {
+            return Err(option(
+                "accuracy.reference_round_robins",
+                "an integer >= 1 (the round robins pooled into the reference)",
+            ));
+        }
         if self.outcome.games_per_side == 0 || self.outcome.curve_games_per_side == 0 {
             return Err(option("outcome.games_per_side", "games per side >= 1"));
         }
@@ -327,6 +337,7 @@ mod tests {
             accuracy: AccuracyConfig {
                 arms: vec![Ranking::RoundRobin],
                 trials: 1,
+                reference_round_robins: 1,
             },
             ..c.clone()
         };
@@ -335,6 +346,13 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("accuracy.arms"));
+        let mut bad = c.clone();
+        bad.accuracy.reference_round_robins = 0;
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("accuracy.reference_round_robins") && e.contains(">= 1"),
+            "{e}"
+        );
         let bad = ExperimentConfig {
             seeds: vec![1, 1],
             ..c

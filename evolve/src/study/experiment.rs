@@ -11,9 +11,10 @@
 //!    `populations/gen-G.json`; a stop and resume is bit for bit an
 //!    uninterrupted run. A finished run is skipped, an unfinished one resumed,
 //!    one whose snapshots cannot be recovered started over.
-//! 2. **Accuracy** (`OUT/accuracy.json`): on the saved populations, Swiss and
-//!    random pairing against the round robin of the same population
-//!    ([`crate::accuracy`]).
+//! 2. **Accuracy** (`OUT/accuracy.json`): on the saved populations, Swiss,
+//!    random pairing and TrueSkill pairing after every round, and one round
+//!    robin, against pooled round robins of the same population
+//!    ([`super::accuracy`]).
 //! 3. **Outcome** (`OUT/outcome.json`): cross-tournaments among the arms'
 //!    champions at equal games played and at equal generations, and progress
 //!    curves per game played: hall-of-fame champions against a fixed panel
