@@ -1,56 +1,165 @@
 """Figures and tables of docs/swiss-claim.md from the experiment's result files.
 
-    .venv/bin/python docs/swiss_claim_figures.py [RESULTS_DIR ...]
+    .venv/bin/python docs/swiss_claim_figures.py [--images DIR] [RESULTS_DIR ...]
     .venv/bin/python docs/swiss_claim_figures.py --import OUT_DIR RESULTS_DIR
 
-Each RESULTS_DIR (default: docs/swiss-claim/pop20 and docs/swiss-claim/pop50)
-holds the summary.json, accuracy.json and outcome.json that
+Each RESULTS_DIR (default: docs/swiss-claim/pop{20,50}-{noisy,noiseless}) holds
+the experiment.toml, summary.json, accuracy.json and outcome.json that
 `sos-evolve experiment CONFIG` writes into its out_dir. Writes
-docs/images/swiss-claim-*.png and prints the report's tables as Markdown.
-`--import` copies those three files from an experiment's out_dir, compacted
-(no indentation, floats to 4 decimals), into RESULTS_DIR.
+swiss-claim-*.png (default into docs/images) and prints the report's tables
+as Markdown. `--import` copies those files from an experiment's out_dir,
+compacted (no indentation, floats to 4 decimals), into RESULTS_DIR.
+
+Statistics. The unit of replication is the seed: a seed fixes the initial
+population that every arm starts from, and each arm's run from it is one
+independent replicate. Every interval is a 95% percentile bootstrap over
+seeds (10 000 resamples, a fixed generator, so the output is reproducible):
+accuracy figures are first averaged within a seed (over its saved populations
+of every arm and the tournament seeds), outcome scores are one champion per
+arm and seed. Differences between designs are paired by seed.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import shutil
 import sys
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
+import numpy as np
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11: pytest's own TOML reader
+    import tomli as tomllib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 DOCS = Path(__file__).resolve().parent
-IMAGES = DOCS / "images"
-ARMS = ["swiss", "round-robin", "random-pairing"]
-COLORS = {"swiss": "tab:blue", "round-robin": "tab:orange", "random-pairing": "tab:green"}
-METHODS = ["swiss", "random-pairing", "round-robin-again"]
-METHOD_LABEL = {
-    "swiss": "Swiss",
-    "random-pairing": "random pairing",
-    "round-robin-again": "round robin, other seed",
+ARMS = ["swiss", "round-robin", "random-pairing", "trueskill"]
+COLORS = {
+    "swiss": "tab:blue",
+    "round-robin": "tab:orange",
+    "random-pairing": "tab:green",
+    "trueskill": "tab:red",
 }
+LABEL = {
+    "swiss": "Swiss",
+    "round-robin": "round robin",
+    "random-pairing": "random pairing",
+    "trueskill": "TrueSkill pairing",
+}
+ROUND_METHODS = ["swiss", "random-pairing", "trueskill"]
+METRICS = [
+    ("tau_b", "tau-b"),
+    ("champion_agrees", "champion agrees"),
+    ("elite_overlap", "elite overlap"),
+    ("champion_reference_place", "champion's reference place"),
+]
+RESAMPLES = 10_000
+
+
+def swiss_rounds(n: int) -> int:
+    return 0 if n < 2 else math.ceil(math.log2(n))
 
 
 def swiss_games(n: int) -> int:
     """ceil(log2 n) rounds of floor(n/2) games (SPEC 7)."""
-    return (0 if n < 2 else math.ceil(math.log2(n))) * (n // 2)
+    return swiss_rounds(n) * (n // 2)
 
 
 def round_robin_games(n: int) -> int:
     return n * (n - 1) // 2
 
 
-def load(d: Path) -> dict:
-    return {
-        k: json.loads((d / f"{k}.json").read_text()) for k in ("summary", "accuracy", "outcome")
-    }
+def bootstrap(values: list[float]) -> tuple[float, float, float]:
+    """Mean and its 95% percentile bootstrap interval over the values (seeds)."""
+    x = np.asarray(values, dtype=float)
+    if len(x) == 0:
+        return (math.nan, math.nan, math.nan)
+    rng = np.random.default_rng(20261216)
+    means = x[rng.integers(0, len(x), size=(RESAMPLES, len(x)))].mean(axis=1)
+    lo, hi = np.percentile(means, [2.5, 97.5])
+    return (float(x.mean()), float(lo), float(hi))
 
 
-def figure_5() -> None:
+def fmt_ci(ci: tuple[float, float, float], digits: int = 3) -> str:
+    m, lo, hi = ci
+    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+class Cell:
+    """One experiment: a population size and a game (noisy or noiseless)."""
+
+    def __init__(self, d: Path):
+        self.dir = d
+        self.config = tomllib.loads((d / "experiment.toml").read_text())
+        self.summary = json.loads((d / "summary.json").read_text())
+        self.accuracy = json.loads((d / "accuracy.json").read_text())
+        self.outcome = json.loads((d / "outcome.json").read_text())
+        self.n = self.config["population"]
+        self.noisy = bool(self.config.get("match", {}).get("noise", False))
+        self.game = "noisy" if self.noisy else "noiseless"
+        self.seeds = sorted(self.config["seeds"])
+        self.label = f"population {self.n}, {self.game} game"
+
+    # Accuracy -------------------------------------------------------------
+
+    def per_seed(self, method: str, rounds: int | None, metric: str) -> dict[int, float]:
+        """The metric of (method, rounds), averaged within each seed."""
+        by_seed: dict[int, list[float]] = {}
+        for p in self.accuracy["populations"]:
+            for t in p["trials"]:
+                for m in t["measured"]:
+                    if m["method"] == method and m["rounds"] == rounds:
+                        v = m[metric]
+                        if v is None:  # tau-b undefined: a ranking tied everyone
+                            continue
+                        by_seed.setdefault(p["run_seed"], []).append(float(v))
+        return {s: float(np.mean(v)) for s, v in sorted(by_seed.items())}
+
+    def costs(self) -> list[tuple[str, int | None, int]]:
+        """(method, rounds, games) of every measured ranking, in file order."""
+        seen: list[tuple[str, int | None, int]] = []
+        for m in self.accuracy["populations"][0]["trials"][0]["measured"]:
+            seen.append((m["method"], m["rounds"], m["games"]))
+        return seen
+
+    def full(self) -> list[tuple[str, int | None, int]]:
+        r = swiss_rounds(self.n)
+        return [c for c in self.costs() if c[1] is None or c[1] == r]
+
+    def accuracy_ci(self, method: str, rounds: int | None, metric: str):
+        return bootstrap(list(self.per_seed(method, rounds, metric).values()))
+
+    def accuracy_difference(self, a: tuple[str, int | None], b: tuple[str, int | None], metric):
+        x, y = self.per_seed(*a, metric), self.per_seed(*b, metric)
+        return bootstrap([x[s] - y[s] for s in x if s in y])
+
+    def populations_measured(self) -> tuple[int, int]:
+        pops = self.accuracy["populations"]
+        return len(pops), len(pops[0]["trials"]) if pops else 0
+
+    # Outcome --------------------------------------------------------------
+
+    def entrant_scores(self, key: str, arm: str) -> dict[int, float]:
+        return {
+            e["seed"]: e["score"] for e in self.outcome[key]["entrants"] if e["ranking"] == arm
+        }
+
+    def outcome_ci(self, key: str, arm: str):
+        return bootstrap(list(self.entrant_scores(key, arm).values()))
+
+    def outcome_difference(self, key: str, a: str, b: str):
+        x, y = self.entrant_scores(key, a), self.entrant_scores(key, b)
+        return bootstrap([x[s] - y[s] for s in x if s in y])
+
+
+def figure_5(images: Path) -> None:
     """The paper's Figure 5: games per generation, full tournament against Swiss system."""
     ns = list(range(2, 101))
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -72,211 +181,268 @@ def figure_5() -> None:
     ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(IMAGES / "swiss-claim-figure-5.png", dpi=110)
+    fig.savefig(images / "swiss-claim-figure-5.png", dpi=110)
     plt.close(fig)
 
 
-def accuracy_figure(results: dict[int, dict]) -> None:
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
-    metrics = [
-        ("tau_b", "Kendall tau-b (score keys)"),
-        ("champion_agreement", "champion agreement"),
-        ("elite_overlap", "elite overlap |top-k ∩ top-k| / k"),
-    ]
-    width = 0.8 / len(METHODS)
-    pops = sorted(results)
-    for ax, (key, title) in zip(axes, metrics):
-        for m_i, m in enumerate(METHODS):
-            means, sds = [], []
-            for n in pops:
-                s = {x["method"]: x for x in results[n]["accuracy"]["overall"]}[m][key]
-                means.append(s["mean"])
-                sds.append(s["sd"])
-            xs = [p + (m_i - 1) * width for p in range(len(pops))]
-            ax.bar(xs, means, width, yerr=sds, capsize=3, label=METHOD_LABEL[m])
-        ax.set_xticks(range(len(pops)))
-        ax.set_xticklabels([f"population {n}" for n in pops])
-        ax.set_ylim(0, 1.05)
-        ax.set_title(title, fontsize=10)
-        ax.grid(axis="y", alpha=0.3)
-    axes[1].legend(fontsize=8, loc="upper right")
-    fig.suptitle(
-        "Agreement with the round robin of the same population"
-        " (mean ± sd over populations and seeds)"
+def grid(cells: list[Cell], width: float = 5.0, height: float = 3.8):
+    pops = sorted({c.n for c in cells})
+    games = [g for g in ("noiseless", "noisy") if any(c.game == g for c in cells)]
+    fig, axes = plt.subplots(
+        len(games), len(pops), figsize=(width * len(pops), height * len(games)), squeeze=False
     )
-    fig.tight_layout()
-    fig.savefig(IMAGES / "swiss-claim-accuracy.png", dpi=110)
-    plt.close(fig)
+    where = {(c.game, c.n): axes[games.index(c.game)][pops.index(c.n)] for c in cells}
+    return fig, axes, where
 
 
-def accuracy_by_generation_figure(results: dict[int, dict]) -> None:
-    pops = sorted(results)
-    fig, axes = plt.subplots(1, len(pops), figsize=(5.5 * len(pops), 3.6), squeeze=False)
-    for ax, n in zip(axes[0], pops):
-        groups = results[n]["accuracy"]["by_generation"]
-        gens = [int(g["group"].split()[-1]) for g in groups]
-        for m in METHODS:
-            ys = [{x["method"]: x for x in g["summaries"]}[m]["tau_b"]["mean"] for g in groups]
-            ax.plot(gens, ys, marker="o", label=METHOD_LABEL[m])
-        ax.set_xlabel("generation of the population")
-        ax.set_ylabel("Kendall tau-b against the round robin")
-        ax.set_ylim(0, 1.05)
-        ax.set_title(f"population {n}")
-        ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(IMAGES / "swiss-claim-accuracy-by-generation.png", dpi=110)
-    plt.close(fig)
-
-
-def cross_figure(results: dict[int, dict]) -> None:
-    pops = sorted(results)
-    fig, axes = plt.subplots(1, len(pops), figsize=(5.5 * len(pops), 3.8), squeeze=False)
-    for ax, n in zip(axes[0], pops):
-        o = results[n]["outcome"]
-        for c_i, (key, label) in enumerate(
-            [("equal_games", "equal games"), ("equal_generations", "equal generations")]
-        ):
-            t = o[key]
-            for a_i, arm in enumerate(ARMS):
-                x = c_i * (len(ARMS) + 1) + a_i
-                arm_score = next((h["score"] for h in t["arms"] if h["arm"] == arm), None)
-                if arm_score is None:
-                    continue
-                ax.bar(x, arm_score, color=COLORS[arm], label=arm if c_i == 0 else None)
-                dots = [e["score"] for e in t["entrants"] if e["ranking"] == arm]
-                ax.plot([x] * len(dots), dots, "k.", ms=5)
-            where = (
-                f"{t['at_games']} games"
-                if key == "equal_games"
-                else f"generation {t['at_generation']}"
+def accuracy_per_game_figure(cells: list[Cell], images: Path) -> None:
+    """Tau-b against games per ranking, one curve per design (item 4)."""
+    fig, axes, where = grid(cells)
+    for c in cells:
+        ax = where[(c.game, c.n)]
+        for m in ROUND_METHODS:
+            pts = [(g, c.accuracy_ci(m, r, "tau_b")) for (mm, r, g) in c.costs() if mm == m]
+            xs = [p[0] for p in pts]
+            ax.plot(xs, [p[1][0] for p in pts], marker="o", color=COLORS[m], label=LABEL[m])
+            ax.fill_between(
+                xs, [p[1][1] for p in pts], [p[1][2] for p in pts], color=COLORS[m], alpha=0.15
             )
-            ax.text(c_i * (len(ARMS) + 1) + 1, 1.02, f"{label}\n({where})", ha="center", fontsize=8)
-        ax.axhline(0.5, color="grey", lw=0.8, ls="--")
-        ax.set_xticks([])
-        ax.set_ylim(0, 1.12)
-        ax.set_ylabel("score against the other arms' champions")
-        ax.set_title(f"population {n}", pad=22)
-        ax.legend(fontsize=8, loc="lower center")
+        rr = c.accuracy_ci("round-robin", None, "tau_b")
+        g = round_robin_games(c.n)
+        ax.errorbar(
+            [g], [rr[0]], yerr=[[rr[0] - rr[1]], [rr[2] - rr[0]]], fmt="s", color="tab:orange",
+            capsize=3, label="one round robin",
+        )
+        ax.axvline(swiss_games(c.n), color="grey", lw=0.8, ls="--")
+        ax.set_xscale("log")
+        ticks = [r * (c.n // 2) for r in range(1, swiss_rounds(c.n) + 1)] + [g]
+        ax.set_xticks(ticks, [str(t) for t in ticks], fontsize=7)
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        ax.set_xlabel("games per ranking (log scale; dashed: the Swiss count)")
+        ax.set_ylabel("tau-b against the reference")
+        ax.set_ylim(0, 1)
+        ax.set_title(c.label, fontsize=10)
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=8, loc="lower right")
     fig.suptitle(
-        "Champions cross-tournament (bar: arm vs other arms; dot: one champion vs all)",
+        "Ranking accuracy per game spent\n(mean over seeds, 95% bootstrap interval over seeds)",
         fontsize=10,
     )
     fig.tight_layout()
-    fig.savefig(IMAGES / "swiss-claim-cross-tournament.png", dpi=110)
+    fig.savefig(images / "swiss-claim-accuracy-per-game.png", dpi=110)
     plt.close(fig)
 
 
-def curves_figure(results: dict[int, dict]) -> None:
-    pops = sorted(results)
-    fig, axes = plt.subplots(2, len(pops), figsize=(5.5 * len(pops), 7), squeeze=False)
-    for col, n in enumerate(pops):
-        o = results[n]["outcome"]
-        at = o["equal_games"]["at_games"]
-        for row, (title, pick) in enumerate(
-            [
-                (
-                    "hall-of-fame champion vs the panel",
-                    lambda c: [(p["games_total"], p["panel_score"]) for p in c["curve"]],
-                ),
-                (
-                    "champion mean fitness in its ranking games (log)",
-                    lambda c: [(r["games_total"], r["champion_mean_fitness"]) for r in c["log"]],
-                ),
-            ]
+def accuracy_figure(cells: list[Cell], images: Path) -> None:
+    """The full-cost rankings: tau-b, champion agreement, elite overlap, per cell."""
+    metrics = METRICS[:3]
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    order = sorted(cells, key=lambda c: (c.n, c.game))
+    methods = ["swiss", "random-pairing", "trueskill", "round-robin"]
+    width = 0.8 / len(methods)
+    for ax, (key, title) in zip(axes, metrics):
+        for m_i, m in enumerate(methods):
+            cis = []
+            for c in order:
+                r = None if m == "round-robin" else swiss_rounds(c.n)
+                cis.append(c.accuracy_ci(m, r, key))
+            xs = [i + (m_i - 1.5) * width for i in range(len(order))]
+            ax.bar(
+                xs,
+                [x[0] for x in cis],
+                width,
+                yerr=[[x[0] - x[1] for x in cis], [x[2] - x[0] for x in cis]],
+                capsize=2,
+                color=COLORS[m],
+                label=LABEL[m] if m != "round-robin" else "one round robin",
+            )
+        ax.set_xticks(range(len(order)))
+        ax.set_xticklabels([f"{c.n}, {c.game}" for c in order], fontsize=8)
+        ax.set_ylim(0, 1.05)
+        ax.set_title(title, fontsize=10)
+        ax.grid(axis="y", alpha=0.3)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
+    fig.suptitle(
+        "Agreement with the reference (pooled round robins):"
+        " mean, 95% bootstrap interval over seeds",
+        fontsize=10,
+    )
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    fig.savefig(images / "swiss-claim-accuracy.png", dpi=110)
+    plt.close(fig)
+
+
+def cross_figure(cells: list[Cell], images: Path) -> None:
+    fig, axes, where = grid(cells)
+    for c in cells:
+        ax = where[(c.game, c.n)]
+        for k_i, (key, label) in enumerate(
+            [("equal_games", "equal games"), ("equal_generations", "equal generations")]
         ):
-            ax = axes[row][col]
-            for arm in ARMS:
-                for i, c in enumerate(x for x in o["curves"] if x["ranking"] == arm):
-                    pts = pick(c)
-                    ax.plot(
-                        [p[0] for p in pts],
-                        [p[1] for p in pts],
-                        color=COLORS[arm],
-                        alpha=0.8,
-                        lw=1.2,
-                        label=arm if i == 0 else None,
-                    )
-            ax.axvline(at, color="grey", lw=0.8, ls="--")
-            ax.set_xlabel("games played by the run")
-            ax.set_title(f"population {n}: {title}", fontsize=9)
-            ax.grid(alpha=0.3)
-            if row == 0:
-                ax.set_ylim(0, 1)
-                ax.set_ylabel("score (wins + draws/2) / games")
-            else:
-                ax.set_yscale("log")
-                ax.set_ylabel("fitness per game")
-        axes[0][col].legend(fontsize=8)
+            t = c.outcome[key]
+            for a_i, arm in enumerate(ARMS):
+                scores = c.entrant_scores(key, arm)
+                if not scores:
+                    continue
+                x = k_i * (len(ARMS) + 1) + a_i
+                m, lo, hi = c.outcome_ci(key, arm)
+                ax.bar(
+                    x, m, yerr=[[m - lo], [hi - m]], capsize=3, color=COLORS[arm],
+                    label=LABEL[arm] if k_i == 0 else None,
+                )
+                ax.plot([x] * len(scores), list(scores.values()), "k.", ms=3)
+            at = f"{t['at_games']} games" if key == "equal_games" else f"gen. {t['at_generation']}"
+            ax.text(k_i * (len(ARMS) + 1) + 1.5, 1.02, f"{label}\n({at})", ha="center", fontsize=8)
+        ax.axhline(0.5, color="grey", lw=0.8, ls="--")
+        ax.set_xticks([])
+        ax.set_ylim(0, 1.12)
+        ax.set_ylabel("champion's score against all others")
+        ax.set_title(c.label, pad=22, fontsize=10)
+    axes[0][0].legend(fontsize=7, loc="lower center", ncol=2)
+    fig.suptitle(
+        "Champions' cross-tournament\n(bar: mean over seeds with 95% bootstrap interval;"
+        " dot: one champion)",
+        fontsize=10,
+    )
     fig.tight_layout()
-    fig.savefig(IMAGES / "swiss-claim-progress.png", dpi=110)
+    fig.savefig(images / "swiss-claim-cross-tournament.png", dpi=110)
     plt.close(fig)
 
 
-def fmt(s: dict) -> str:
-    return f"{s['mean']:.3f} ± {s['sd']:.3f}"
+def curves_figure(cells: list[Cell], images: Path) -> None:
+    fig, axes, where = grid(cells)
+    for c in cells:
+        ax = where[(c.game, c.n)]
+        for arm in ARMS:
+            runs = [x for x in c.outcome["curves"] if x["ranking"] == arm]
+            if not runs:
+                continue
+            for r in runs:
+                ax.plot(
+                    [p["games_total"] for p in r["curve"]],
+                    [p["panel_score"] for p in r["curve"]],
+                    color=COLORS[arm],
+                    alpha=0.15,
+                    lw=0.8,
+                )
+            length = min(len(r["curve"]) for r in runs)
+            xs = [runs[0]["curve"][i]["games_total"] for i in range(length)]
+            ys = [np.mean([r["curve"][i]["panel_score"] for r in runs]) for i in range(length)]
+            ax.plot(xs, ys, color=COLORS[arm], lw=2, label=LABEL[arm])
+        ax.axvline(c.outcome["equal_games"]["at_games"], color="grey", lw=0.8, ls="--")
+        ax.set_xscale("log")
+        ax.set_xlabel("games played by the run (log scale)")
+        ax.set_ylabel("score against the panel")
+        ax.set_ylim(0, 1)
+        ax.set_title(c.label, fontsize=10)
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle(
+        "Hall-of-fame champions against the panel (the equal-games champions)\n"
+        "thin: one run; thick: the mean over seeds",
+        fontsize=10,
+    )
+    fig.tight_layout()
+    fig.savefig(images / "swiss-claim-progress.png", dpi=110)
+    plt.close(fig)
 
 
 def row(*cells: object) -> None:
     print("| " + " | ".join(str(c) for c in cells) + " |")
 
 
-def tables(results: dict[int, dict]) -> None:
-    for n in sorted(results):
-        r = results[n]
-        print(f"\n### Population {n}\n")
-        row("arm", "seed", "generations", "games", "wall s")
-        row(*["---"] * 5)
-        for run in r["summary"]["runs"]:
+def method_label(method: str, rounds: int | None, n: int) -> str:
+    if method == "round-robin":
+        return "one round robin"
+    if rounds == swiss_rounds(n):
+        return LABEL[method]
+    return f"{LABEL[method]}, {rounds} round{'s' if rounds != 1 else ''}"
+
+
+def tables(cells: list[Cell]) -> None:
+    for c in sorted(cells, key=lambda c: (c.n, c.game)):
+        pops, trials = c.populations_measured()
+        print(f"\n### {c.label}\n")
+        print(
+            f"{len(c.seeds)} seeds; {pops} saved populations x {trials} tournament seed(s);"
+            f" reference: {c.accuracy['config']['reference_round_robins']} pooled round robins"
+            f" ({c.accuracy['populations'][0]['trials'][0]['reference_games']} games)\n"
+        )
+        row("ranking", "games", *[m[1] for m in METRICS])
+        row(*["---"] * (2 + len(METRICS)))
+        for m, r, g in c.full():
+            cis = [c.accuracy_ci(m, r, k) for k, _ in METRICS]
             row(
-                run["ranking"],
-                run["seed"],
-                run["generations"],
-                run["games_total"],
-                f"{run['wall_s']:.0f}",
+                method_label(m, r, c.n),
+                g,
+                *[fmt_ci(x, 2 if k == "champion_reference_place" else 3) for x, (k, _) in
+                  zip(cis, METRICS)],
             )
-        print()
-        head = ["method", "games / ranking", "tau-b", "tau (orders)", "champion agrees"]
-        row(*head, "elite overlap", "champion's RR place", "n")
-        row(*["---"] * 8)
-        for s in r["accuracy"]["overall"]:
-            row(
-                METHOD_LABEL[s["method"]],
-                s["games_per_ranking"],
-                fmt(s["tau_b"]),
-                fmt(s["tau_order"]),
-                fmt(s["champion_agreement"]),
-                fmt(s["elite_overlap"]),
-                f"{s['champion_reference_place']['mean']:.2f}",
-                s["tau_b"]["n"],
-            )
-        print("\nby generation (tau-b; champion agreement; elite overlap):\n")
-        for g in r["accuracy"]["by_generation"]:
-            cells = [
-                f"{METHOD_LABEL[s['method']]} {s['tau_b']['mean']:.2f}; "
-                f"{s['champion_agreement']['mean']:.2f}; {s['elite_overlap']['mean']:.2f}"
-                for s in g["summaries"]
-            ]
-            print(f"- {g['group']}: " + " | ".join(cells))
+        full = swiss_rounds(c.n)
+        print("\npaired differences in tau-b (per seed, then bootstrap over seeds):\n")
+        for a, b in [
+            (("swiss", full), ("random-pairing", full)),
+            (("trueskill", full), ("random-pairing", full)),
+            (("trueskill", full), ("swiss", full)),
+            (("round-robin", None), ("swiss", full)),
+        ]:
+            d = c.accuracy_difference(a, b, "tau_b")
+            print(f"- {method_label(*a, c.n)} minus {method_label(*b, c.n)}: {fmt_ci(d)}")
+        print("\ntau-b per game spent:\n")
+        row("games", *[LABEL[m] for m in ROUND_METHODS])
+        row(*["---"] * (1 + len(ROUND_METHODS)))
+        for r in range(1, full + 1):
+            g = r * (c.n // 2)
+            row(g, *[fmt_ci(c.accuracy_ci(m, r, "tau_b")) for m in ROUND_METHODS])
+        rr = c.accuracy_ci("round-robin", None, "tau_b")
+        print(f"\none round robin ({round_robin_games(c.n)} games): tau-b {fmt_ci(rr)}")
         for key in ("equal_games", "equal_generations"):
-            t = r["outcome"][key]
-            if key == "equal_games":
-                where = f"{t['at_games']} games"
-            else:
-                where = f"generation {t['at_generation']}"
-            print(f"\ncross-tournament, {key.replace('_', ' ')} ({where}; {t['games']} games):\n")
-            row("arm", "vs other arms: W-D-L", "score")
+            t = c.outcome[key]
+            at = (
+                f"{t['at_games']} games a run"
+                if key == "equal_games"
+                else f"generation {t['at_generation']}"
+            )
+            print(
+                f"\ncross-tournament at {key.replace('_', ' ')} ({at};"
+                f" {t['games']} cross-tournament games):\n"
+            )
+            row("arm", "champion's score (mean, 95% CI over seeds)", "generation of champions")
             row("---", "---", "---")
-            for h in t["arms"]:
-                row(h["arm"], f"{h['wins']}-{h['draws']}-{h['losses']}", f"{h['score']:.3f}")
-            pairs = [f"{h['arm']} vs {h['opponent']} {h['score']:.3f}" for h in t["head_to_head"]]
-            print("\nhead to head: " + "; ".join(pairs))
-            entrants = [
-                f"{e['ranking']} s{e['seed']} g{e['generation']} "
-                f"({e['games_total']} games) {e['score']:.3f}"
-                for e in t["entrants"]
+            for arm in ARMS:
+                gens = sorted({e["generation"] for e in t["entrants"] if e["ranking"] == arm})
+                if gens:
+                    row(LABEL[arm], fmt_ci(c.outcome_ci(key, arm)), ", ".join(map(str, gens)))
+            diffs = [
+                f"{LABEL[a]} minus {LABEL[b]} {fmt_ci(c.outcome_difference(key, a, b))}"
+                for a, b in [
+                    ("swiss", "round-robin"),
+                    ("swiss", "random-pairing"),
+                    ("trueskill", "swiss"),
+                    ("trueskill", "random-pairing"),
+                ]
             ]
-            print("entrants: " + "; ".join(entrants))
+            print("\npaired differences: " + "; ".join(diffs))
+            pairs = [
+                f"{LABEL[h['arm']]} vs {LABEL.get(h['opponent'], h['opponent'])} {h['score']:.3f}"
+                for h in t["head_to_head"]
+            ]
+            print("head to head (pooled games): " + "; ".join(pairs))
+        print("\nruns (wall s: median [min, max] over seeds):\n")
+        row("arm", "generations", "games a run", "wall s")
+        row("---", "---", "---", "---")
+        for arm in ARMS:
+            runs = [r for r in c.summary["runs"] if r["ranking"] == arm]
+            if runs:
+                w = [r["wall_s"] for r in runs]
+                row(
+                    LABEL[arm],
+                    runs[0]["generations"],
+                    runs[0]["games_total"],
+                    f"{np.median(w):.0f} [{min(w):.0f}, {max(w):.0f}]",
+                )
+        print(f"\nanalysis: {c.summary['analysis_wall_s']:.0f} s")
 
 
 def compact(v: object) -> object:
@@ -294,27 +460,27 @@ def import_results(src: Path, dest: Path) -> None:
     for k in ("summary", "accuracy", "outcome"):
         data = compact(json.loads((src / f"{k}.json").read_text()))
         (dest / f"{k}.json").write_text(json.dumps(data, separators=(",", ":")) + "\n")
+    shutil.copyfile(src / "experiment.toml", dest / "experiment.toml")
 
 
 def main(argv: list[str]) -> None:
     if argv[:1] == ["--import"] and len(argv) == 3:
         import_results(Path(argv[1]), Path(argv[2]))
         return
+    images = DOCS / "images"
+    if argv[:1] == ["--images"] and len(argv) >= 2:
+        images, argv = Path(argv[1]), argv[2:]
     dirs = [Path(a) for a in argv] or [
-        DOCS / "swiss-claim" / "pop20",
-        DOCS / "swiss-claim" / "pop50",
+        DOCS / "swiss-claim" / f"pop{n}-{g}" for n in (20, 50) for g in ("noisy", "noiseless")
     ]
-    IMAGES.mkdir(exist_ok=True)
-    figure_5()
-    results = {}
-    for d in dirs:
-        r = load(d)
-        results[r["summary"]["population"]] = r
-    accuracy_figure(results)
-    accuracy_by_generation_figure(results)
-    cross_figure(results)
-    curves_figure(results)
-    tables(results)
+    images.mkdir(parents=True, exist_ok=True)
+    figure_5(images)
+    cells = [Cell(d) for d in dirs]
+    accuracy_figure(cells, images)
+    accuracy_per_game_figure(cells, images)
+    cross_figure(cells, images)
+    curves_figure(cells, images)
+    tables(cells)
 
 
 if __name__ == "__main__":
