@@ -146,3 +146,56 @@ def test_league_without_matplotlib_writes_the_table_and_says_how_to_get_the_png(
     assert "| # | team |" in out.out and "Traceback" not in out.err
     last = out.out.strip().splitlines()[-1]
     assert "league.png" in last and "pip install 'sos-soccer[plots]'" in last
+
+
+def test_alpha_rank_shares_a_cycle_equally_and_ignores_what_it_beats():
+    rock_paper_scissors = np.array([[0.5, 1.0, 0.0], [0.0, 0.5, 1.0], [1.0, 0.0, 0.5]])
+    for alpha in (0.01, 1.0, 100.0, 1e4):
+        np.testing.assert_allclose(league.alpha_rank(rock_paper_scissors, alpha), [1 / 3] * 3)
+    # A fourth team that all three beat gets nothing; the cycle keeps a third each.
+    with_loser = np.full((4, 4), 1.0)
+    with_loser[:3, :3] = rock_paper_scissors
+    with_loser[3, :] = 0.0
+    with_loser[3, 3] = 0.5
+    np.testing.assert_allclose(league.alpha_rank(with_loser), [1 / 3] * 3 + [0.0], atol=1e-12)
+    # Transitive: all mass on the team nobody beats.
+    transitive = np.array([[0.5, 0.6, 0.9], [0.4, 0.5, 0.7], [0.1, 0.3, 0.5]])
+    np.testing.assert_allclose(league.alpha_rank(transitive), [1, 0, 0], atol=1e-9)
+
+
+def test_alpha_rank_of_two_teams_is_the_ratio_of_fixation_probabilities():
+    # Two teams, 1 scores 0.75 against 2: gain g = 0.75 - 0.25 for 1 over 2. The chain's
+    # stationary odds are fix(1 invades 2) / fix(2 invades 1), with
+    # fix(g) = (1 - e^(-alpha g)) / (1 - e^(-m alpha g)); by hand for alpha 0.01, m 50:
+    # fix(0.5) = 0.0049875 / 0.2211992, fix(-0.5) = -0.0050125 / -0.2840254.
+    import math
+
+    def fix(g, alpha=0.01, m=league.ALPHA_RANK_POPULATION):
+        return (1 - math.exp(-alpha * g)) / (1 - math.exp(-m * alpha * g))
+
+    first = fix(0.5) / (fix(0.5) + fix(-0.5))
+    assert abs(first - 0.56095) < 1e-4
+    mass = league.alpha_rank(np.array([[0.5, 0.75], [0.25, 0.5]]), alpha=0.01)
+    np.testing.assert_allclose(mass, [first, 1 - first], rtol=1e-9)
+    with pytest.raises(ValueError, match="alpha"):
+        league.alpha_rank(np.eye(2), alpha=0.0)
+    with pytest.raises(ValueError, match="square"):
+        league.alpha_rank(np.ones((2, 3)))
+
+
+def test_league_with_alpha_rank_writes_the_payoff_matrix_and_masses(tmp_path, capsys):
+    code = league.main(["chase", "still", "random", "--seeds", "2", "--max-cycles", "150",
+                        "--bootstrap", "10", "--alpha-rank", "--no-plot",
+                        "--out", str(tmp_path)])  # fmt: skip
+    assert code == 0
+    data = json.loads((tmp_path / "league.json").read_text())
+    share = np.array(data["payoff"]["points_share"])
+    np.testing.assert_allclose(share + share.T, 1.0, atol=1e-3)  # zero-sum, 0.5 diagonal
+    masses = {row["name"]: row["alpha_rank"] for row in data["table"]}
+    assert abs(sum(masses.values()) - 1.0) < 1e-9
+    assert masses["chase"] > 0.99  # chase beats both bots
+    md = (tmp_path / "league.md").read_text()
+    assert "alpha-rank |" in md and "Points share of the row against the column" in md
+    assert league.main(["chase", "still", "--alpha-rank", "--alpha", "-1",
+                        "--out", str(tmp_path)]) == 2  # fmt: skip
+    assert "alpha must be > 0, got -1" in capsys.readouterr().err

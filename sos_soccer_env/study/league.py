@@ -21,6 +21,17 @@ algorithm with draws as half a win each and a prior of one drawn game per
 pairing (so an unbeaten team stays finite), with a 95% bootstrap interval
 (games resampled within each pairing). Written as ``league.md``,
 ``league.json`` and ``league.png`` in ``--out``.
+
+A rating puts teams on one line, but a league of evolved teams can have
+cycles (A beats B beats C beats A). ``--alpha-rank`` adds the non-transitive
+view: the payoff matrix (points share of each team against each other) and
+each team's alpha-rank mass (Omidshafiei et al. 2019, single population):
+the stationary distribution of a Markov chain in which a population of
+``ALPHA_RANK_POPULATION`` plays one team and a mutant playing another takes
+over with the Fermi fixation probability of their payoff difference, at
+selection intensity ``--alpha`` (default 100, large enough that a 0.55
+points share already decides a pairing). Mass goes to the teams no other
+team beats, shared equally inside a cycle (rock-paper-scissors: a third each).
 """
 
 from __future__ import annotations
@@ -149,6 +160,58 @@ def ratings(
     return point, lo, hi
 
 
+def payoff_matrix(k: int, records: list[tuple[int, int, float]]) -> np.ndarray:
+    """Points share of row i against column j (0.5 on the diagonal and where they never met)."""
+    won = _win_matrix(k, records)
+    games = won + won.T
+    share = np.full((k, k), 0.5)
+    met = games > 0
+    share[met] = won[met] / games[met]
+    return share
+
+
+#: The population size m of alpha-rank's evolutionary model.
+ALPHA_RANK_POPULATION = 50
+
+
+def _fixation(gain: np.ndarray, alpha: float, m: int) -> np.ndarray:
+    """Probability that one mutant with payoff advantage ``gain`` takes over a population
+    of m: (1 - e^(-a g)) / (1 - e^(-m a g)), 1/m when g = 0, computed without overflow."""
+    x = alpha * np.asarray(gain, dtype=float)
+    out = np.full(x.shape, 1.0 / m)
+    up, down = x > 0, x < 0
+    out[up] = -np.expm1(-x[up]) / -np.expm1(-m * x[up])
+    y = -x[down]  # a disadvantage: e^(-(m-1) y) (1 - e^-y) / (1 - e^(-m y))
+    out[down] = np.exp(-(m - 1) * y) * -np.expm1(-y) / -np.expm1(-m * y)
+    return out
+
+
+def alpha_rank(
+    payoff: np.ndarray, alpha: float = 100.0, population: int = ALPHA_RANK_POPULATION
+) -> np.ndarray:
+    """Alpha-rank masses of the strategies of a symmetric game; ``payoff[i, j]``: i's payoff
+    against j. The stationary distribution of the chain that moves from i to j with
+    probability fixation(payoff[j, i] - payoff[i, j]) / (k - 1)."""
+    payoff = np.asarray(payoff, dtype=float)
+    k = payoff.shape[0]
+    if payoff.shape != (k, k) or k < 1:
+        raise ValueError(f"alpha_rank needs a square payoff matrix, got shape {payoff.shape}")
+    if not alpha > 0:
+        raise ValueError(f"alpha must be > 0, got {alpha}")
+    if k == 1:
+        return np.ones(1)
+    chain = _fixation(payoff.T - payoff, alpha, population) / (k - 1)
+    np.fill_diagonal(chain, 0.0)
+    np.fill_diagonal(chain, 1.0 - chain.sum(axis=1))
+    # pi (P - I) = 0 with sum(pi) = 1: the sink component of a league is unique, so is pi.
+    system = np.vstack([(chain - np.eye(k)).T, np.ones(k)])
+    target = np.zeros(k + 1)
+    target[-1] = 1.0
+    pi = np.linalg.lstsq(system, target, rcond=None)[0]
+    pi = np.clip(pi, 0.0, None)
+    return pi / pi.sum()
+
+
 WIN_BY = ("fitness", "goals")
 
 
@@ -166,11 +229,15 @@ def run_league(
     batch_size: int = 256,
     bootstrap: int = 1000,
     win_by: str = "fitness",
+    alpha: float | None = None,
     **options,
 ) -> dict:
-    """Plays the round robin; returns the league as plain data (see the module docstring)."""
+    """Plays the round robin; returns the league as plain data (see the module docstring).
+    ``alpha``: also the payoff matrix and each team's alpha-rank mass at that intensity."""
     if win_by not in WIN_BY:
         raise ValueError(f"win_by must be one of {WIN_BY}, got {win_by!r}")
+    if alpha is not None and not alpha > 0:
+        raise ValueError(f"alpha must be > 0, got {alpha}")
     names = [name for name, _ in participants]
     if len(set(names)) != len(names):
         raise ValueError(f"participant names must be unique, got {names}")
@@ -218,6 +285,10 @@ def run_league(
         i, j = (h, a) if h < a else (a, h)
         records.append((i, j, pts if h == i else 1.0 - pts))
     point, lo, hi = ratings(k, records, bootstrap=bootstrap)
+    payoff = payoff_matrix(k, records)
+    if alpha is not None:
+        for row, mass in zip(rows, alpha_rank(payoff, alpha)):
+            row["alpha_rank"] = float(mass)
     for row, r, lo_, hi_ in zip(rows, point, lo, hi):
         row["mean_fitness"] = row.pop("fitness_sum") / row["games"]
         row["points_share"] = (row["won"] + 0.5 * row["drawn"]) / row["games"]
@@ -225,6 +296,13 @@ def run_league(
         row["rating_low"] = float(lo_)
         row["rating_high"] = float(hi_)
     table = sorted(rows, key=lambda row: -row["rating"])
+    extra = {}
+    if alpha is not None:
+        extra = {
+            "alpha_rank": f"alpha-rank mass (single population of {ALPHA_RANK_POPULATION}, "
+            f"alpha {alpha:g}) on the points shares",
+            "payoff": {"teams": names, "points_share": payoff.round(4).tolist()},
+        }
     return {
         "participants": [{"name": n_, "spec": s} for n_, s in participants],
         "seeds": list(range(first_seed, first_seed + seeds)),
@@ -235,14 +313,17 @@ def run_league(
         "rating": "Bradley-Terry (MM, draws half a win, prior 1 draw per pairing), Elo scale, "
         f"mean 0; 95% bootstrap interval over {bootstrap} resamples of the games per pairing",
         "table": table,
+        **extra,
         "games": games,
     }
 
 
 def markdown(league: dict) -> str:
+    cyclic = "payoff" in league
     lines = [
-        "| # | team | G | W | D | L | GF | GA | mean fitness | points | rating (95% CI) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| # | team | G | W | D | L | GF | GA | mean fitness | points | rating (95% CI) |"
+        + (" alpha-rank |" if cyclic else ""),
+        "|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if cyclic else ""),
     ]
     for rank, r in enumerate(league["table"], 1):
         lines.append(
@@ -250,6 +331,7 @@ def markdown(league: dict) -> str:
             f"| {r['goals_for']} | {r['goals_against']} | {r['mean_fitness']:.4g} "
             f"| {r['points_share']:.3f} "
             f"| {r['rating']:+.0f} [{r['rating_low']:+.0f}, {r['rating_high']:+.0f}] |"
+            + (f" {r['alpha_rank']:.3f} |" if cyclic else "")
         )
     seeds = league["seeds"]
     lines += [
@@ -259,6 +341,18 @@ def markdown(league: dict) -> str:
         f"W/D/L by {league['win_by']} (a draw: equal {league['win_by']}). "
         f"Rating: {league['rating']}.",
     ]
+    if cyclic:
+        teams, share = league["payoff"]["teams"], league["payoff"]["points_share"]
+        lines += [
+            f"Alpha-rank: {league['alpha_rank']}.",
+            "",
+            "Points share of the row against the column:",
+            "",
+            "| | " + " | ".join(teams) + " |",
+            "|---|" + "---|" * len(teams),
+        ]
+        for name, values in zip(teams, share):
+            lines.append(f"| {name} | " + " | ".join(f"{v:.2f}" for v in values) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -342,6 +436,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--threads", type=int, default=1, help="torch threads for ppo: participants"
     )
+    parser.add_argument(
+        "--alpha-rank",
+        action="store_true",
+        help="also the payoff matrix and each team's alpha-rank mass (a non-transitive view)",
+    )
+    parser.add_argument(
+        "--alpha", type=float, default=100.0, help="alpha-rank's selection intensity (> 0)"
+    )
     parser.add_argument("--no-plot", action="store_true")
     return parser
 
@@ -362,6 +464,7 @@ def main(argv: list[str] | None = None) -> int:
             batch_size=args.batch_size,
             bootstrap=args.bootstrap,
             win_by=args.win_by,
+            alpha=args.alpha if args.alpha_rank else None,
             noise=not args.no_noise,
             start_jitter=args.start_jitter,
             max_cycles=args.max_cycles,
