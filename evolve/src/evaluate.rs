@@ -327,6 +327,31 @@ pub fn play_game(
     Player::new(config.clone())?.play(home, away, seed)
 }
 
+/// A game decided by a rule on its spec alone (the home and away fitness),
+/// for tests of the rankings without simulating soccer.
+#[cfg(test)]
+pub(crate) struct ScriptedGame(pub fn(&GameSpec) -> [f64; 2]);
+
+#[cfg(test)]
+impl Executor for ScriptedGame {
+    fn play_games(
+        &self,
+        _teams: &[Genome],
+        _bots: &[BotKind],
+        games: &[GameSpec],
+    ) -> Result<Vec<GameResult>, EvalError> {
+        Ok(games
+            .iter()
+            .map(|g| GameResult {
+                score: [0, 0],
+                fitness: (self.0)(g),
+                counts: Default::default(),
+                cycles: 0,
+            })
+            .collect())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -92,6 +92,42 @@ pub trait RoundTournament {
     fn standings_and_keys(&self) -> (Vec<usize>, Vec<[i64; 3]>);
 }
 
+/// A ranking played in rounds at the Swiss game count: it names its
+/// tournament, and [`RankingMethod`] follows (`rank` plays every round,
+/// `rank_each_round` keeps the ranking after each).
+pub trait RoundRanking: Sync {
+    /// A fresh tournament of n players for this generation.
+    fn tournament(&self, n: usize, run_seed: u64, generation: u64) -> Box<dyn RoundTournament>;
+}
+
+impl<R: RoundRanking> RankingMethod for R {
+    fn games(&self, n: usize) -> usize {
+        super::swiss::games(n)
+    }
+
+    fn rank(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<RankedGeneration, EvalError> {
+        let rounds = self.rank_each_round(executor, population, run_seed, generation)?;
+        Ok(after_every_round(rounds, population.len()))
+    }
+
+    fn rank_each_round(
+        &self,
+        executor: &dyn Executor,
+        population: &[Genome],
+        run_seed: u64,
+        generation: u64,
+    ) -> Result<Vec<RankedGeneration>, EvalError> {
+        let mut t = self.tournament(population.len(), run_seed, generation);
+        play_rounds(t.as_mut(), executor, population, run_seed, generation)
+    }
+}
+
 /// Plays every round of `tournament` on `executor` (a round is one executor
 /// call; game seeds from run seed, generation, round and game) and returns the
 /// ranking after each round.
@@ -114,18 +150,6 @@ pub fn play_rounds(
         .collect()
 }
 
-/// [`play_rounds`], kept whole: the final ranking with every game.
-pub fn play_all_rounds(
-    tournament: &mut dyn RoundTournament,
-    executor: &dyn Executor,
-    population: &[Genome],
-    run_seed: u64,
-    generation: u64,
-) -> Result<RankedGeneration, EvalError> {
-    let rounds = play_rounds(tournament, executor, population, run_seed, generation)?;
-    Ok(after_every_round(rounds, population.len()))
-}
-
 /// Plays one round on `executor`: each game's outcome for its pair (a, b),
 /// and the games with their results.
 pub fn play_round(
@@ -145,37 +169,18 @@ pub fn play_round(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::evaluate::ScriptedGame;
     use crate::network::Shape;
     use crate::ranking::{
         random_pairing::RandomPairing, swiss::Swiss, trueskill::Ratings, Ranking,
     };
-    use sos_soccer::BotKind;
 
     /// A game decided by its seed alone: home wins, away wins or a draw.
-    struct SeedGame;
-
-    impl Executor for SeedGame {
-        fn play_games(
-            &self,
-            _teams: &[Genome],
-            _bots: &[BotKind],
-            games: &[GameSpec],
-        ) -> Result<Vec<GameResult>, EvalError> {
-            Ok(games
-                .iter()
-                .map(|g| GameResult {
-                    score: [0, 0],
-                    fitness: match (g.seed >> 7) % 5 {
-                        0 => [1.0, 1.0],
-                        1 | 2 => [2.0, 1.0],
-                        _ => [1.0, 2.0],
-                    },
-                    counts: Default::default(),
-                    cycles: 0,
-                })
-                .collect())
-        }
-    }
+    const SEED_GAME: ScriptedGame = ScriptedGame(|g| match (g.seed >> 7) % 5 {
+        0 => [1.0, 1.0],
+        1 | 2 => [2.0, 1.0],
+        _ => [1.0, 2.0],
+    });
 
     /// A tournament cut after `rounds` rounds, played by hand round by round.
     fn cut_after(
@@ -188,7 +193,7 @@ mod tests {
         for round in 0..rounds {
             let pairing = t.pair_next_round();
             let specs = round_specs(&pairing.games, seed, generation, round as u64);
-            let results = SeedGame.play_round(population, &specs).unwrap();
+            let results = SEED_GAME.play_round(population, &specs).unwrap();
             let outcomes: Vec<Outcome> = specs
                 .iter()
                 .zip(&results)
@@ -206,7 +211,7 @@ mod tests {
             let (seed, generation) = (41, 3);
             for ranking in [Ranking::Swiss, Ranking::RandomPairing, Ranking::TrueSkill] {
                 let each = ranking
-                    .rank_each_round(&SeedGame, &population, seed, generation)
+                    .rank_each_round(&SEED_GAME, &population, seed, generation)
                     .unwrap();
                 assert_eq!(each.len(), crate::ranking::swiss::rounds(n));
                 for (r, ranked) in each.iter().enumerate() {
@@ -225,7 +230,7 @@ mod tests {
                     );
                 }
                 let whole = ranking
-                    .rank(&SeedGame, &population, seed, generation)
+                    .rank(&SEED_GAME, &population, seed, generation)
                     .unwrap();
                 let last = each.last().unwrap();
                 assert_eq!((&whole.order, &whole.keys), (&last.order, &last.keys));
@@ -237,7 +242,7 @@ mod tests {
             }
             // Orders that ignore rounds give one ranking.
             let rr = Ranking::RoundRobin
-                .rank_each_round(&SeedGame, &population, seed, generation)
+                .rank_each_round(&SEED_GAME, &population, seed, generation)
                 .unwrap();
             assert_eq!(rr.len(), 1);
             assert_eq!(rr[0].games.len(), n * (n - 1) / 2);

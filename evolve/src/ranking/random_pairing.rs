@@ -17,12 +17,9 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::method::{
-    play_all_rounds, play_rounds, RankedGeneration, RankingMethod, RoundTournament, DRAW, WIN,
-};
+use super::method::{RoundRanking, RoundTournament, DRAW, WIN};
 use super::swiss::{self, Pairing};
-use crate::evaluate::{EvalError, Executor, Outcome};
-use crate::genome::Genome;
+use crate::evaluate::Outcome;
 use crate::seeds::{self, stream};
 
 /// Rounds for n players: ceil(log2 n), as in the Swiss system.
@@ -128,31 +125,9 @@ impl RoundTournament for RandomPairing {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RandomPairingRanking;
 
-impl RankingMethod for RandomPairingRanking {
-    fn games(&self, n: usize) -> usize {
-        games(n)
-    }
-
-    fn rank(
-        &self,
-        executor: &dyn Executor,
-        population: &[Genome],
-        run_seed: u64,
-        generation: u64,
-    ) -> Result<RankedGeneration, EvalError> {
-        let mut t = RandomPairing::new(population.len(), run_seed, generation);
-        play_all_rounds(&mut t, executor, population, run_seed, generation)
-    }
-
-    fn rank_each_round(
-        &self,
-        executor: &dyn Executor,
-        population: &[Genome],
-        run_seed: u64,
-        generation: u64,
-    ) -> Result<Vec<RankedGeneration>, EvalError> {
-        let mut t = RandomPairing::new(population.len(), run_seed, generation);
-        play_rounds(&mut t, executor, population, run_seed, generation)
+impl RoundRanking for RandomPairingRanking {
+    fn tournament(&self, n: usize, run_seed: u64, generation: u64) -> Box<dyn RoundTournament> {
+        Box::new(RandomPairing::new(n, run_seed, generation))
     }
 }
 

@@ -20,11 +20,8 @@ use std::cmp::Ordering;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::method::{
-    play_all_rounds, play_rounds, RankedGeneration, RankingMethod, RoundTournament, DRAW, LOSS, WIN,
-};
-use crate::evaluate::{EvalError, Executor, Outcome};
-use crate::genome::Genome;
+use super::method::{RoundRanking, RoundTournament, DRAW, LOSS, WIN};
+use crate::evaluate::Outcome;
 
 /// Rounds for n players: ceil(log2 n) (0 for n < 2).
 pub fn rounds(n: usize) -> usize {
@@ -403,31 +400,9 @@ impl RoundTournament for Swiss {
     }
 }
 
-impl RankingMethod for SwissRanking {
-    fn games(&self, n: usize) -> usize {
-        games(n)
-    }
-
-    fn rank(
-        &self,
-        executor: &dyn Executor,
-        population: &[Genome],
-        run_seed: u64,
-        generation: u64,
-    ) -> Result<RankedGeneration, EvalError> {
-        let mut swiss = Swiss::new(population.len());
-        play_all_rounds(&mut swiss, executor, population, run_seed, generation)
-    }
-
-    fn rank_each_round(
-        &self,
-        executor: &dyn Executor,
-        population: &[Genome],
-        run_seed: u64,
-        generation: u64,
-    ) -> Result<Vec<RankedGeneration>, EvalError> {
-        let mut swiss = Swiss::new(population.len());
-        play_rounds(&mut swiss, executor, population, run_seed, generation)
+impl RoundRanking for SwissRanking {
+    fn tournament(&self, n: usize, _run_seed: u64, _generation: u64) -> Box<dyn RoundTournament> {
+        Box::new(Swiss::new(n))
     }
 }
 

@@ -24,12 +24,9 @@
 use skillratings::trueskill::{expected_score, trueskill, TrueSkillConfig, TrueSkillRating};
 use skillratings::Outcomes;
 
-use super::method::{
-    play_all_rounds, play_rounds, RankedGeneration, RankingMethod, RoundTournament,
-};
+use super::method::{RoundRanking, RoundTournament};
 use super::swiss::{self, Pairing};
-use crate::evaluate::{EvalError, Executor, Outcome};
-use crate::genome::Genome;
+use crate::evaluate::{EvalError, Outcome};
 
 /// Rounds for n players: ceil(log2 n), as in the Swiss system.
 pub fn rounds(n: usize) -> usize {
@@ -184,31 +181,9 @@ impl RoundTournament for Ratings {
     }
 }
 
-impl RankingMethod for TrueSkillRanking {
-    fn games(&self, n: usize) -> usize {
-        games(n)
-    }
-
-    fn rank(
-        &self,
-        executor: &dyn Executor,
-        population: &[Genome],
-        run_seed: u64,
-        generation: u64,
-    ) -> Result<RankedGeneration, EvalError> {
-        let mut ratings = Ratings::new(population.len());
-        play_all_rounds(&mut ratings, executor, population, run_seed, generation)
-    }
-
-    fn rank_each_round(
-        &self,
-        executor: &dyn Executor,
-        population: &[Genome],
-        run_seed: u64,
-        generation: u64,
-    ) -> Result<Vec<RankedGeneration>, EvalError> {
-        let mut ratings = Ratings::new(population.len());
-        play_rounds(&mut ratings, executor, population, run_seed, generation)
+impl RoundRanking for TrueSkillRanking {
+    fn tournament(&self, n: usize, _run_seed: u64, _generation: u64) -> Box<dyn RoundTournament> {
+        Box::new(Ratings::new(n))
     }
 }
 

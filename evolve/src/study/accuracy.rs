@@ -614,37 +614,23 @@ pub(crate) fn accuracy_phase(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::evaluate::GameSpec;
+    use crate::evaluate::ScriptedGame;
     use crate::network::Shape;
-    use sos_soccer::{BotKind, GameResult};
 
     /// A noiseless, transitive game: the lower population index always wins,
     /// whatever the side or seed.
-    struct IndexOrderGame;
-
-    impl Executor for IndexOrderGame {
-        fn play_games(
-            &self,
-            _teams: &[Genome],
-            _bots: &[BotKind],
-            games: &[GameSpec],
-        ) -> Result<Vec<GameResult>, EvalError> {
-            Ok(games
-                .iter()
-                .map(|g| {
-                    let home = if g.a_is_home() { g.a } else { g.b };
-                    let away = g.a + g.b - home;
-                    let fitness = if home < away { [1.0, 0.0] } else { [0.0, 1.0] };
-                    GameResult {
-                        score: [0, 0],
-                        fitness,
-                        counts: Default::default(),
-                        cycles: 0,
-                    }
-                })
-                .collect())
+    const INDEX_ORDER_GAME: ScriptedGame = ScriptedGame(|g| {
+        let (home, away) = if g.a_is_home() {
+            (g.a, g.b)
+        } else {
+            (g.b, g.a)
+        };
+        if home < away {
+            [1.0, 0.0]
+        } else {
+            [0.0, 1.0]
         }
-    }
+    });
 
     fn genomes(n: usize) -> Vec<Genome> {
         vec![Genome::zeros(Shape::new(1).unwrap()); n]
@@ -654,7 +640,7 @@ mod tests {
     fn pooled_reference_sums_the_round_robins() {
         // n = 6: player i beats the 5 - i players after it in every round
         // robin, so 3 pooled give 3 x (2 points x (5 - i)) points and 3 x (5 - i) wins.
-        let r = pooled_round_robin(&IndexOrderGame, &genomes(6), &[1, 2, 3], 0).unwrap();
+        let r = pooled_round_robin(&INDEX_ORDER_GAME, &genomes(6), &[1, 2, 3], 0).unwrap();
         assert_eq!(r.order, vec![0, 1, 2, 3, 4, 5]);
         for i in 0..6 {
             let left = 5 - i as i64;
@@ -665,7 +651,8 @@ mod tests {
     #[test]
     fn every_round_count_is_measured_and_a_transitive_game_is_ranked_exactly() {
         let n = 8;
-        let trials = measure_population(&IndexOrderGame, &genomes(n), 2, &[7, 1], 1, 2, 3).unwrap();
+        let trials =
+            measure_population(&INDEX_ORDER_GAME, &genomes(n), 2, &[7, 1], 1, 2, 3).unwrap();
         assert_eq!(trials.len(), 2);
         assert_ne!(trials[0].tournament_seed, trials[1].tournament_seed);
         for t in &trials {
