@@ -40,9 +40,9 @@ impl RankedGeneration {
 }
 
 /// The last of a tournament's round-by-round rankings, with every round's games.
-fn after_every_round(rounds: Vec<RankedGeneration>, n: usize) -> RankedGeneration {
+fn after_every_round(rounds: Vec<RankedGeneration>) -> RankedGeneration {
     let mut games = Vec::with_capacity(rounds.iter().map(|r| r.games.len()).sum());
-    let mut last = RankedGeneration::unplayed(n);
+    let mut last = RankedGeneration::unplayed(0);
     for mut r in rounds {
         games.append(&mut r.games);
         last = r;
@@ -112,8 +112,18 @@ impl<R: RoundRanking> RankingMethod for R {
         run_seed: u64,
         generation: u64,
     ) -> Result<RankedGeneration, EvalError> {
-        let rounds = self.rank_each_round(executor, population, run_seed, generation)?;
-        Ok(after_every_round(rounds, population.len()))
+        let mut t = self.tournament(population.len(), run_seed, generation);
+        let rounds = play_rounds(t.as_mut(), executor, population, run_seed, generation)?;
+        if rounds.is_empty() {
+            // Fewer than 2 players: no round, the tournament's initial standings.
+            let (order, keys) = t.standings_and_keys();
+            return Ok(RankedGeneration {
+                order,
+                games: Vec::new(),
+                keys,
+            });
+        }
+        Ok(after_every_round(rounds))
     }
 
     fn rank_each_round(
@@ -240,6 +250,15 @@ mod tests {
                     .collect();
                 assert_eq!(whole.games.iter().map(|g| g.0).collect::<Vec<_>>(), games);
             }
+            // One player: no round, the tournament's initial standings (TrueSkill's prior).
+            let one = vec![Genome::zeros(Shape::new(1).unwrap())];
+            let alone = Ranking::TrueSkill
+                .rank(&SEED_GAME, &one, seed, generation)
+                .unwrap();
+            assert_eq!(alone.order, vec![0]);
+            assert!(alone.games.is_empty());
+            assert_eq!(alone.keys, vec![Ratings::new(1).score_key(0)]);
+            assert_ne!(alone.keys[0], [0, 0, 0]);
             // Orders that ignore rounds give one ranking.
             let rr = Ranking::RoundRobin
                 .rank_each_round(&SEED_GAME, &population, seed, generation)

@@ -3,8 +3,8 @@
 //! population, and how that changes with the games it spends.
 //!
 //! The reference is `reference_round_robins` round robins of the population
-//! pooled (points and wins summed), the first with the trial's tournament
-//! seed, which the cheap rankings also use. Each cheap ranking is measured
+//! pooled (points and wins summed), each with its own seed (none of them the
+//! seed the measured rankings play with). Each cheap ranking is measured
 //! after every round (after r rounds it is the ranking a tournament of r
 //! rounds gives, since pairings depend only on earlier rounds), so one
 //! tournament gives its accuracy at floor(n/2), 2 floor(n/2), ... games. A
@@ -220,9 +220,10 @@ pub fn pooled_round_robin(
 
 /// Measures one population over `trials` tournament seeds. Seeds derive from
 /// `key` (e.g. run seed and generation), so every population gets its own.
-/// The reference pools `reference_round_robins` round robins: the first with
-/// the trial's seed (the seed the cheap rankings use), the others with seeds
-/// derived from it; the single round robin measured uses yet another seed.
+/// The cheap rankings play with the trial's seed; the reference pools
+/// `reference_round_robins` round robins and the single round robin measured
+/// plays one more, each with its own seed derived from the trial's, so no
+/// design shares its game seeds with the reference.
 pub fn measure_population(
     executor: &dyn Executor,
     population: &[Genome],
@@ -240,8 +241,8 @@ pub fn measure_population(
             path.push(t);
             let seed = seeds::derive(0, &path);
             let again = seeds::derive(seed, &[1]);
-            let reference_seeds: Vec<u64> = std::iter::once(seed)
-                .chain((1..reference_round_robins).map(|k| seeds::derive(seed, &[2, k])))
+            let reference_seeds: Vec<u64> = (0..reference_round_robins)
+                .map(|k| seeds::derive(seed, &[2, k]))
                 .collect();
             let reference = pooled_round_robin(executor, population, &reference_seeds, generation)?;
             let mut measured = Vec::new();
