@@ -12,11 +12,18 @@ compacted (no indentation, floats to 4 decimals), into RESULTS_DIR.
 
 Statistics. The unit of replication is the seed: a seed fixes the initial
 population that every arm starts from, and each arm's run from it is one
-independent replicate. Every interval is a 95% percentile bootstrap over
-seeds (10 000 resamples, a fixed generator, so the output is reproducible):
-accuracy figures are first averaged within a seed (over its saved populations
-of every arm and the tournament seeds), outcome scores are one champion per
-arm and seed. Differences between designs are paired by seed.
+independent replicate. Every figure is first averaged within a seed, then
+given as the mean over seeds with a 95% Student-t interval over the seed
+means (for this balanced design the interval of the mixed model with a
+random seed effect; with 5 seeds a percentile bootstrap would have only 126
+distinct resamples and cover less than it claims). Accuracy: a seed's
+value averages its saved populations of every arm and every tournament seed
+(a "case" is one population and tournament seed). Differences between two
+designs are paired twice: within each case, then by seed. A tau-b that is
+undefined (a ranking that ties every player) drops its case from that
+design and from the differences it is in; the tables count such cases.
+Outcome: a champion per arm and seed; all champions of a cell play one
+cross-tournament, so a seed's scores are against the same field.
 """
 
 from __future__ import annotations
@@ -60,7 +67,10 @@ METRICS = [
     ("elite_overlap", "elite overlap"),
     ("champion_reference_place", "champion's reference place"),
 ]
-RESAMPLES = 10_000
+#: Two-sided 95% Student-t quantiles by degrees of freedom (1.96 beyond 30).
+T_975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+         2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+         2.060, 2.056, 2.052, 2.048, 2.045, 2.042]  # fmt: skip
 
 
 def swiss_rounds(n: int) -> int:
@@ -76,14 +86,17 @@ def round_robin_games(n: int) -> int:
     return n * (n - 1) // 2
 
 
-def bootstrap(values: list[float]) -> tuple[float, float, float]:
-    """Mean and its 95% percentile bootstrap interval over the values (seeds)."""
+def interval(values: list[float], bounds=(-math.inf, math.inf)) -> tuple[float, float, float]:
+    """Mean of the seed values and its 95% Student-t interval, cut to the range the
+    quantity can take (a t interval of few seeds near a bound would cross it)."""
     x = np.asarray(values, dtype=float)
     if len(x) == 0:
         return (math.nan, math.nan, math.nan)
-    rng = np.random.default_rng(20261216)
-    means = x[rng.integers(0, len(x), size=(RESAMPLES, len(x)))].mean(axis=1)
-    lo, hi = np.percentile(means, [2.5, 97.5])
+    if len(x) == 1:
+        return (float(x[0]), math.nan, math.nan)
+    t = T_975[len(x) - 2] if len(x) - 1 <= len(T_975) else 1.96
+    half = t * x.std(ddof=1) / math.sqrt(len(x))
+    lo, hi = max(bounds[0], x.mean() - half), min(bounds[1], x.mean() + half)
     return (float(x.mean()), float(lo), float(hi))
 
 
@@ -109,18 +122,28 @@ class Cell:
 
     # Accuracy -------------------------------------------------------------
 
-    def per_seed(self, method: str, rounds: int | None, metric: str) -> dict[int, float]:
-        """The metric of (method, rounds), averaged within each seed."""
-        by_seed: dict[int, list[float]] = {}
+    def cases(self, method: str, rounds: int | None, metric: str) -> dict[tuple, tuple]:
+        """(population file, trial) -> (seed, value) of (method, rounds); undefined left out."""
+        out = {}
         for p in self.accuracy["populations"]:
-            for t in p["trials"]:
+            for t_i, t in enumerate(p["trials"]):
                 for m in t["measured"]:
-                    if m["method"] == method and m["rounds"] == rounds:
-                        v = m[metric]
-                        if v is None:  # tau-b undefined: a ranking tied everyone
-                            continue
-                        by_seed.setdefault(p["run_seed"], []).append(float(v))
-        return {s: float(np.mean(v)) for s, v in sorted(by_seed.items())}
+                    if m["method"] == method and m["rounds"] == rounds and m[metric] is not None:
+                        out[(p["file"], t_i)] = (p["run_seed"], float(m[metric]))
+        return out
+
+    def case_count(self) -> int:
+        return sum(len(p["trials"]) for p in self.accuracy["populations"])
+
+    def by_seed(self, cases: dict[tuple, tuple]) -> list[float]:
+        """Seed means of case values, checking that every seed of the cell is there."""
+        values: dict[int, list[float]] = {}
+        for seed, v in cases.values():
+            values.setdefault(seed, []).append(v)
+        missing = sorted(set(self.seeds) - set(values))
+        if missing:
+            raise ValueError(f"{self.dir}: no defined value for seeds {missing}")
+        return [float(np.mean(values[s])) for s in sorted(values)]
 
     def costs(self) -> list[tuple[str, int | None, int]]:
         """(method, rounds, games) of every measured ranking, in file order."""
@@ -133,12 +156,25 @@ class Cell:
         r = swiss_rounds(self.n)
         return [c for c in self.costs() if c[1] is None or c[1] == r]
 
+    def bounds(self, metric: str) -> tuple[float, float]:
+        if metric.startswith("tau"):
+            return (-1.0, 1.0)
+        if metric == "champion_reference_place":
+            return (0.0, self.n - 1.0)
+        return (0.0, 1.0)
+
     def accuracy_ci(self, method: str, rounds: int | None, metric: str):
-        return bootstrap(list(self.per_seed(method, rounds, metric).values()))
+        return interval(self.by_seed(self.cases(method, rounds, metric)), self.bounds(metric))
+
+    def undefined(self, method: str, rounds: int | None, metric: str) -> int:
+        return self.case_count() - len(self.cases(method, rounds, metric))
 
     def accuracy_difference(self, a: tuple[str, int | None], b: tuple[str, int | None], metric):
-        x, y = self.per_seed(*a, metric), self.per_seed(*b, metric)
-        return bootstrap([x[s] - y[s] for s in x if s in y])
+        """a minus b, paired within each case, then by seed."""
+        x, y = self.cases(*a, metric), self.cases(*b, metric)
+        both = {k: (x[k][0], x[k][1] - y[k][1]) for k in x if k in y}
+        lo, hi = self.bounds(metric)
+        return interval(self.by_seed(both), (lo - hi, hi - lo))
 
     def populations_measured(self) -> tuple[int, int]:
         pops = self.accuracy["populations"]
@@ -147,16 +183,25 @@ class Cell:
     # Outcome --------------------------------------------------------------
 
     def entrant_scores(self, key: str, arm: str) -> dict[int, float]:
-        return {
+        scores = {
             e["seed"]: e["score"] for e in self.outcome[key]["entrants"] if e["ranking"] == arm
         }
+        if scores and set(scores) != set(self.seeds):
+            raise ValueError(f"{self.dir}: {arm} lacks champions of seeds "
+                             f"{sorted(set(self.seeds) - set(scores))}")  # fmt: skip
+        return scores
+
+    def unreached(self, key: str) -> list[str]:
+        """Equal-games entrants whose run ended before the comparison point."""
+        return [f"{e['ranking']} seed {e['seed']}" for e in self.outcome[key]["entrants"]
+                if not e.get("reached", True)]  # fmt: skip
 
     def outcome_ci(self, key: str, arm: str):
-        return bootstrap(list(self.entrant_scores(key, arm).values()))
+        return interval(list(self.entrant_scores(key, arm).values()), (0.0, 1.0))
 
     def outcome_difference(self, key: str, a: str, b: str):
         x, y = self.entrant_scores(key, a), self.entrant_scores(key, b)
-        return bootstrap([x[s] - y[s] for s in x if s in y])
+        return interval([x[s] - y[s] for s in sorted(x)], (-1.0, 1.0))
 
 
 def figure_5(images: Path) -> None:
@@ -225,7 +270,7 @@ def accuracy_per_game_figure(cells: list[Cell], images: Path) -> None:
         ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=8, loc="lower right")
     fig.suptitle(
-        "Ranking accuracy per game spent\n(mean over seeds, 95% bootstrap interval over seeds)",
+        "Ranking accuracy per game spent\n(mean over seeds, 95% t interval over seeds)",
         fontsize=10,
     )
     fig.tight_layout()
@@ -265,7 +310,7 @@ def accuracy_figure(cells: list[Cell], images: Path) -> None:
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
     fig.suptitle(
         "Agreement with the reference (pooled round robins):"
-        " mean, 95% bootstrap interval over seeds",
+        " mean, 95% t interval over seeds",
         fontsize=10,
     )
     fig.tight_layout(rect=(0, 0.07, 1, 1))
@@ -301,7 +346,7 @@ def cross_figure(cells: list[Cell], images: Path) -> None:
         ax.set_title(c.label, pad=22, fontsize=10)
     axes[0][0].legend(fontsize=7, loc="lower center", ncol=2)
     fig.suptitle(
-        "Champions' cross-tournament\n(bar: mean over seeds with 95% bootstrap interval;"
+        "Champions' cross-tournament\n(bar: mean over seeds with 95% t interval;"
         " dot: one champion)",
         fontsize=10,
     )
@@ -380,7 +425,11 @@ def tables(cells: list[Cell]) -> None:
                   zip(cis, METRICS)],
             )
         full = swiss_rounds(c.n)
-        print("\npaired differences in tau-b (per seed, then bootstrap over seeds):\n")
+        undefined = {f"{method_label(m, r, c.n)}": c.undefined(m, r, "tau_b")
+                     for m, r, _ in c.costs() if c.undefined(m, r, "tau_b")}  # fmt: skip
+        if undefined:
+            print(f"\nundefined tau-b (cases of {c.case_count()}): {undefined}")
+        print("\npaired differences in tau-b (within each case, then by seed):\n")
         for a, b in [
             (("swiss", full), ("random-pairing", full)),
             (("trueskill", full), ("random-pairing", full)),
@@ -408,6 +457,8 @@ def tables(cells: list[Cell]) -> None:
                 f"\ncross-tournament at {key.replace('_', ' ')} ({at};"
                 f" {t['games']} cross-tournament games):\n"
             )
+            if c.unreached(key):
+                print(f"runs that ended before {at}: {', '.join(c.unreached(key))}\n")
             row("arm", "champion's score (mean, 95% CI over seeds)", "generation of champions")
             row("---", "---", "---")
             for arm in ARMS:
