@@ -146,6 +146,14 @@ fn tiny_experiment_end_to_end() {
     // A second call skips everything.
     let again = study::run(&c, quiet()).unwrap();
     assert!(again.runs.iter().all(|r| r.skipped));
+    // A moved experiment, reached at its new place, is the same experiment.
+    let moved_dir = c.out_dir.with_extension("moved");
+    std::fs::rename(&c.out_dir, &moved_dir).unwrap();
+    let mut moved = c.clone();
+    moved.out_dir = moved_dir.clone();
+    let s_moved = study::run(&moved, quiet()).unwrap();
+    assert!(s_moved.runs.iter().all(|r| r.skipped));
+    std::fs::rename(&moved_dir, &c.out_dir).unwrap();
     // Another run setting in the same OUT is refused, not mixed in.
     let mut changed = c.clone();
     changed.population = 6;

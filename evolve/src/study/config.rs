@@ -264,10 +264,13 @@ impl ExperimentConfig {
         Ok(())
     }
 
-    /// The settings that decide the runs (everything but threads and the
-    /// analysis tables), to detect a changed config in an existing OUT.
+    /// The settings that decide the runs (everything but where they are, threads
+    /// and the analysis tables), to detect a changed config in an existing OUT.
     pub(crate) fn run_settings(&self) -> ExperimentConfig {
         ExperimentConfig {
+            // Where the experiment lives is not a run setting: a moved
+            // directory, reached with --out, is the same experiment.
+            out_dir: PathBuf::new(),
             threads: 0,
             accuracy: AccuracyConfig::default(),
             outcome: OutcomeConfig::default(),
