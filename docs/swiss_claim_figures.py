@@ -8,7 +8,8 @@ the experiment.toml, summary.json, accuracy.json and outcome.json that
 `sos-evolve experiment CONFIG` writes into its out_dir. Writes
 swiss-claim-*.png (default into docs/images) and prints the report's tables
 as Markdown. `--import` copies those files from an experiment's out_dir,
-compacted (no indentation, floats to 4 decimals), into RESULTS_DIR.
+compacted (no indentation, floats to 4 decimals, without the per-generation
+champion log of each curve, which stays in the runs' log.jsonl), into RESULTS_DIR.
 
 Statistics. The unit of replication is the seed: a seed fixes the initial
 population that every arm starts from, and each arm's run from it is one
@@ -405,6 +406,41 @@ def method_label(method: str, rounds: int | None, n: int) -> str:
     return f"{LABEL[method]}, {rounds} round{'s' if rounds != 1 else ''}"
 
 
+def summary_tables(cells: list[Cell]) -> None:
+    """The report's tables across the cells: accuracy at full cost, its paired
+    differences, and the cross-tournaments."""
+    order = sorted(cells, key=lambda c: (c.n, c.game != "noiseless"))
+    print("\n### Accuracy at full cost, every cell\n")
+    row("cell", "ranking", "games", *[m[1] for m in METRICS])
+    row(*["---"] * (3 + len(METRICS)))
+    for c in order:
+        for m, r, g in c.full():
+            cis = [c.accuracy_ci(m, r, k) for k, _ in METRICS]
+            row(f"{c.n}, {c.game}", method_label(m, r, c.n), g,
+                *[fmt_ci(x, 2 if k == "champion_reference_place" else 3)
+                  for x, (k, _) in zip(cis, METRICS)])  # fmt: skip
+    print("\n### Paired differences in tau-b at full cost\n")
+    pairs = [("swiss", "random-pairing"), ("trueskill", "random-pairing"), ("trueskill", "swiss"),
+             ("round-robin", "swiss")]  # fmt: skip
+    row("cell", *[f"{LABEL[a] if a != 'round-robin' else 'one round robin'} − {LABEL[b]}"
+                  for a, b in pairs])  # fmt: skip
+    row(*["---"] * (1 + len(pairs)))
+    for c in order:
+        full = swiss_rounds(c.n)
+        at = {m: (m, None if m == "round-robin" else full) for m in ARMS}
+        row(f"{c.n}, {c.game}",
+            *[fmt_ci(c.accuracy_difference(at[a], at[b], "tau_b")) for a, b in pairs])  # fmt: skip
+    for key in ("equal_games", "equal_generations"):
+        print(f"\n### Cross-tournament at {key.replace('_', ' ')}\n")
+        diffs = [("swiss", "round-robin"), ("trueskill", "swiss"), ("swiss", "random-pairing")]
+        row("cell", *[LABEL[a] for a in ARMS], *[f"{LABEL[a]} − {LABEL[b]}" for a, b in diffs])
+        row(*["---"] * (1 + len(ARMS) + len(diffs)))
+        for c in order:
+            row(f"{c.n}, {c.game}",
+                *[fmt_ci(c.outcome_ci(key, a), 2) for a in ARMS],
+                *[fmt_ci(c.outcome_difference(key, a, b), 2) for a, b in diffs])  # fmt: skip
+
+
 def tables(cells: list[Cell]) -> None:
     for c in sorted(cells, key=lambda c: (c.n, c.game)):
         pops, trials = c.populations_measured()
@@ -510,6 +546,11 @@ def import_results(src: Path, dest: Path) -> None:
     dest.mkdir(parents=True, exist_ok=True)
     for k in ("summary", "accuracy", "outcome"):
         data = compact(json.loads((src / f"{k}.json").read_text()))
+        if k == "outcome":
+            # The per-generation log of every run (most of the file) stays in
+            # the run directories' log.jsonl; the report uses the curves.
+            for curve in data["curves"]:
+                curve.pop("log", None)
         (dest / f"{k}.json").write_text(json.dumps(data, separators=(",", ":")) + "\n")
     shutil.copyfile(src / "experiment.toml", dest / "experiment.toml")
 
@@ -531,6 +572,7 @@ def main(argv: list[str]) -> None:
     accuracy_per_game_figure(cells, images)
     cross_figure(cells, images)
     curves_figure(cells, images)
+    summary_tables(cells)
     tables(cells)
 
 
