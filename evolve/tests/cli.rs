@@ -128,6 +128,7 @@ fn help_is_complete_for_every_subcommand() {
                 "--hall-of-fame-interval",
                 "--checkpoint-interval",
                 "--resume",
+                "--time-budget",
                 "--force",
                 "--quiet",
                 "--plot",
@@ -240,6 +241,22 @@ fn bad_numbers_say_what_is_allowed() {
         ),
         (
             vec!["accuracy", "x", "--trials", "0"],
+            "expected an integer >= 1",
+        ),
+        (
+            vec!["train", "--time-budget", "0", "--out", d],
+            "expected a number of seconds > 0",
+        ),
+        (
+            vec!["train", "--time-budget", "-5", "--out", d],
+            "expected a number of seconds > 0",
+        ),
+        (
+            vec!["train", "--time-budget", "inf", "--out", d],
+            "expected a number of seconds > 0",
+        ),
+        (
+            vec!["accuracy", "x", "--reference-round-robins", "0"],
             "expected an integer >= 1",
         ),
         (

@@ -140,6 +140,9 @@ pub struct TrainArgs {
     /// Games in one Ray task (default: about 2 tasks per cluster CPU, at least 16). Needs --executor ray.
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = at_least(1))]
     pub games_per_task: Option<u64>,
+    /// Stop with a checkpoint after the first generation at which the run's wall time, over all its sittings (log.jsonl's wall_s), reaches SECONDS; resume with the same flag to go on to the same total.
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true, value_parser = seconds)]
+    pub time_budget: Option<f64>,
     /// Stop with a checkpoint after this many generations (for tests of --resume).
     #[arg(long, hide = true, allow_negative_numbers = true, value_parser = any_u64())]
     pub stop_after: Option<u64>,
@@ -287,6 +290,15 @@ fn integer(
             .map(|v| v as u64)
             .ok_or_else(|| format!("expected {allowed}"))
     }
+}
+
+/// A positive, finite number of seconds.
+fn seconds(text: &str) -> Result<f64, String> {
+    text.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .ok_or_else(|| "expected a number of seconds > 0".to_string())
 }
 
 /// An integer >= `min`.

@@ -146,6 +146,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
     let options = RunOptions {
         force: a.force,
         stop_after: a.stop_after,
+        time_budget_s: a.time_budget,
         stop: Some(STOP.as_ref()),
         progress: if a.quiet {
             Progress::Quiet

@@ -107,6 +107,7 @@ pub fn execute_run(
             let options = RunOptions {
                 force: true,
                 stop_after: Some(s),
+                time_budget_s: None,
                 stop: None,
                 progress: Progress::Quiet,
                 warnings: train::Warnings::Stderr,

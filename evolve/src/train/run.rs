@@ -63,6 +63,10 @@ pub struct RunOptions<'a> {
     pub force: bool,
     /// Stop (with a checkpoint) after this many generations are done in total.
     pub stop_after: Option<u64>,
+    /// Stop (with a checkpoint) after the first generation at which the run's
+    /// wall time, summed over all its sittings, reaches this many seconds; a
+    /// resume already past it ranks nothing.
+    pub time_budget_s: Option<f64>,
     /// Set by Ctrl-C: checkpoint after the current generation and stop.
     pub stop: Option<&'a AtomicBool>,
     pub progress: Progress,
@@ -75,6 +79,7 @@ impl Default for RunOptions<'_> {
         Self {
             force: false,
             stop_after: None,
+            time_budget_s: None,
             stop: None,
             progress: Progress::Quiet,
             warnings: Warnings::Stderr,
@@ -417,7 +422,12 @@ fn run(
     let mut stopped = false;
     let first_generation = state.next_generation;
 
-    while state.next_generation < config.generations {
+    let over_budget = |wall_s: f64| options.time_budget_s.is_some_and(|b| wall_s >= b);
+    if over_budget(state.wall_before) && state.next_generation < config.generations {
+        stopped = true;
+    }
+
+    while !stopped && state.next_generation < config.generations {
         let g = state.next_generation;
         let t = Instant::now();
         let opponents = GenerationOpponents::draw(
@@ -536,7 +546,8 @@ fn run(
 
         let done = state.next_generation;
         let interrupted = options.stop.is_some_and(|s| s.load(Ordering::SeqCst));
-        let stop_here = options.stop_after.is_some_and(|k| done >= k);
+        let stop_here = options.stop_after.is_some_and(|k| done >= k)
+            || over_budget(wall(&start, state.wall_before));
         if interrupted
             || stop_here
             || done.is_multiple_of(config.checkpoint_interval)
@@ -898,6 +909,42 @@ pub(super) mod tests {
         .unwrap_err();
         assert!(e.to_string().contains("damaged"), "{e}");
         std::fs::remove_dir_all(&c.out_dir).unwrap();
+    }
+
+    #[test]
+    fn a_time_budget_stops_with_a_checkpoint_over_all_sittings() {
+        let c = small("time-budget", 1);
+        let budget = |s: f64| RunOptions {
+            time_budget_s: Some(s),
+            ..Default::default()
+        };
+        // Any generation takes longer than a nanosecond: it stops after the first,
+        // with a checkpoint (checkpoint_interval is 4).
+        let first = train(c.clone(), budget(1e-9)).unwrap();
+        assert!(first.stopped && !first.finished);
+        assert_eq!(first.generations_done, 1);
+        let cp: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(c.out_dir.join(CHECKPOINT_FILE)).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(cp["next_generation"], 1);
+        // Resumed with the budget already spent: nothing more is ranked.
+        let none = resume(&c.out_dir, &ResumeOverrides::default(), None, budget(1e-9)).unwrap();
+        assert!(none.stopped);
+        assert_eq!(none.generations_done, 1);
+        assert_eq!(log_without_timings(&c.out_dir.join(LOG_FILE)).len(), 1);
+        // A budget it cannot reach: to the end, the same as a run never stopped.
+        let rest = resume(&c.out_dir, &ResumeOverrides::default(), None, budget(1e9)).unwrap();
+        assert!(rest.finished && !rest.stopped);
+        let whole = small("time-budget-whole", 1);
+        train(whole.clone(), RunOptions::default()).unwrap();
+        assert_eq!(
+            log_without_timings(&c.out_dir.join(LOG_FILE)),
+            log_without_timings(&whole.out_dir.join(LOG_FILE))
+        );
+        for d in [&c.out_dir, &whole.out_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
     }
 
     /// Trains `c` until it stops after `at` generations, then resumes it to the end.
