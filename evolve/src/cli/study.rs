@@ -22,10 +22,9 @@ fn fmt_stat(s: &Stat) -> String {
 
 /// The rankings at their full cost only (the per-round rows are in the JSON).
 fn full_cost(summaries: &[Summary], n: usize) -> Vec<Summary> {
-    let full = crate::ranking::swiss::rounds(n);
     summaries
         .iter()
-        .filter(|s| s.rounds.is_none_or(|r| r == full))
+        .filter(|s| accuracy::is_full_cost(s.rounds, n))
         .cloned()
         .collect()
 }

@@ -39,18 +39,6 @@ impl RankedGeneration {
     }
 }
 
-/// The last of a tournament's round-by-round rankings, with every round's games.
-fn after_every_round(rounds: Vec<RankedGeneration>) -> RankedGeneration {
-    let mut games = Vec::with_capacity(rounds.iter().map(|r| r.games.len()).sum());
-    let mut last = RankedGeneration::unplayed(0);
-    for mut r in rounds {
-        games.append(&mut r.games);
-        last = r;
-    }
-    last.games = games;
-    last
-}
-
 /// A way to rank a generation from games.
 pub trait RankingMethod: Sync {
     /// Games it plays to rank a population of n.
@@ -113,17 +101,19 @@ impl<R: RoundRanking> RankingMethod for R {
         generation: u64,
     ) -> Result<RankedGeneration, EvalError> {
         let mut t = self.tournament(population.len(), run_seed, generation);
-        let rounds = play_rounds(t.as_mut(), executor, population, run_seed, generation)?;
-        if rounds.is_empty() {
-            // Fewer than 2 players: no round, the tournament's initial standings.
-            let (order, keys) = t.standings_and_keys();
-            return Ok(RankedGeneration {
-                order,
-                games: Vec::new(),
-                keys,
-            });
+        let mut games = Vec::with_capacity(self.games(population.len()));
+        for round in 0..t.rounds() {
+            games.extend(play_next_round(
+                t.as_mut(),
+                executor,
+                population,
+                run_seed,
+                generation,
+                round,
+            )?);
         }
-        Ok(after_every_round(rounds))
+        let (order, keys) = t.standings_and_keys();
+        Ok(RankedGeneration { order, games, keys })
     }
 
     fn rank_each_round(
@@ -138,9 +128,26 @@ impl<R: RoundRanking> RankingMethod for R {
     }
 }
 
-/// Plays every round of `tournament` on `executor` (a round is one executor
-/// call; game seeds from run seed, generation, round and game) and returns the
-/// ranking after each round.
+/// Plays round `round` of `tournament` on `executor` (one executor call; game
+/// seeds from run seed, generation, round and game), records it, and returns
+/// its games.
+fn play_next_round(
+    tournament: &mut dyn RoundTournament,
+    executor: &dyn Executor,
+    population: &[Genome],
+    run_seed: u64,
+    generation: u64,
+    round: usize,
+) -> Result<PlayedGames, EvalError> {
+    let pairing = tournament.pair_next_round();
+    let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
+    let (outcomes, games) = play_round(executor, population, specs)?;
+    tournament.record(&pairing, &outcomes);
+    Ok(games)
+}
+
+/// Plays every round of `tournament` on `executor` and returns the ranking
+/// after each round.
 pub fn play_rounds(
     tournament: &mut dyn RoundTournament,
     executor: &dyn Executor,
@@ -150,10 +157,9 @@ pub fn play_rounds(
 ) -> Result<Vec<RankedGeneration>, EvalError> {
     (0..tournament.rounds())
         .map(|round| {
-            let pairing = tournament.pair_next_round();
-            let specs = round_specs(&pairing.games, run_seed, generation, round as u64);
-            let (outcomes, games) = play_round(executor, population, specs)?;
-            tournament.record(&pairing, &outcomes);
+            let games = play_next_round(
+                tournament, executor, population, run_seed, generation, round,
+            )?;
             let (order, keys) = tournament.standings_and_keys();
             Ok(RankedGeneration { order, games, keys })
         })

@@ -168,12 +168,10 @@ pub struct Measured {
     pub agreement: Agreement,
 }
 
-impl Measured {
-    /// Whether this is a ranking at its full cost (every round it would play).
-    pub fn is_full(&self, n: usize) -> bool {
-        self.rounds
-            .is_none_or(|r| r == crate::ranking::swiss::rounds(n))
-    }
+/// Whether a measurement after `rounds` rounds (None: the round robin) is a
+/// ranking of n at its full cost, every round it would play.
+pub fn is_full_cost(rounds: Option<usize>, n: usize) -> bool {
+    rounds.is_none_or(|r| r == crate::ranking::swiss::rounds(n))
 }
 
 /// Agreements of every method and cost on one population with one tournament seed.
@@ -678,8 +676,9 @@ mod tests {
             assert_eq!(rr.agreement.tau_b, Some(1.0));
             assert!(rr.agreement.champion_agrees);
             assert!(t.get("swiss", Some(3)).unwrap().agreement.champion_agrees);
-            assert!(t.get("swiss", Some(3)).unwrap().is_full(n));
-            assert!(!t.get("swiss", Some(2)).unwrap().is_full(n));
+            assert!(is_full_cost(t.get("swiss", Some(3)).unwrap().rounds, n));
+            assert!(!is_full_cost(t.get("swiss", Some(2)).unwrap().rounds, n));
+            assert!(is_full_cost(t.get("round-robin", None).unwrap().rounds, n));
             for m in &t.measured {
                 let tau = m.agreement.tau_b.unwrap();
                 assert!(
