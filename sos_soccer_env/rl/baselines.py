@@ -209,14 +209,15 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float):
             return True
 
     class TimeBudget(BaseCallback):
-        """Stops learning once ``seconds`` of wall time have passed (the model is kept)."""
+        """Stops learning once ``seconds`` of training time (wall time less the
+        evaluations) have passed (the model is kept)."""
 
         def __init__(self, seconds: float):
             super().__init__()
             self.seconds = seconds
 
         def _on_step(self) -> bool:
-            return time.perf_counter() - start < self.seconds
+            return evaluator.training_seconds(time.perf_counter() - start) < self.seconds
 
     stats = GameStats()
     evaluation = Evaluation(args.eval_every)
@@ -454,7 +455,8 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--eval-seeds", type=int, default=10, help="seeds a side and opponent")
     p.add_argument(
         "--time-budget", type=float, default=None, metavar="SECONDS",
-        help="stop after this much wall time even before --timesteps (run.json has the count)",
+        help="stop after this much training time (wall time less the evaluation games) even "
+        "before --timesteps (run.json has the count)",
     )  # fmt: skip
     p.add_argument(
         "--threads", type=int, default=1,

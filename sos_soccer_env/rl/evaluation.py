@@ -5,7 +5,8 @@ action) against each evaluation opponent on fixed seeds from both sides, with
 the league's options (noise on, 1 m start jitter). These games are not trained
 on. ``curves.jsonl`` gets one record per opponent and evaluation (win and
 draw rates by goals, and by the paper's rule, the higher fitness, as
-``fitness_win_rate``);
+``fitness_win_rate``; ``wall_s`` the run's wall time, ``train_s`` that less the
+evaluations);
 ``plot_curves`` draws them; ``timings_summary`` says where a run's time went.
 """
 
@@ -45,44 +46,30 @@ class Evaluator:
 
     def evaluate(self, learner, timesteps: int, wall_s: float) -> dict[str, dict]:
         """One evaluation: a record per opponent (also appended to ``curves.jsonl``)."""
-        from sos_soccer_env.study.league import play_games
-
         started = time.perf_counter()
-        records = {}
-        for name, opponent in self.opponents:
-            games = [(learner, opponent, s) for s in self.seeds]
-            games += [(opponent, learner, s) for s in self.seeds]
-            results = play_games(games, max_cycles=self.max_cycles, **TRAIN_OPTIONS)
-            half = len(self.seeds)
-            wins = draws = fitness_wins = fitness_draws = goals_for = goals_against = 0
-            for k, r in enumerate(results):
-                me, them = (0, 1) if k < half else (1, 0)
-                gf, ga = r["score"][me], r["score"][them]
-                wins += gf > ga
-                draws += gf == ga
-                fitness_wins += r["fitness"][me] > r["fitness"][them]
-                fitness_draws += r["fitness"][me] == r["fitness"][them]
-                goals_for += gf
-                goals_against += ga
-            n = len(results)
-            records[name] = {
+        records = {
+            name: {
                 "timesteps": int(timesteps),
                 "wall_s": round(wall_s, 1),
-                "opponent": name,
-                "games": n,
-                "win_rate": wins / n,
-                "draw_rate": draws / n,
-                # The paper's rule (the league's default): the higher fitness wins.
-                "fitness_win_rate": fitness_wins / n,
-                "fitness_draw_rate": fitness_draws / n,
-                "goals_for": goals_for / n,
-                "goals_against": goals_against / n,
+                # Training time: the wall time less the evaluations before this one.
+                "train_s": round(wall_s - self.seconds, 1),
+                **record,
             }
+            for name, record in against_opponents(
+                learner, self.opponents, self.seeds, self.max_cycles
+            ).items()
+        }
         with self.path.open("a") as f:
             for r in records.values():
                 f.write(json.dumps(r) + "\n")
         self.seconds += time.perf_counter() - started
         return records
+
+    def training_seconds(self, wall_s: float) -> float:
+        """Of ``wall_s`` since the run started, the time not spent in evaluations: what
+        ``--time-budget`` counts, so a run's budget buys the same training however
+        often it is evaluated."""
+        return wall_s - self.seconds
 
     @staticmethod
     def score(records: dict[str, dict]) -> float:
@@ -91,6 +78,46 @@ class Evaluator:
         return sum(
             r["fitness_win_rate"] + r["fitness_draw_rate"] / 2 for r in records.values()
         ) / len(records)
+
+
+def against_opponents(
+    team, opponents: list[tuple[str, Any]], seeds: list[int], max_cycles: int
+) -> dict[str, dict]:
+    """``team`` against each (name, policy) of ``opponents`` on ``seeds`` from both sides
+    with the evaluation's options: per opponent the games, win and draw rates by goals
+    and by fitness (the paper's rule), goals for and against per game. The baselines'
+    evaluations and ``sos-study``'s of evolved checkpoints are these games."""
+    from sos_soccer_env.study.league import play_games
+
+    records = {}
+    for name, opponent in opponents:
+        games = [(team, opponent, s) for s in seeds]
+        games += [(opponent, team, s) for s in seeds]
+        results = play_games(games, max_cycles=max_cycles, **TRAIN_OPTIONS)
+        half = len(seeds)
+        wins = draws = fitness_wins = fitness_draws = goals_for = goals_against = 0
+        for k, r in enumerate(results):
+            me, them = (0, 1) if k < half else (1, 0)
+            gf, ga = r["score"][me], r["score"][them]
+            wins += gf > ga
+            draws += gf == ga
+            fitness_wins += r["fitness"][me] > r["fitness"][them]
+            fitness_draws += r["fitness"][me] == r["fitness"][them]
+            goals_for += gf
+            goals_against += ga
+        n = len(results)
+        records[name] = {
+            "opponent": name,
+            "games": n,
+            "win_rate": wins / n,
+            "draw_rate": draws / n,
+            # The paper's rule (the league's default): the higher fitness wins.
+            "fitness_win_rate": fitness_wins / n,
+            "fitness_draw_rate": fitness_draws / n,
+            "goals_for": goals_for / n,
+            "goals_against": goals_against / n,
+        }
+    return records
 
 
 def timings_summary(env_step: float, rollout: float, training: float, evaluation: float,

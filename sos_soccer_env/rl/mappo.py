@@ -165,7 +165,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
             save_model(actor_net, args.hidden, out / "best_model.pt")
 
     while steps < args.timesteps:
-        if args.time_budget and time.perf_counter() - start >= args.time_budget:
+        trained_s = evaluator.training_seconds(time.perf_counter() - start)
+        if args.time_budget and trained_s >= args.time_budget:
             break
         if steps >= next_eval:
             next_eval += args.eval_every

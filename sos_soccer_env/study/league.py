@@ -70,12 +70,19 @@ def parse_participant(text: str) -> tuple[str, str]:
     return text, text
 
 
-def play_games(games: list[tuple[Any, Any, int]], batch_size: int = 256, **options) -> list[dict]:
+def play_games(
+    games: list[tuple[Any, Any, int]], batch_size: int = 256, details: bool = False, **options
+) -> list[dict]:
     """Plays (home policy, away policy, seed) games, ``batch_size`` at a time in one Rust
     batch; returns one result per game (score, fitness, cycles) in order. The same games
-    as ``play_game(home, away, seed, **options)``."""
+    as ``play_game(home, away, seed, **options)``. ``details``: each result also has the
+    guideline ``counts`` of both teams and ``outside_share``, each team's share of
+    player-cycles spent outside the field lines (the players may go ``player_margin``
+    beyond them)."""
     config = build_config(**options)
     n = config["players_per_team"]
+    half_length, half_width = config["field"]["length"] / 2, config["field"]["width"] / 2
+    state = np.zeros(2 * n * 5 + 4, np.float32)
     results: list[dict] = []
     for start in range(0, len(games), batch_size):
         chunk = games[start : start + batch_size]
@@ -92,14 +99,26 @@ def play_games(games: list[tuple[Any, Any, int]], batch_size: int = 256, **optio
         rewards = np.zeros((m, 2 * n), np.float32)
         over = np.zeros(m, bool)
         actions = np.zeros((m, 2 * n, 4), np.float32)
+        outside = np.zeros((m, 2))  # player-cycles outside the lines, per team
         batch.observations_into(obs)
         while not over.all():
+            live = np.flatnonzero(~over)
             actions[:, :n] = home.act(obs[:, :n])
             actions[:, n:] = away.act(obs[:, n:])
             batch.step(actions, obs, rewards, over)
+            if details:
+                for i in live:
+                    batch.state_into(int(i), state)
+                    xy = state[: 2 * n * 5].reshape(2 * n, 5)[:, :2]
+                    out = (np.abs(xy[:, 0]) > half_length) | (np.abs(xy[:, 1]) > half_width)
+                    outside[i] += out[:n].sum(), out[n:].sum()
         for i in range(m):
             r = json.loads(batch.result_json(i))
-            results.append({"score": r["score"], "fitness": r["fitness"], "cycles": r["cycles"]})
+            result = {"score": r["score"], "fitness": r["fitness"], "cycles": r["cycles"]}
+            if details:
+                result["counts"] = r["counts"]
+                result["outside_share"] = (outside[i] / max(1, r["cycles"] * n)).tolist()
+            results.append(result)
     return results
 
 

@@ -1,0 +1,234 @@
+"""sos-study (docs/evolved-vs-rl.md): the study's config, its measurements against hand
+computations, and its quick mode end to end (the code path of the full study, at the
+size of a CI check), including a second sitting that trains nothing again."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sos_soccer_env.study import evolved_vs_rl as study
+
+ROOT = Path(__file__).resolve().parent.parent
+CONFIG = ROOT / "docs" / "evolved-vs-rl" / "study.toml"
+
+
+def evaluation(steps, seconds, chase):
+    return {
+        "player_steps": steps,
+        "train_s": seconds,
+        "records": [{"opponent": "chase", "fitness_win_rate": chase}],
+    }
+
+
+def test_the_value_at_a_budget_is_the_last_evaluation_at_or_before_it():
+    evaluations = [evaluation(0, 0.0, 0.1), evaluation(100, 5.0, 0.5), evaluation(300, 9.0, 0.2)]
+    assert math.isnan(study.value_at(evaluations[1:], "player_steps", 99, "chase"))
+    assert study.value_at(evaluations, "player_steps", 99, "chase") == 0.1
+    assert study.value_at(evaluations, "player_steps", 100, "chase") == 0.5
+    assert study.value_at(evaluations, "player_steps", 10**9, "chase") == 0.2
+    assert study.value_at(evaluations, "train_s", 8.9, "chase") == 0.5
+
+
+def test_the_interval_over_seeds_is_student_t_cut_to_the_range():
+    # mean 0.4, sd 0.2, t(2) = 4.303: half-width 4.303 * 0.2 / sqrt(3) = 0.4969
+    m, lo, hi = study.t_interval([0.2, 0.4, 0.6])
+    assert m == pytest.approx(0.4)
+    assert lo == 0.0
+    assert hi == pytest.approx(0.4 + 0.49688, abs=1e-4)
+    # four seeds, t(3) = 3.182, no cut: sd of 1, 2, 3, 4 is 1.291
+    m, lo, hi = study.t_interval([1, 2, 3, 4], bounds=(-math.inf, math.inf))
+    assert (lo, hi) == pytest.approx((2.5 - 3.182 * 1.2910 / 2, 2.5 + 3.182 * 1.2910 / 2), abs=1e-3)
+    assert study.t_interval([0.3]) == (0.3, 0.3, 0.3)
+    assert all(math.isnan(x) for x in study.t_interval([0.3, math.nan]))
+
+
+def test_bands_start_where_every_seed_has_an_evaluation():
+    seeds = [
+        {"evaluations": [evaluation(0, 0, 0.0), evaluation(10, 1, 1.0)]},
+        {"evaluations": [evaluation(5, 0, 0.5)]},
+    ]
+    bands = study.curve_bands(seeds, "player_steps", "chase", [0, 5, 10])
+    assert bands["x"] == [5.0]  # and not past seed 2's last evaluation, at 5
+    assert bands["mean"] == [0.25]
+
+
+def test_ga_checkpoints_are_log_spaced_hall_of_fame_generations(tmp_path):
+    # 100 games a generation, a champion kept every 10th, 1004 generations: the steps
+    # of generation g are 6600 x 100 (g + 1).
+    (tmp_path / "hall_of_fame").mkdir()
+    lines = []
+    for g in range(1004):
+        lines.append(json.dumps({"generation": g, "games_total": 100 * (g + 1), "wall_s": g / 10}))
+        if g % 10 == 0:
+            (tmp_path / "hall_of_fame" / f"gen-{g:06d}.json").write_text("{}")
+    (tmp_path / "log.jsonl").write_text("\n".join(lines) + "\n")
+    points = study.ga_checkpoints(tmp_path, 4, at_most=(6600 * 100 * 555,))
+    # targets 100 x 10^(0, 1, 2) and 100 x 1001 games (log-spaced over the kept
+    # generations 0..1000): the first kept generations at or beyond them are 0, 10, 100
+    # and 1000; generation 550 is the last kept at or below 555 x 100 games; the final
+    # champion (champion.json) stands for the last generation, 1003.
+    assert [p["generation"] for p in points] == [0, 10, 100, 550, 1000, 1003]
+    assert points[1]["player_steps"] == 1100 * study.PLAYER_STEPS_PER_GAME
+    assert points[-1]["path"] == str(tmp_path / "champion.json")
+    assert points[-1]["player_steps"] == 100_400 * study.PLAYER_STEPS_PER_GAME
+    assert points[-1]["train_s"] == pytest.approx(100.3)
+
+
+def test_a_curve_ends_where_its_first_run_ends():
+    seeds = [{"evaluations": [evaluation(0, 0, 0.2), evaluation(10, 1, 0.4)]},
+             {"evaluations": [evaluation(0, 0, 0.0), evaluation(20, 2, 1.0)]}]  # fmt: skip
+    bands = study.curve_bands(seeds, "player_steps", "chase", [0, 10, 15, 20])
+    assert bands["x"] == [0.0, 10.0]
+    assert bands["mean"] == [0.1, 0.2]
+
+
+def test_the_share_outside_the_lines_matches_the_recorded_positions(tmp_path):
+    """play_games(details=True) against the replay's own positions (1 cm) of the same
+    game, counted here by hand: the random bot's players wander past the lines."""
+    from sos_soccer_env.media.replay import load
+    from sos_soccer_env.rl.evaluation import TRAIN_OPTIONS
+    from sos_soccer_env.study.league import play_games
+    from sos_soccer_env.teams.policies import load_policy
+
+    study.record_replay("random", "chase", 11, tmp_path / "g.json.gz", meta={})
+    players = load(tmp_path / "g.json.gz").players  # (frames, 22, 3) from the kick-off
+    xy = np.asarray(players)[1:, :, :2]  # the positions after each cycle
+    out = (np.abs(xy[..., 0]) > 52.5) | (np.abs(xy[..., 1]) > 34.0)
+    by_hand = [out[:, :11].mean(), out[:, 11:].mean()]
+    [played] = play_games(
+        [(load_policy("random"), load_policy("chase"), 11)], details=True, **TRAIN_OPTIONS
+    )
+    assert by_hand[0] > 0.01  # the check has something to count
+    assert played["outside_share"] == pytest.approx(by_hand, abs=2e-3)
+    assert played["counts"][0]["goals"] == played["score"][0]
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("budget_s = 10\n", "no [arms.NAME] tables"),
+        ("budgets = 10\n[arms.a]\ntrainer = 'rl'\n", "unknown setting(s) ['budgets']"),
+        ("[arms.a]\ntrainer = 'ppo'\n", "trainer = one of ['evolve', 'rl']"),
+        ("[arms.a]\ntrainer = 'rl'\nflags = []\n", "unknown key(s) ['flags']"),
+        ("seeds = []\n[arms.a]\ntrainer = 'rl'\n", "seeds must be a non-empty list of distinct integers"),
+        ("seeds = [1, 1]\n[arms.a]\ntrainer = 'rl'\n", "got [1, 1]"),
+        ("budget_s = 0\n[arms.a]\ntrainer = 'rl'\n", "budget_s must be a number > 0"),
+        ("parallel = 0\n[arms.a]\ntrainer = 'rl'\n", "parallel must be an integer >= 1"),
+        ("[arms.a]\ntrainer = 'rl'\n[quick]\nseed = 1\n", "unknown [quick] setting(s) ['seed']"),
+        ("seeds = [\n", "not valid TOML"),
+        ("budget_s = true\n[arms.a]\ntrainer = 'rl'\n", "budget_s must be a number > 0"),
+        ("rl_args = '--x'\n[arms.a]\ntrainer = 'rl'\n", "rl_args must be a list of strings"),
+        ("[quick]\nparallel = 0\n[arms.a]\ntrainer = 'rl'\n", "[quick] parallel must be"),
+        ("reference = 'r=evolved:no/such.json'\n[arms.a]\ntrainer = 'rl'\n",
+         "team 'r=evolved:no/such.json': cannot read"),
+        ("behaviour_opponent = 'chaser'\n[arms.a]\ntrainer = 'rl'\n", "unknown policy 'chaser'"),
+    ],
+)
+def test_a_bad_config_is_one_line_naming_what_is_allowed(tmp_path, text, message):
+    path = tmp_path / "study.toml"
+    path.write_text(text)
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sos_soccer_env.study.evolved_vs_rl",
+            str(path),
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert p.returncode == 2
+    assert message in p.stderr and "Traceback" not in p.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_committed_config_is_valid_with_and_without_quick():
+    full = study.load_config(CONFIG)
+    quick = study.load_config(CONFIG, quick=True)
+    assert set(full["arms"]) == {"ga-paper", "ga-chase", "ippo", "mappo"}
+    assert len(full["seeds"]) >= 3 and full["budget_s"] >= 300
+    assert quick["budget_s"] < 10 and quick["arms"] == full["arms"]
+
+
+def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("torchrl")
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "study"
+    command = [
+        sys.executable,
+        "-m",
+        "sos_soccer_env.study.evolved_vs_rl",
+        str(CONFIG),
+        "--out",
+        str(out),
+        "--quick",
+    ]
+    first = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert first.returncode == 0, first.stderr[-3000:]
+    assert first.stderr.count("sos-study: training") == 8  # 4 arms x 2 seeds
+    result = json.loads((out / "study.json").read_text())
+    assert set(result["final"]) == {"ga-paper", "ga-chase", "ippo", "mappo"}
+    for arm, runs in result["progress"].items():
+        for run in runs:
+            assert run["evaluations"], arm
+            kind, path = run["best"].split(":", 1)
+            assert kind == {"ga": "evolved", "ippo": "ppo", "mappo": "mappo"}[arm.split("-")[0]]
+            assert Path(path).parent == out / "best" and Path(path).exists()
+        # The GA's budget: its log's wall time just past the 3 s (one generation's worth).
+        if arm.startswith("ga"):
+            log = (out / "runs" / f"{arm}-s0" / "log.jsonl").read_text().splitlines()
+            assert 3.0 <= json.loads(log[-1])["wall_s"] < 3.0 + 2.0
+    # Player-steps: an RL timestep is one learner player-cycle (both teams: twice that);
+    # a GA generation's games are 300 cycles x 22 players each.
+    ippo = json.loads((out / "runs" / "ippo-s0" / "run.json").read_text())
+    [ippo_run] = [r for r in result["progress"]["ippo"] if r["seed"] == 0]
+    assert ippo_run["final_player_steps"] == 2 * ippo["timesteps"] > 0
+    ga_log = (out / "runs" / "ga-chase-s1" / "log.jsonl").read_text().splitlines()
+    [ga_run] = [r for r in result["progress"]["ga-chase"] if r["seed"] == 1]
+    assert ga_run["final_player_steps"] == json.loads(ga_log[-1])["games_total"] * 300 * 22
+    # The RL runs' budget is training time: the wall time less the evaluations.
+    curves = [json.loads(x) for x in (out / "runs" / "mappo-s0" / "curves.jsonl").open()]
+    assert curves[-1]["train_s"] >= 3.0
+    assert curves[-1]["wall_s"] - curves[-1]["train_s"] > 0  # the evaluations before it
+    assert curves[-1]["train_s"] < 3.0 + 10.0  # stopped soon after the budget
+    # A fresh GA run's recorded command starts it; only a resumed one says --resume.
+    recorded = json.loads((out / "runs" / "ga-paper-s0" / "study-run.json").read_text())
+    assert "--resume" not in recorded["command"] and recorded["budget_s"] == 3
+    league = json.loads((out / "league.json").read_text())
+    names = {r["name"] for r in league["table"]}
+    assert {"ga-paper-s0", "mappo-s1", "chase", "passing", "reference"} <= names
+    assert abs(sum(r["alpha_rank"] for r in league["table"]) - 1.0) < 1e-6
+    report = (out / "report.md").read_text()
+    for arm in result["final"]:
+        assert f"| {arm} |" in report
+        assert (out / "replays" / f"{arm}.html").stat().st_size > 10_000
+    assert (out / "curves.png").exists()
+    # Another budget in the same directory is refused before any training.
+    other = tmp_path / "other.toml"
+    other.write_text(CONFIG.read_text().replace("budget_s = 3\n", "budget_s = 4\n"))
+    refused = subprocess.run([*command[:3], str(other), *command[4:]], cwd=ROOT,
+                             capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert refused.returncode == 2 and "was started with" in refused.stderr
+    # A second sitting: every run is finished, so nothing trains and the report is remade.
+    # A GA run whose finish was not recorded resumes from its checkpoint, budget spent.
+    (out / "runs" / "ga-paper-s0" / "study-run.json").unlink()
+    log_before = (out / "runs" / "ga-paper-s0" / "log.jsonl").read_text()
+    second = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert second.returncode == 0, second.stderr[-3000:]
+    assert second.stderr.count("sos-study: training") == 1
+    assert (out / "runs" / "ga-paper-s0" / "log.jsonl").read_text() == log_before
+    assert (
+        "--resume"
+        in json.loads((out / "runs" / "ga-paper-s0" / "study-run.json").read_text())["command"]
+    )
