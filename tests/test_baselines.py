@@ -401,3 +401,48 @@ def test_baselines_reject_bad_arguments(capsys):
     with pytest.raises(SystemExit):
         baselines.main(["train", "--reward", "nope"])
     assert "invalid choice: 'nope'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("algo", ["ippo", "mappo"])
+def test_a_run_stopped_by_its_budget_resumes_where_it_stopped(tmp_path, algo):
+    """A run cut at timesteps T goes on from its last evaluation with --resume: the
+    timesteps, curves, games and the opponent schedule continue (the ladder's first
+    rung passed in the first sitting stays passed), and only the budget may change."""
+    pytest.importorskip("stable_baselines3")
+    if algo == "mappo":
+        pytest.importorskip("torchrl")
+    from sos_soccer_env.rl import baselines
+
+    out = tmp_path / "run"
+    common = ["--num-matches", "2", "--n-steps", "20", "--batch-size", "110", "--n-epochs",
+              "1", "--max-cycles", "20", "--eval-every", "440", "--eval-seeds", "1",
+              "--eval-opponents", "still", "--snapshot-every", "440", "--no-progress"]  # fmt: skip
+    first = ["train", "--algo", algo, "--opponents", "still,chase", "--promote-window", "1",
+             "--promote-at", "0.01", "--timesteps", "880", "--seed", "3",
+             "--out", str(out)]  # fmt: skip
+    assert baselines.main(first + common) == 0
+    run1 = json.loads((out / "run.json").read_text())
+    state1 = json.loads((out / "resume.json").read_text())
+    assert state1["timesteps"] == run1["timesteps"] >= 880
+    curves1 = (out / "curves.jsonl").read_text().splitlines()
+    # A flag other than the budget is refused, and changes nothing.
+    assert baselines.main(["train", "--resume", str(out), "--seed", "4"]) == 2
+    assert json.loads((out / "resume.json").read_text()) == state1
+    assert baselines.main(["train", "--resume", str(tmp_path / "nothing")]) == 2
+    # Going on to twice the timesteps.
+    assert baselines.main(["train", "--resume", str(out), "--timesteps", "1760"]) == 0
+    run2 = json.loads((out / "run.json").read_text())
+    assert run2["timesteps"] >= 1760 > run1["timesteps"]
+    assert run2["games"] >= run1["games"]
+    curves2 = (out / "curves.jsonl").read_text().splitlines()
+    assert curves2[: len(curves1)] == curves1  # the first sitting's curve is kept
+    steps = [json.loads(x)["timesteps"] for x in curves2]
+    assert steps == sorted(steps) and steps[-1] == run2["timesteps"]
+    # The schedule went on: the record against still kept growing, not restarted.
+    still1 = run1["schedule"]["opponents"]["still"]["games"]
+    assert run2["schedule"]["opponents"]["still"]["games"] >= still1 > 0
+    assert run2["schedule"]["promotions"][: len(run1["schedule"]["promotions"])] == run1[
+        "schedule"]["promotions"]  # fmt: skip
+    passed = [p["passed"] for p in run2["schedule"]["promotions"]]
+    assert passed.count("still") == 1  # passed once, in the first sitting
+    assert run2["algo"] == algo and run2["seed"] == 3

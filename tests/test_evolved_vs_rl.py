@@ -117,7 +117,7 @@ def test_the_share_outside_the_lines_matches_the_recorded_positions(tmp_path):
         ("budgets = 10\n[arms.a]\ntrainer = 'rl'\n", "unknown setting(s) ['budgets']"),
         ("[arms.a]\ntrainer = 'ppo'\n", "trainer = one of ['evolve', 'rl']"),
         ("[arms.a]\ntrainer = 'rl'\nflags = []\n", "unknown key(s) ['flags']"),
-        ("seeds = []\n[arms.a]\ntrainer = 'rl'\n", "seeds must be a non-empty list of distinct integers"),
+        ("seeds = []\n[arms.a]\ntrainer = 'rl'\n", "must be a non-empty list of distinct"),
         ("seeds = [1, 1]\n[arms.a]\ntrainer = 'rl'\n", "got [1, 1]"),
         ("budget_s = 0\n[arms.a]\ntrainer = 'rl'\n", "budget_s must be a number > 0"),
         ("parallel = 0\n[arms.a]\ntrainer = 'rl'\n", "parallel must be an integer >= 1"),
@@ -222,13 +222,18 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
     assert refused.returncode == 2 and "was started with" in refused.stderr
     # A second sitting: every run is finished, so nothing trains and the report is remade.
     # A GA run whose finish was not recorded resumes from its checkpoint, budget spent.
+    # So does an RL run, from its last evaluation (sos-baselines --resume).
     (out / "runs" / "ga-paper-s0" / "study-run.json").unlink()
+    (out / "runs" / "ippo-s1" / "study-run.json").unlink()
     log_before = (out / "runs" / "ga-paper-s0" / "log.jsonl").read_text()
+    ippo_before = json.loads((out / "runs" / "ippo-s1" / "run.json").read_text())
     second = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert second.returncode == 0, second.stderr[-3000:]
-    assert second.stderr.count("sos-study: training") == 1
+    assert second.stderr.count("sos-study: training") == 2
     assert (out / "runs" / "ga-paper-s0" / "log.jsonl").read_text() == log_before
-    assert (
-        "--resume"
-        in json.loads((out / "runs" / "ga-paper-s0" / "study-run.json").read_text())["command"]
-    )
+    for name in ("ga-paper-s0", "ippo-s1"):
+        assert "--resume" in json.loads((out / "runs" / name / "study-run.json").read_text())[
+            "command"]  # fmt: skip
+    ippo_after = json.loads((out / "runs" / "ippo-s1" / "run.json").read_text())
+    # The budget was spent: at most one more step of the 2 matches x 11 players.
+    assert 0 <= ippo_after["timesteps"] - ippo_before["timesteps"] <= 22

@@ -52,6 +52,7 @@ import time
 from collections import deque
 from pathlib import Path
 
+from sos_soccer_env.rl import resume
 from sos_soccer_env.rl.evaluation import (
     TRAIN_OPTIONS,
     Evaluator,
@@ -109,7 +110,7 @@ def build_schedule(args, normalize: bool = True):
 # -- IPPO (Stable-Baselines3) -----------------------------------------------------------
 
 
-def make_callbacks(out: Path, env, schedule, evaluator, args, start: float):
+def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, restored=None):
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 
     from sos_soccer_env.teams.policies import PPOTeam
@@ -184,6 +185,14 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float):
             if score > evaluator.best:
                 evaluator.best = score
                 self.model.save(out / "best_model.zip")
+            resume.save_state(
+                out, self.num_timesteps, self.model.save, ".zip",
+                train_s=evaluator.training_seconds(time.perf_counter() - start),
+                evaluation_s=evaluator.seconds, best=evaluator.best,
+                schedule=resume.schedule_state(schedule), next_eval=self.next_at,
+                next_snapshot=snapshots.next_at, games_played=env.games_played,
+                rollout_s=timings.rollout_s, env_step_s=env.step_seconds,
+            )  # fmt: skip
 
         def _on_step(self) -> bool:
             if self.num_timesteps >= self.next_at:
@@ -222,6 +231,11 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float):
     stats = GameStats()
     evaluation = Evaluation(args.eval_every)
     timings = Timings()
+    snapshots = Snapshots(args.snapshot_every)
+    if restored is not None:  # a resumed run: its counters go on
+        evaluation.next_at = restored["next_eval"]
+        snapshots.next_at = restored["next_snapshot"]
+        timings.rollout_s = restored["rollout_s"]
     callbacks = [
         timings,
         stats,
@@ -231,7 +245,7 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float):
             save_path=str(out / "checkpoints"),
             name_prefix="ppo",
         ),
-        Snapshots(args.snapshot_every),
+        snapshots,
     ]
     if args.time_budget:
         callbacks.append(TimeBudget(args.time_budget))
@@ -261,8 +275,11 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
     from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
     from sos_soccer_env.teams.policies import PPOTeam
 
+    restored = resume.load_state(out) if args.resume else None
+    # A resumed run draws its games afresh: new match seeds from where it stopped.
+    env_seed = args.seed if restored is None else args.seed + restored["timesteps"]
     raw_env = SharedTeamVecEnv(
-        args.num_matches, opponent=schedule, learner_side=args.side, seed=args.seed, **options
+        args.num_matches, opponent=schedule, learner_side=args.side, seed=env_seed, **options
     )
     model_kwargs = dict(
         n_steps=args.n_steps,
@@ -284,8 +301,16 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
         tensorboard_log=str(out / "tb"),
     )
     start = time.perf_counter()  # the warm start counts against the time budget
-    model = PPO("MlpPolicy", VecMonitor(raw_env), **model_kwargs)
     warm_start = None
+    if restored is not None:
+        # The clock goes on from the sittings before (their training and evaluations).
+        start -= restored["train_s"] + restored["evaluation_s"]
+        model = PPO.load(restored["model_path"], env=VecMonitor(raw_env), device="cpu",
+                         tensorboard_log=str(out / "tb"), verbose=args.verbose)  # fmt: skip
+        raw_env.games_played = restored["games_played"]
+        raw_env.step_seconds = restored["env_step_s"]
+    else:
+        model = PPO("MlpPolicy", VecMonitor(raw_env), **model_kwargs)
     if args.warm_start:
         from sos_soccer_env.rl import imitation
 
@@ -300,17 +325,30 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
             until=args.warm_start_anchor, steps_per_update=args.warm_start_anchor_steps,
             seed=args.seed,
         )  # fmt: skip
-    # The initial policy is the self-play pool's first member.
-    frozen = copy.deepcopy(model.policy)
-    frozen.set_training_mode(False)
-    schedule.add_snapshot("self@0", PPOTeam(frozen, normalize=True, name="self@0"))
+    if restored is not None:
+
+        def load_snapshot(name: str):
+            team = PPOTeam.load(resume.snapshot_file(out, name, ".zip"), normalize=True)
+            team.name = name
+            return team
+
+        resume.restore_schedule(schedule, restored["schedule"], load_snapshot)
+    else:
+        # The initial policy is the self-play pool's first member (kept for a resume).
+        frozen = copy.deepcopy(model.policy)
+        frozen.set_training_mode(False)
+        schedule.add_snapshot("self@0", PPOTeam(frozen, normalize=True, name="self@0"))
+        (out / "pool").mkdir(parents=True, exist_ok=True)
+        model.save(resume.snapshot_file(out, "self@0", ".zip"))
     callbacks, evaluation, timings = make_callbacks(
-        out, raw_env, schedule, evaluator, args, start
+        out, raw_env, schedule, evaluator, args, start, restored
     )
     if warm_start is not None:
         callbacks.append(anchor_callback(anchor))
     model.learn(
-        total_timesteps=args.timesteps,
+        # A resumed model goes on counting (SB3 adds its num_timesteps to this).
+        total_timesteps=max(0, args.timesteps - model.num_timesteps),
+        reset_num_timesteps=restored is None,
         callback=callbacks,
         progress_bar=not args.no_progress,
         tb_log_name="ippo",
@@ -370,9 +408,17 @@ def train(args) -> dict:
                 raise ValueError(f"--{section} takes KEY=NUMBER, got {item!r}")
     options = {**TRAIN_OPTIONS, "normalize": True, "max_cycles": args.max_cycles, **rewards}
     schedule = build_schedule(args)
+    if not args.resume:
+        resume.save_args(out, args)
+    resume.remember_budget(out, args)
+    restored = resume.load_state(out) if args.resume else None
     evaluator = Evaluator(
-        out, [s for s in args.eval_opponents.split(",") if s], args.eval_seeds, args.max_cycles
-    )
+        out, [s for s in args.eval_opponents.split(",") if s], args.eval_seeds, args.max_cycles,
+        keep_until=None if restored is None else restored["timesteps"],
+    )  # fmt: skip
+    if restored is not None:
+        evaluator.best = restored["best"]
+        evaluator.seconds = restored["evaluation_s"]
     if args.algo == "ippo":
         result = train_ippo(args, out, options, schedule, evaluator)
     else:
@@ -486,6 +532,11 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     p.add_argument("--warm-start-anchor-steps", type=int, default=4,
                    help="the anchor's minibatch steps after an update, at its start")  # fmt: skip
+    p.add_argument(
+        "--resume", default=None, metavar="DIR",
+        help="go on with the run in DIR from its last evaluation (rl/resume.py); only "
+        "--time-budget and --timesteps may change",
+    )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0)
 
@@ -514,6 +565,14 @@ def main(argv: list[str] | None = None) -> int:
     args.record_argv = argv is None
     if args.command == "ppo":
         args.algo = "ippo"
+    if args.resume:
+        defaults = vars(build_parser().parse_args([args.command]))
+        defaults.update(algo=args.algo if args.command == "ppo" else defaults["algo"])
+        try:
+            args = resume.resumed_args(args, defaults)
+        except ValueError as err:
+            print(f"sos-baselines: {err}", file=sys.stderr)
+            return 2
     for name in _POSITIVE:
         if getattr(args, name) < 1:
             print(f"sos-baselines: --{name.replace('_', '-')} must be >= 1", file=sys.stderr)

@@ -29,7 +29,8 @@ class Evaluator:
     """Plays the learner against fixed opponents on fixed seeds, both sides, and keeps
     the curves (``curves.jsonl``) and the best model's score."""
 
-    def __init__(self, out: Path, opponents: list[str], seeds: int, max_cycles: int):
+    def __init__(self, out: Path, opponents: list[str], seeds: int, max_cycles: int,
+                 keep_until: int | None = None):  # fmt: skip
         from sos_soccer_env.study.league import parse_participant
         from sos_soccer_env.teams.policies import load_policy
 
@@ -42,7 +43,12 @@ class Evaluator:
         self.best = -1.0
         self.seconds = 0.0  # wall time of all evaluations
         self.path = out / "curves.jsonl"
-        self.path.write_text("")
+        if keep_until is None:
+            self.path.write_text("")
+        else:  # a resumed run: its curves so far stay, those after the saved state go
+            from sos_soccer_env.rl.resume import trim_curves
+
+            trim_curves(self.path, keep_until)
 
     def evaluate(self, learner, timesteps: int, wall_s: float) -> dict[str, dict]:
         """One evaluation: a record per opponent (also appended to ``curves.jsonl``)."""

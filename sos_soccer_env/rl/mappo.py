@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from sos_soccer_env.rl import resume
 from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
 
 try:
@@ -65,9 +66,12 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
     from sos_soccer_env.rl.evaluation import timings_summary
     from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
-    torch.manual_seed(args.seed)
+    restored = resume.load_state(out) if args.resume else None
+    # A resumed run draws its games afresh: new seeds from where it stopped.
+    seed = args.seed if restored is None else args.seed + restored["timesteps"]
+    torch.manual_seed(seed)
     env = SharedTeamVecEnv(
-        args.num_matches, opponent=schedule, learner_side=args.side, seed=args.seed, **options
+        args.num_matches, opponent=schedule, learner_side=args.side, seed=seed, **options
     )
     m, n = env.num_matches, env.players_per_team
     state_size = env.state_size
@@ -143,14 +147,39 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
     def learner_team() -> MAPPOTeam:
         return MAPPOTeam(copy.deepcopy(actor_net).eval(), normalize=False)
 
-    schedule.add_snapshot("self@0", MAPPOTeam(copy.deepcopy(actor_net).eval(), normalize=True,
-                                              name="self@0"))  # fmt: skip
-    obs = env.reset().reshape(m, n, -1)
-    state = env.states()
+    def add_snapshot(name: str) -> None:
+        """A frozen copy of the actor joins the pool, and pool/ (for a resume)."""
+        frozen = copy.deepcopy(actor_net).eval()
+        schedule.add_snapshot(name, MAPPOTeam(frozen, normalize=True, name=name))
+        (out / "pool").mkdir(parents=True, exist_ok=True)
+        save_model(frozen, args.hidden, resume.snapshot_file(out, name, ".pt"))
+
     steps = 0
     next_eval = 0
     next_snapshot = args.snapshot_every
     timings = {"rollout_s": 0.0, "update_s": 0.0, "skipped_minibatches": 0}
+    if restored is not None:
+        saved = torch.load(restored["model_path"], weights_only=True)
+        actor_net.load_state_dict(saved["actor"])
+        team_value.load_state_dict(saved["critic"])
+        optim.load_state_dict(saved["optim"])
+        steps, next_eval = restored["timesteps"], restored["next_eval"]
+        next_snapshot = restored["next_snapshot"]
+        timings.update(restored["timings"])
+        env.games_played, env.step_seconds = restored["games_played"], restored["env_step_s"]
+        # The clock goes on from the sittings before (their training and evaluations).
+        start -= restored["train_s"] + restored["evaluation_s"]
+
+        def load_snapshot(name: str) -> MAPPOTeam:
+            team = MAPPOTeam.load(resume.snapshot_file(out, name, ".pt"), normalize=True)
+            team.name = name
+            return team
+
+        resume.restore_schedule(schedule, restored["schedule"], load_snapshot)
+    else:
+        add_snapshot("self@0")
+    obs = env.reset().reshape(m, n, -1)
+    state = env.states()
 
     def evaluate():
         records = evaluator.evaluate(learner_team(), steps, time.perf_counter() - start)
@@ -163,6 +192,20 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
         if score > evaluator.best:
             evaluator.best = score
             save_model(actor_net, args.hidden, out / "best_model.pt")
+
+        def write(path: Path) -> None:
+            state = {"actor": actor_net.state_dict(), "critic": team_value.state_dict(),
+                     "optim": optim.state_dict()}  # fmt: skip
+            torch.save(state, path)
+
+        resume.save_state(
+            out, steps, write, ".pt",
+            train_s=evaluator.training_seconds(time.perf_counter() - start),
+            evaluation_s=evaluator.seconds, best=evaluator.best,
+            schedule=resume.schedule_state(schedule), next_eval=next_eval,
+            next_snapshot=next_snapshot, games_played=env.games_played,
+            env_step_s=env.step_seconds, timings=timings,
+        )  # fmt: skip
 
     while steps < args.timesteps:
         trained_s = evaluator.training_seconds(time.perf_counter() - start)
@@ -241,10 +284,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
         writer.add_scalar("schedule/stage", schedule.stage, steps)
         if steps >= next_snapshot:
             next_snapshot += args.snapshot_every
-            schedule.add_snapshot(
-                f"self@{steps}",
-                MAPPOTeam(copy.deepcopy(actor_net).eval(), normalize=True, name=f"self@{steps}"),
-            )
+            add_snapshot(f"self@{steps}")
     training = timings["rollout_s"] + timings["update_s"]
     if warm_start is not None:
         warm_start |= {"anchor_until": args.warm_start_anchor, "anchor_steps": anchor.steps_done}

@@ -9,8 +9,8 @@ flags), the training seeds, the budget and the measurements. The command
 1. trains every arm and seed that DIR does not hold finished yet, in
    ``DIR/runs/ARM-sSEED``, ``parallel`` runs at a time with one thread each; every run
    gets the same training time (``budget_s``: ``--time-budget`` of either trainer,
-   which counts neither the GA's nor the baselines' evaluation games). A GA run cut
-   short goes on from its checkpoint; an RL run cut short starts again;
+   which counts neither the GA's nor the baselines' evaluation games). A run cut
+   short goes on from its last checkpoint (GA) or evaluation (RL: ``--resume``);
 2. measures every run's progress on the same games: the baselines evaluate
    themselves during training (``curves.jsonl``), and the evolved runs' hall-of-fame
    champions at about log-spaced generations play the same opponents on the same
@@ -220,6 +220,10 @@ def train_command(config: dict, arm: str, seed: int, out: Path) -> list[str]:
             "--force",
             "-q",
         ]
+    baselines = [sys.executable, "-m", "sos_soccer_env.rl.baselines", "train"]
+    if (run / "resume.json").exists():  # cut short after an evaluation: go on from it
+        return [*baselines, "--resume", str(run), "--time-budget", budget,
+                "--timesteps", str(10**12), "--no-progress"]  # fmt: skip
     eval_opponents = ",".join([*config["ladder"], config["reference"]])
     return [
         sys.executable,
@@ -300,8 +304,9 @@ def train_all(config: dict, out: Path, log=print) -> None:
         while todo and len(running) < config["parallel"]:
             arm, seed = todo.pop(0)
             run = run_dir(out, arm, seed)
-            if config["arms"][arm]["trainer"] == "rl" and run.exists():
-                shutil.rmtree(run)  # no resume for the baselines: start the run again
+            if (config["arms"][arm]["trainer"] == "rl" and run.exists()
+                    and not (run / "resume.json").exists()):  # fmt: skip
+                shutil.rmtree(run)  # cut short before its first evaluation: start again
             run.mkdir(parents=True, exist_ok=True)
             _write_json(_spec_path(out, arm, seed), run_spec(config, arm))
             command = train_command(config, arm, seed, out)

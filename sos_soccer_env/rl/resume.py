@@ -1,0 +1,142 @@
+"""Going on with a baseline's run after it stopped: ``sos-baselines train --resume DIR``.
+
+A run writes ``args.json`` (its arguments) when it starts, and after every evaluation
+``resume.json`` with the learner's file (``resume-<timesteps>.zip`` or ``.pt``: the
+weights and the optimizer's state), the timesteps, the training seconds spent, the
+evaluations' record and best score, the opponent schedule (stage, promotions, every
+opponent's record, the snapshots in ``pool/``) and when the next evaluation and
+snapshot are due. ``--resume DIR`` rebuilds the run from them and trains on to
+``--timesteps`` or ``--time-budget`` (counted over all sittings), so a crash or a
+Ctrl-C loses at most the training since the last evaluation. The games after a resume
+are drawn afresh (new match seeds), so a resumed run is not bit-identical to an
+uninterrupted one; the curves and counts go on where they were.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+from typing import Any, Callable
+
+ARGS_FILE = "args.json"
+STATE_FILE = "resume.json"
+#: What a resume may change: how much longer to train, and the output.
+MAY_CHANGE = ("time_budget", "timesteps", "no_progress", "verbose", "resume", "record_argv")
+
+
+def _write_json(path: Path, data: Any) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    os.replace(tmp, path)
+
+
+def save_args(out: Path, args: argparse.Namespace) -> None:
+    _write_json(out / ARGS_FILE, {k: v for k, v in vars(args).items() if k not in MAY_CHANGE})
+
+
+def resumed_args(args: argparse.Namespace, defaults: dict[str, Any]) -> argparse.Namespace:
+    """The run's stored arguments with the few a resume may change taken from ``args``
+    where given; any other flag given differently from the stored run is an error."""
+    out = Path(args.resume)
+    if not (out / ARGS_FILE).exists() or not (out / STATE_FILE).exists():
+        raise ValueError(
+            f"--resume {out}: no run to go on with there ({ARGS_FILE} and {STATE_FILE} are "
+            "written by a run from its first evaluation on)"
+        )
+    stored = json.loads((out / ARGS_FILE).read_text())
+    if stored.get("warm_start"):
+        raise ValueError(
+            f"--resume {out}: a warm-started run cannot be resumed (its anchor needs the "
+            "teacher's games); start it again"
+        )
+    given = vars(args)
+    changed = sorted(
+        k for k, v in given.items()
+        if k not in MAY_CHANGE and k not in ("out", "command")
+        and v != defaults.get(k) and v != stored.get(k)
+    )  # fmt: skip
+    if changed:
+        flags = ", ".join("--" + k.replace("_", "-") for k in changed)
+        raise ValueError(
+            f"--resume {out}: {flags} differ from the stored run; only --time-budget and "
+            "--timesteps may change"
+        )
+    merged = {**given, **stored}
+    for key in ("time_budget", "timesteps"):
+        if given[key] != defaults.get(key):
+            merged[key] = given[key]
+        elif key in stored.get("_sitting", {}):
+            merged[key] = stored["_sitting"][key]
+    merged["out"] = str(out)
+    merged["resume"] = str(out)
+    merged["record_argv"] = given.get("record_argv", False)
+    merged.pop("_sitting", None)
+    return argparse.Namespace(**merged)
+
+
+def remember_budget(out: Path, args: argparse.Namespace) -> None:
+    """Keeps this sitting's budget in ``args.json``, so a resume without the flags goes
+    on to the same end."""
+    path = out / ARGS_FILE
+    stored = json.loads(path.read_text())
+    stored["_sitting"] = {"time_budget": args.time_budget, "timesteps": args.timesteps}
+    _write_json(path, stored)
+
+
+def schedule_state(schedule) -> dict[str, Any]:
+    return {
+        "stage": schedule.stage,
+        "promotions": list(schedule.promotions),
+        "record": {o.name: {"games": o.games, "points": o.points, "recent": list(o.recent)}
+                   for o in schedule.pool()},  # fmt: skip
+        "snapshots": [o.name for o in schedule.snapshots],
+    }
+
+
+def restore_schedule(schedule, state: dict[str, Any], load_snapshot: Callable[[str], Any]):
+    """Puts the saved stage, records and snapshots (``load_snapshot(name)``) back."""
+    schedule.stage = state["stage"]
+    schedule.promotions = list(state["promotions"])
+    schedule.snapshots = []
+    for name in state["snapshots"]:
+        schedule.add_snapshot(name, load_snapshot(name))
+    for opponent in schedule.pool():
+        record = state["record"].get(opponent.name)
+        if record:
+            opponent.games = record["games"]
+            opponent.points = record["points"]
+            opponent.recent = list(record["recent"])
+
+
+def snapshot_file(out: Path, name: str, suffix: str) -> Path:
+    """``self@T``'s file in ``pool/``."""
+    return out / "pool" / f"snapshot-{int(name.split('@')[1]):09d}{suffix}"
+
+
+def save_state(out: Path, timesteps: int, write_model: Callable[[Path], None], suffix: str,
+               **state: Any) -> None:  # fmt: skip
+    """The learner's file first, then ``resume.json`` naming it (a crash between the two
+    leaves the previous pair), then the older learner files go."""
+    model = out / f"resume-{int(timesteps):012d}{suffix}"
+    write_model(model)
+    _write_json(out / STATE_FILE, {"timesteps": int(timesteps), "model": model.name, **state})
+    for old in out.glob(f"resume-*{suffix}"):
+        if old != model:
+            old.unlink()
+
+
+def load_state(out: Path) -> dict[str, Any]:
+    state = json.loads((out / STATE_FILE).read_text())
+    state["model_path"] = out / state["model"]
+    return state
+
+
+def trim_curves(path: Path, timesteps: int) -> None:
+    """Drops the evaluations recorded after the saved state (they are redone)."""
+    lines = [x for x in path.read_text().splitlines() if x.strip()]
+    kept = [x for x in lines if json.loads(x)["timesteps"] <= timesteps]
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text("".join(x + "\n" for x in kept))
+    os.replace(tmp, path)
