@@ -195,61 +195,24 @@ def train_command(config: dict, arm: str, seed: int, out: Path) -> list[str]:
     spec = config["arms"][arm]
     run = run_dir(out, arm, seed)
     budget = str(config["budget_s"])
+    common = ["--seed", str(seed), "--out", str(run), "--time-budget", budget]
     if spec["trainer"] == "evolve":
         evolve = [sys.executable, "-m", "sos_soccer_env.cli", "train"]
         if (run / "checkpoint.json").exists():
             return [*evolve, "--resume", str(run), "--time-budget", budget, "--threads", "1", "-q"]
-        return [
-            *evolve,
-            *spec["args"],
-            *config["evolve_args"],
-            "--seed",
-            str(seed),
-            "--out",
-            str(run),
-            "--time-budget",
-            budget,
-            "--generations",
-            "100000000",
-            "--threads",
-            "1",
-            "--benchmark-interval",
-            "0",
-            "--hall-of-fame-interval",
-            str(config["ga_hall_of_fame_interval"]),
-            "--force",
-            "-q",
-        ]
+        return [*evolve, *spec["args"], *config["evolve_args"], *common,
+                "--generations", "100000000", "--threads", "1", "--benchmark-interval", "0",
+                "--hall-of-fame-interval", str(config["ga_hall_of_fame_interval"]),
+                "--force", "-q"]  # fmt: skip
     baselines = [sys.executable, "-m", "sos_soccer_env.rl.baselines", "train"]
     if (run / "resume.json").exists():  # cut short after an evaluation: go on from it
         return [*baselines, "--resume", str(run), "--time-budget", budget,
                 "--timesteps", str(10**12), "--no-progress"]  # fmt: skip
     eval_opponents = ",".join([*config["ladder"], config["reference"]])
-    return [
-        sys.executable,
-        "-m",
-        "sos_soccer_env.rl.baselines",
-        "train",
-        *spec["args"],
-        *config["rl_args"],
-        "--seed",
-        str(seed),
-        "--out",
-        str(run),
-        "--time-budget",
-        budget,
-        "--timesteps",
-        str(10**12),
-        "--eval-every",
-        str(config["rl_eval_every"]),
-        "--eval-opponents",
-        eval_opponents,
-        "--eval-seeds",
-        str(config["eval_seeds"]),
-        "--threads",
-        "1",
-        "--no-progress",
-    ]
+    return [*baselines, *spec["args"], *config["rl_args"], *common,
+            "--timesteps", str(10**12), "--eval-every", str(config["rl_eval_every"]),
+            "--eval-opponents", eval_opponents, "--eval-seeds", str(config["eval_seeds"]),
+            "--threads", "1", "--no-progress"]  # fmt: skip
 
 
 def _done_path(out: Path, arm: str, seed: int) -> Path:
@@ -544,7 +507,8 @@ def behaviour(config: dict, teams: list[str], opponent_spec: str) -> dict:
         per_team.append({key: v / len(results) for key, v in sums.items()})
     summary = {}
     for key in per_team[0]:
-        m, lo, hi = t_interval([t[key] for t in per_team], bounds=(0.0, math.inf))
+        top = 1.0 if key in ("fitness_win", "outside_share") else math.inf  # shares
+        m, lo, hi = t_interval([t[key] for t in per_team], bounds=(0.0, top))
         summary[key] = {"mean": m, "low": lo, "high": hi}
     return {"teams": teams, "per_team": per_team, "summary": summary}
 
@@ -719,10 +683,11 @@ def run_study(config: dict, out: Path, log=print) -> dict:
                          for s in config["seeds"]]  # fmt: skip
     progress = {arm: progress[arm] for arm in config["arms"]}  # the config's order
     end_steps = max(p["final_player_steps"] for runs in progress.values() for p in runs)
-    start_steps = min(
-        p["evaluations"][0]["player_steps"] or 1 for runs in progress.values() for p in runs
-    )
-    step_grid = np.unique(np.geomspace(max(1, start_steps), end_steps, 200).round())
+    # The log axis starts at the first evaluation after some training (an RL run's first
+    # is at 0 steps; it holds until its second).
+    start_steps = min(e["player_steps"] for runs in progress.values() for p in runs
+                      for e in p["evaluations"] if e["player_steps"] > 0)  # fmt: skip
+    step_grid = np.unique(np.geomspace(start_steps, end_steps, 300).round())
     time_grid = np.linspace(0, config["budget_s"] * 1.1, 200)
     curves = {
         arm: {
