@@ -17,6 +17,7 @@ from sos_soccer_env.study import evolved_vs_rl as study
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG = ROOT / "docs" / "evolved-vs-rl" / "study.toml"
+ARMS = {"ga-paper", "ga-chase", "ippo", "ippo-fitness", "mappo", "mappo-fitness"}
 
 
 def evaluation(steps, seconds, chase):
@@ -155,7 +156,7 @@ def test_a_bad_config_is_one_line_naming_what_is_allowed(tmp_path, text, message
 def test_the_committed_config_is_valid_with_and_without_quick():
     full = study.load_config(CONFIG)
     quick = study.load_config(CONFIG, quick=True)
-    assert set(full["arms"]) == {"ga-paper", "ga-chase", "ippo", "mappo"}
+    assert set(full["arms"]) == ARMS
     assert len(full["seeds"]) >= 3 and full["budget_s"] >= 300
     assert quick["budget_s"] < 10 and quick["arms"] == full["arms"]
 
@@ -176,9 +177,9 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
     ]
     first = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert first.returncode == 0, first.stderr[-3000:]
-    assert first.stderr.count("sos-study: training") == 8  # 4 arms x 2 seeds
+    assert first.stderr.count("sos-study: training") == 12  # 6 arms x 2 seeds
     result = json.loads((out / "study.json").read_text())
-    assert set(result["final"]) == {"ga-paper", "ga-chase", "ippo", "mappo"}
+    assert set(result["final"]) == ARMS
     for arm, runs in result["progress"].items():
         for run in runs:
             assert run["evaluations"], arm

@@ -193,3 +193,24 @@ def test_states_look_the_same_from_both_sides_of_a_mirrored_start():
     # Own players are first and attack +x: home's own x are all <= 0 at the start.
     own_x = views[0][: 11 * 6 : 6]
     assert np.all(own_x <= 1e-6) and views[0][-1] == 0.0
+
+
+def test_a_schedule_that_promotes_by_fitness_counts_the_paper_s_rule():
+    """Goalless games won on fitness (the ball-towards-goal samples): no promotion when
+    goals decide, promotion when fitness does (the evaluation's and the league's rule)."""
+    by_goals = OpponentSchedule([("still", "S"), ("chase", "C")], promote_at=0.8, window=3)
+    by_fitness = OpponentSchedule(
+        [("still", "S"), ("chase", "C")], promote_at=0.8, window=3, promote_by="fitness"
+    )
+    for s in (by_goals, by_fitness):
+        for _ in range(3):
+            s.record(s.ladder[0], 0, 0, fitness=(250_000.0, 1_000.0))
+    assert by_goals.stage_name() == "still"  # three draws: 0.5 a game
+    assert by_fitness.stage_name() == "chase"  # three wins
+    # A 1-0 win on goals with the lower fitness is a loss by the paper's rule.
+    by_fitness.record(by_fitness.ladder[1], 1, 0, fitness=(1.0, 2.0))
+    assert by_fitness.ladder[1].points == 0.0
+    with pytest.raises(ValueError, match="needs each game's fitness"):
+        by_fitness.record(by_fitness.ladder[1], 1, 0)
+    with pytest.raises(ValueError, match="promote_by must be one of"):
+        OpponentSchedule([("a", 1)], promote_by="score")

@@ -104,6 +104,7 @@ def build_schedule(args, normalize: bool = True):
         window=args.promote_window,
         self_play=self_play,
         max_snapshots=args.pool_size,
+        promote_by=args.promote_by,
     )
 
 
@@ -470,6 +471,11 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     p.add_argument("--promote-at", type=float, default=0.8, help="points per game to pass a rung")
     p.add_argument("--promote-window", type=int, default=100, help="games counted for it")
+    p.add_argument(
+        "--promote-by", choices=("goals", "fitness"), default="goals",
+        help="what wins a game for the ladder and PFSP: more goals (a goalless draw is "
+        "half), or the higher fitness (the paper's rule, as the evaluation and the league)",
+    )  # fmt: skip
     p.add_argument("--timesteps", type=int, default=20_000_000, help="player-cycles to train")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="runs/ippo", help="run directory")

@@ -26,6 +26,8 @@ import numpy as np
 
 #: PFSP's weight floor: even a beaten opponent keeps being drawn now and then.
 PFSP_FLOOR = 0.05
+#: What decides a game for the schedule's records.
+PROMOTE_BY = ("goals", "fitness")
 
 
 @dataclass
@@ -60,6 +62,7 @@ class OpponentSchedule:
         window: int = 100,
         self_play: bool = True,
         max_snapshots: int = 8,
+        promote_by: str = "goals",
     ):
         if not ladder and not self_play:
             raise ValueError("the opponent schedule is empty: give a ladder or self_play")
@@ -69,6 +72,11 @@ class OpponentSchedule:
             raise ValueError(f"window must be >= 1, got {window!r}")
         if max_snapshots < 1:
             raise ValueError(f"max_snapshots must be >= 1, got {max_snapshots!r}")
+        if promote_by not in PROMOTE_BY:
+            raise ValueError(f"promote_by must be one of {PROMOTE_BY}, got {promote_by!r}")
+        #: What a game's points count: "goals" (more goals wins) or "fitness" (the paper's
+        #: rule, the evaluation's and the league's: the higher fitness wins).
+        self.promote_by = promote_by
         self.ladder = [Opponent(name, policy) for name, policy in ladder]
         self.snapshots: list[Opponent] = []
         self.promote_at = promote_at
@@ -107,11 +115,20 @@ class OpponentSchedule:
         """The next game's policy (the ``OpponentPool`` interface)."""
         return self.draw(rng).policy
 
-    def record(self, opponent: Opponent, goals_for: int, goals_against: int, steps: int = 0):
+    def record(
+        self, opponent: Opponent, goals_for: int, goals_against: int, steps: int = 0,
+        fitness: tuple[float, float] | None = None,
+    ):  # fmt: skip
         """Counts a finished game against ``opponent``; promotes past a rung once it
         is beaten often enough. ``steps`` (the learner's player-steps so far) goes to
-        the promotion log."""
-        points = 1.0 if goals_for > goals_against else 0.5 if goals_for == goals_against else 0.0
+        the promotion log; ``fitness`` (the learner's, the opponent's) decides the game
+        when the schedule promotes by fitness."""
+        ours, theirs = goals_for, goals_against
+        if self.promote_by == "fitness":
+            if fitness is None:
+                raise ValueError("a schedule that promotes by fitness needs each game's fitness")
+            ours, theirs = fitness
+        points = 1.0 if ours > theirs else 0.5 if ours == theirs else 0.0
         opponent.games += 1
         opponent.points += points
         opponent.recent.append(points)

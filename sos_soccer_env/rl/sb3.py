@@ -261,8 +261,9 @@ class SharedTeamVecEnv(VecEnv):
             if self._drawn[i] is not None:
                 game["opponent"] = self._drawn[i].name
                 self.opponent.record(
-                    self._drawn[i], game["goals_for"], game["goals_against"], self.steps
-                )
+                    self._drawn[i], game["goals_for"], game["goals_against"], self.steps,
+                    fitness=(game["fitness_for"], game["fitness_against"]),
+                )  # fmt: skip
             infos[i * n]["game"] = game
             self.games_played += 1
             self._start_game(i)
