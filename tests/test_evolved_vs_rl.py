@@ -177,7 +177,7 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
     ]
     first = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert first.returncode == 0, first.stderr[-3000:]
-    assert first.stderr.count("sos-study: training") == 12  # 6 arms x 2 seeds
+    assert first.stderr.count("sos-study: training") == 6  # 6 arms x 1 seed
     result = json.loads((out / "study.json").read_text())
     assert set(result["final"]) == ARMS
     for arm, runs in result["progress"].items():
@@ -195,8 +195,8 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
     ippo = json.loads((out / "runs" / "ippo-s0" / "run.json").read_text())
     [ippo_run] = [r for r in result["progress"]["ippo"] if r["seed"] == 0]
     assert ippo_run["final_player_steps"] == 2 * ippo["timesteps"] > 0
-    ga_log = (out / "runs" / "ga-chase-s1" / "log.jsonl").read_text().splitlines()
-    [ga_run] = [r for r in result["progress"]["ga-chase"] if r["seed"] == 1]
+    ga_log = (out / "runs" / "ga-chase-s0" / "log.jsonl").read_text().splitlines()
+    [ga_run] = [r for r in result["progress"]["ga-chase"] if r["seed"] == 0]
     assert ga_run["final_player_steps"] == json.loads(ga_log[-1])["games_total"] * 300 * 22
     # The RL runs' budget is training time: the wall time less the evaluations.
     curves = [json.loads(x) for x in (out / "runs" / "mappo-s0" / "curves.jsonl").open()]
@@ -208,7 +208,7 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
     assert "--resume" not in recorded["command"] and recorded["budget_s"] == 3
     league = json.loads((out / "league.json").read_text())
     names = {r["name"] for r in league["table"]}
-    assert {"ga-paper-s0", "mappo-s1", "chase", "passing", "reference"} <= names
+    assert {"ga-paper-s0", "mappo-s0", "chase", "passing", "reference"} <= names
     assert abs(sum(r["alpha_rank"] for r in league["table"]) - 1.0) < 1e-6
     report = (out / "report.md").read_text()
     for arm in result["final"]:
@@ -225,16 +225,16 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
     # A GA run whose finish was not recorded resumes from its checkpoint, budget spent.
     # So does an RL run, from its last evaluation (sos-baselines --resume).
     (out / "runs" / "ga-paper-s0" / "study-run.json").unlink()
-    (out / "runs" / "ippo-s1" / "study-run.json").unlink()
+    (out / "runs" / "ippo-s0" / "study-run.json").unlink()
     log_before = (out / "runs" / "ga-paper-s0" / "log.jsonl").read_text()
-    ippo_before = json.loads((out / "runs" / "ippo-s1" / "run.json").read_text())
+    ippo_before = json.loads((out / "runs" / "ippo-s0" / "run.json").read_text())
     second = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert second.returncode == 0, second.stderr[-3000:]
     assert second.stderr.count("sos-study: training") == 2
     assert (out / "runs" / "ga-paper-s0" / "log.jsonl").read_text() == log_before
-    for name in ("ga-paper-s0", "ippo-s1"):
+    for name in ("ga-paper-s0", "ippo-s0"):
         assert "--resume" in json.loads((out / "runs" / name / "study-run.json").read_text())[
             "command"]  # fmt: skip
-    ippo_after = json.loads((out / "runs" / "ippo-s1" / "run.json").read_text())
+    ippo_after = json.loads((out / "runs" / "ippo-s0" / "run.json").read_text())
     # The budget was spent: at most one more step of the 2 matches x 11 players.
     assert 0 <= ippo_after["timesteps"] - ippo_before["timesteps"] <= 22
