@@ -26,14 +26,19 @@ STATE_FILE = "resume.json"
 MAY_CHANGE = ("time_budget", "timesteps", "no_progress", "verbose", "resume", "record_argv")
 
 
-def _write_json(path: Path, data: Any) -> None:
+def write_text_atomic(path: Path, text: str) -> None:
+    """Writes through a temporary file: a crash leaves the old file or the new one."""
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    tmp.write_text(text)
     os.replace(tmp, path)
 
 
+def write_json(path: Path, data: Any) -> None:
+    write_text_atomic(path, json.dumps(data, indent=1) + "\n")
+
+
 def save_args(out: Path, args: argparse.Namespace) -> None:
-    _write_json(out / ARGS_FILE, {k: v for k, v in vars(args).items() if k not in MAY_CHANGE})
+    write_json(out / ARGS_FILE, {k: v for k, v in vars(args).items() if k not in MAY_CHANGE})
 
 
 def resumed_args(args: argparse.Namespace, defaults: dict[str, Any]) -> argparse.Namespace:
@@ -82,7 +87,7 @@ def remember_budget(out: Path, args: argparse.Namespace) -> None:
     path = out / ARGS_FILE
     stored = json.loads(path.read_text())
     stored["_sitting"] = {"time_budget": args.time_budget, "timesteps": args.timesteps}
-    _write_json(path, stored)
+    write_json(path, stored)
 
 
 def schedule_state(schedule) -> dict[str, Any]:
@@ -121,7 +126,7 @@ def save_state(out: Path, timesteps: int, write_model: Callable[[Path], None], s
     leaves the previous pair), then the older learner files go."""
     model = out / f"resume-{int(timesteps):012d}{suffix}"
     write_model(model)
-    _write_json(out / STATE_FILE, {"timesteps": int(timesteps), "model": model.name, **state})
+    write_json(out / STATE_FILE, {"timesteps": int(timesteps), "model": model.name, **state})
     for old in out.glob(f"resume-*{suffix}"):
         if old != model:
             old.unlink()
@@ -137,6 +142,4 @@ def trim_curves(path: Path, timesteps: int) -> None:
     """Drops the evaluations recorded after the saved state (they are redone)."""
     lines = [x for x in path.read_text().splitlines() if x.strip()]
     kept = [x for x in lines if json.loads(x)["timesteps"] <= timesteps]
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("".join(x + "\n" for x in kept))
-    os.replace(tmp, path)
+    write_text_atomic(path, "".join(x + "\n" for x in kept))

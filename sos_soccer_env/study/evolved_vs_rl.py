@@ -49,6 +49,8 @@ from typing import Any
 
 import numpy as np
 
+from sos_soccer_env.rl.resume import write_json
+
 PLAYER_STEPS_PER_GAME = 300 * 22
 TRAINERS = ("evolve", "rl")
 #: The study's settings and their defaults (an arm table is separate).
@@ -271,7 +273,7 @@ def train_all(config: dict, out: Path, log=print) -> None:
                     and not (run / "resume.json").exists()):  # fmt: skip
                 shutil.rmtree(run)  # cut short before its first evaluation: start again
             run.mkdir(parents=True, exist_ok=True)
-            _write_json(_spec_path(out, arm, seed), run_spec(config, arm))
+            write_json(_spec_path(out, arm, seed), run_spec(config, arm))
             command = train_command(config, arm, seed, out)
             log_file = open(out / "logs" / f"{arm}-s{seed}.log", "a")
             log(f"sos-study: training {arm} seed {seed} ({config['budget_s']} s)")
@@ -297,16 +299,9 @@ def train_all(config: dict, out: Path, log=print) -> None:
                 "command": command[1:],  # the one launched (after python)
                 "seconds": round(time.perf_counter() - started, 1),
             }
-            _write_json(_done_path(out, arm, seed), record)
+            write_json(_done_path(out, arm, seed), record)
     if failures:
         raise RuntimeError("training failed: " + "; ".join(failures))
-
-
-def _write_json(path: Path, data: Any) -> None:
-    """Writes atomically: a crash leaves the old file or the new one, never half."""
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    os.replace(tmp, path)
 
 
 # -- 2. progress --------------------------------------------------------------------------
@@ -742,7 +737,7 @@ def run_study(config: dict, out: Path, log=print) -> dict:
         alpha=100.0,
     )
     (out / "league.md").write_text(league_module.markdown(league))
-    _write_json(out / "league.json", league)
+    write_json(out / "league.json", league)
     try:
         league_module.plot(league, out / "league.png")
     except ImportError as err:
@@ -792,7 +787,7 @@ def run_study(config: dict, out: Path, log=print) -> dict:
             "replays": replays,
         },
     }
-    _write_json(out / "study.json", study)
+    write_json(out / "study.json", study)
     (out / "report.md").write_text(report(study))
     try:
         plot_curves(study, out / "curves.png")
