@@ -234,18 +234,21 @@ impl TeamController {
         let outputs = self.shape.outputs;
         assert_eq!(observations.len(), p * inputs, "observation rows");
         assert_eq!(actions.len(), p * outputs, "action rows");
-        for (player, obs) in observations.chunks_exact(inputs).enumerate() {
-            for (i, &v) in obs.iter().enumerate() {
-                self.state[i * s + player] = v;
+        // Rows of the observation into the neuron-major state, a neuron's
+        // column at a time (contiguous writes, no index checks in the loop).
+        for (i, column) in self.state.chunks_exact_mut(s).take(inputs).enumerate() {
+            for (slot, obs) in column.iter_mut().zip(observations.chunks_exact(inputs)) {
+                *slot = obs[i];
             }
         }
         for _ in 0..STEPS_PER_CYCLE {
             self.step();
         }
         let first_output = inputs + self.shape.hidden;
-        for (player, act) in actions.chunks_exact_mut(outputs).enumerate() {
-            for (k, a) in act.iter_mut().enumerate() {
-                *a = self.state[(first_output + k) * s + player];
+        let output_columns = self.state[first_output * s..].chunks_exact(s);
+        for (k, column) in output_columns.take(outputs).enumerate() {
+            for (act, &value) in actions.chunks_exact_mut(outputs).zip(column) {
+                act[k] = value;
             }
         }
     }

@@ -77,16 +77,46 @@ fn nearest_distance2(players: &[Body], point: Vec2) -> f32 {
 /// Checkpoints each team controls (has the nearest player to); ties count for nobody.
 pub fn coverage(home: &[Body], away: &[Body], checkpoints: &[Vec2]) -> [u32; 2] {
     let mut points = [0u32; 2];
-    for &c in checkpoints {
-        let h = nearest_distance2(home, c);
-        let a = nearest_distance2(away, c);
+    let mut count = |h: f32, a: f32| {
         if h < a {
             points[0] += 1;
         } else if a < h {
             points[1] += 1;
         }
+    };
+    // 8 checkpoints at a time with the players one after another: each
+    // checkpoint's minimum is taken in the same order as one at a time (so
+    // the same bits), and the 8 run side by side in SIMD lanes.
+    let mut lanes = checkpoints.chunks_exact(COVERAGE_LANES);
+    for chunk in &mut lanes {
+        let chunk: &[Vec2; COVERAGE_LANES] = chunk.try_into().expect("whole lanes");
+        let h = nearest_distance2_lanes(home, chunk);
+        let a = nearest_distance2_lanes(away, chunk);
+        for l in 0..COVERAGE_LANES {
+            count(h[l], a[l]);
+        }
+    }
+    for &c in lanes.remainder() {
+        count(nearest_distance2(home, c), nearest_distance2(away, c));
     }
     points
+}
+
+const COVERAGE_LANES: usize = 8;
+
+/// [`nearest_distance2`] of each of 8 points.
+#[inline(always)]
+fn nearest_distance2_lanes(
+    players: &[Body],
+    points: &[Vec2; COVERAGE_LANES],
+) -> [f32; COVERAGE_LANES] {
+    let mut nearest = [f32::INFINITY; COVERAGE_LANES];
+    for b in players {
+        for (m, &point) in nearest.iter_mut().zip(points) {
+            *m = m.min(b.pos.distance_squared(point));
+        }
+    }
+    nearest
 }
 
 /// Which team (0 home, 1 away) has its nearest player nearer the ball; None on a tie.
@@ -188,6 +218,36 @@ mod tests {
         assert_eq!(c.len(), 64);
         assert_eq!(c[0], Vec2::new(-52.5 + 105.0 / 16.0, -34.0 + 68.0 / 16.0));
         assert_eq!(c[63], Vec2::new(52.5 - 105.0 / 16.0, 34.0 - 68.0 / 16.0));
+    }
+
+    #[test]
+    fn coverage_in_lanes_counts_as_one_checkpoint_at_a_time() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(25);
+        let field = FieldConfig::default();
+        for round in 0..300usize {
+            let grid = 1 + round as u32 % 12;
+            let c = checkpoints(&field, grid);
+            let team = |rng: &mut rand_chacha::ChaCha8Rng, size: usize| -> Vec<Body> {
+                (0..size)
+                    .map(|_| at(rng.random_range(-60.0..60.0), rng.random_range(-40.0..40.0)))
+                    .collect()
+            };
+            let (h, a) = (
+                team(&mut rng, 1 + round % 11),
+                team(&mut rng, 1 + round % 7),
+            );
+            let mut expected = [0u32; 2];
+            for &point in &c {
+                let (dh, da) = (nearest_distance2(&h, point), nearest_distance2(&a, point));
+                if dh < da {
+                    expected[0] += 1;
+                } else if da < dh {
+                    expected[1] += 1;
+                }
+            }
+            assert_eq!(coverage(&h, &a, &c), expected, "grid {grid}");
+        }
     }
 
     #[test]

@@ -8,7 +8,7 @@ use thiserror::Error;
 use crate::config::{ConfigError, MatchConfig, RewardMode};
 use crate::fitness::{self, FitnessTracker};
 use crate::formation::home_formation;
-use crate::geometry::unit_from_degrees;
+use crate::geometry::units_from_degrees;
 use crate::physics::{self, Ball, Body};
 use crate::sensors;
 use crate::shaping;
@@ -326,24 +326,39 @@ impl Match {
         let cycle = self.state.cycle + 1;
 
         // Turn, dash, kick (kicks use positions at the start of the cycle).
+        // Every player turns first: the directions are final for the cycle
+        // then (nothing after a turn changes them), and the headings of all
+        // players are computed at once, for the dash and the sensors.
         let mut kick_total = Vec2::ZERO;
         let ball = self.state.ball;
-        for (i, ((body, a), heading)) in self
+        let mut raws = [[0.0f32; ACTION_SIZE]; 2 * crate::config::MAX_PLAYERS_PER_TEAM];
+        let mut directions = [0.0f32; 2 * crate::config::MAX_PLAYERS_PER_TEAM];
+        for (((body, a), raw), direction) in self
             .state
             .players
             .iter_mut()
             .zip(actions.chunks_exact(ACTION_SIZE))
-            .zip(self.headings.iter_mut())
+            .zip(raws.iter_mut())
+            .zip(directions.iter_mut())
+        {
+            *raw = [a[0], a[1], a[2], a[3]];
+            if cfg.normalize {
+                units::denormalize_action(raw);
+            }
+            physics::turn(body, raw[1], p);
+            *direction = body.dir;
+        }
+        let players = self.state.players.len();
+        units_from_degrees(&directions[..players], &mut self.headings);
+        for (i, ((body, raw), heading)) in self
+            .state
+            .players
+            .iter_mut()
+            .zip(raws)
+            .zip(self.headings.iter())
             .enumerate()
         {
-            let mut raw = [a[0], a[1], a[2], a[3]];
-            if cfg.normalize {
-                units::denormalize_action(&mut raw);
-            }
-            let [dash, turn, power, direction] = raw;
-            physics::turn(body, turn, p);
-            // The direction is final for the cycle now (nothing after the turn changes it).
-            *heading = unit_from_degrees(body.dir);
+            let [dash, _turn, power, direction] = raw;
             physics::dash_along(body, *heading, dash, p);
             if let Some(acc) = physics::kick_accel(body, &ball, power, direction, p) {
                 kick_total += acc;

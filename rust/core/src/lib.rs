@@ -17,6 +17,7 @@
 //! assert_eq!(game.result().score, [0, 0]);
 //! ```
 
+pub mod atan2;
 pub mod batch;
 pub mod bots;
 pub mod config;
@@ -31,6 +32,7 @@ pub mod replay;
 pub mod rules;
 pub mod sensors;
 pub mod shaping;
+pub mod sincos;
 pub mod snapshot;
 pub mod state;
 pub mod units;

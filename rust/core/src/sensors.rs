@@ -6,8 +6,9 @@
 
 use glam::Vec2;
 
+use crate::atan2::atan2_lanes;
 use crate::config::MatchConfig;
-use crate::geometry::{border_crossings, degrees_of, unit_from_degrees, wrap_degrees};
+use crate::geometry::{border_crossings_lanes, units_from_degrees, wrap_degrees_lanes};
 use crate::physics::{Ball, Body};
 use crate::units::{self, index, OBS_SIZE};
 
@@ -30,69 +31,50 @@ pub fn sector_of(forward: f32, left: f32) -> Option<usize> {
     }
 }
 
-/// Players per pass of the sector loop: the pair tests run on 8 others at
-/// a time, a width the compiler turns into SIMD lanes (two SSE registers).
+/// Observers computed together: 8 players a pass, a width the compiler turns
+/// into SIMD lanes (two SSE registers, one AVX2 register).
 const LANES: usize = 8;
-/// One team's slots, whole lanes of them.
-const TEAM_SLOTS: usize = crate::config::MAX_PLAYERS_PER_TEAM.div_ceil(LANES) * LANES;
 
-/// One team's positions as a structure of arrays, padded with NaN to whole
-/// lanes: a NaN position is in no sector, so the padding is never seen.
-struct TeamPositions {
-    x: [f32; TEAM_SLOTS],
-    y: [f32; TEAM_SLOTS],
-    /// Lanes in use: players / LANES, rounded up.
-    chunks: usize,
-}
-
-impl TeamPositions {
-    fn of(team: &[Body]) -> Self {
-        let mut t = Self {
-            x: [f32::NAN; TEAM_SLOTS],
-            y: [f32::NAN; TEAM_SLOTS],
-            chunks: team.len().div_ceil(LANES),
-        };
-        for (k, b) in team.iter().enumerate() {
-            t.x[k] = b.pos.x;
-            t.y[k] = b.pos.y;
+/// The nearest player of a team in each of the three sectors of 8 observers
+/// at once, by squared distance: `nearest[sector][lane]`, infinity for an
+/// empty sector. The observers are the lanes (positions `at_x`, `at_y`, body
+/// axes forward = (c, s), left = (-s, c)) and the team's players are taken
+/// one after another, so no lane ever has to be folded into another. The
+/// arithmetic is [`sector_of`]'s and `Vec2::dot`'s, operation for operation;
+/// a minimum of numbers that are never NaN or -0 does not depend on the
+/// order they come in, so the result is bit-identical to testing the pairs
+/// one by one. An observer itself (relative position 0, not in front) is in
+/// no sector.
+#[inline(always)]
+fn nearest_in_sectors(
+    team: &[Body],
+    at_x: &[f32; LANES],
+    at_y: &[f32; LANES],
+    c: &[f32; LANES],
+    s: &[f32; LANES],
+) -> [[f32; LANES]; 3] {
+    let inf = f32::INFINITY;
+    let mut nearest = [[inf; LANES]; 3];
+    for other in team {
+        for l in 0..LANES {
+            let rx = other.pos.x - at_x[l];
+            let ry = other.pos.y - at_y[l];
+            let forward = rx * c[l] + ry * s[l];
+            let left = rx * -s[l] + ry * c[l];
+            let d2 = rx * rx + ry * ry;
+            let side = left.abs();
+            // sector_of: in the 90-degree cone, then centre, right of it, left of it.
+            let cone = forward > 0.0 && side <= forward;
+            let centre = side <= forward * TAN_15;
+            let in_cone = if cone { d2 } else { inf };
+            let outer = if centre { inf } else { in_cone };
+            let [m1, m2, m3] = &mut nearest;
+            m1[l] = smaller(if left < 0.0 { outer } else { inf }, m1[l]);
+            m2[l] = smaller(if centre { in_cone } else { inf }, m2[l]);
+            m3[l] = smaller(if left < 0.0 { inf } else { outer }, m3[l]);
         }
-        t
     }
-
-    /// Squared distance to the nearest player of this team in each of the three
-    /// sectors of an observer at `at` with body axes forward = (c, s), left =
-    /// (-s, c); infinity for an empty sector. Branch-free over whole lanes; the
-    /// arithmetic is [`sector_of`]'s and `Vec2::dot`'s, operation for operation,
-    /// so the result is bit-identical to testing the players one by one. The
-    /// observer itself (relative position 0, not in front) is in no sector.
-    #[inline(always)]
-    fn nearest_in_sectors(&self, at: Vec2, c: f32, s: f32) -> [f32; 3] {
-        let ns = -s;
-        let inf = f32::INFINITY;
-        // Per lane, the nearest so far in sectors 1, 2 and 3.
-        let (mut m1, mut m2, mut m3) = ([inf; LANES], [inf; LANES], [inf; LANES]);
-        let lanes = self.x.chunks_exact(LANES).zip(self.y.chunks_exact(LANES));
-        for (xs, ys) in lanes.take(self.chunks) {
-            for l in 0..LANES {
-                let rx = xs[l] - at.x;
-                let ry = ys[l] - at.y;
-                let forward = rx * c + ry * s;
-                let left = rx * ns + ry * c;
-                let d2 = rx * rx + ry * ry;
-                let side = left.abs();
-                // sector_of: in the 90-degree cone, then centre, right of it, left of it.
-                let cone = forward > 0.0 && side <= forward;
-                let centre = side <= forward * TAN_15;
-                let in_cone = if cone { d2 } else { inf };
-                let outer = if centre { inf } else { in_cone };
-                m1[l] = smaller(if left < 0.0 { outer } else { inf }, m1[l]);
-                m2[l] = smaller(if centre { in_cone } else { inf }, m2[l]);
-                m3[l] = smaller(if left < 0.0 { inf } else { outer }, m3[l]);
-            }
-        }
-        let lowest = |m: [f32; LANES]| m.iter().fold(inf, |a, &b| smaller(a, b));
-        [lowest(m1), lowest(m2), lowest(m3)]
-    }
+    nearest
 }
 
 /// The smaller of two numbers that are never NaN (a hit's squared distance has
@@ -110,14 +92,16 @@ fn smaller(a: f32, b: f32) -> f32 {
 /// Writes every player's observation into `out` (num_players x 13, match order).
 /// Team of player i: home when i < players_per_team.
 ///
-/// On a CPU with AVX2 the same code runs compiled for it (the pair tests 8
-/// lanes to a register instead of 4); Rust never fuses or reorders float
-/// operations, so both builds give the same bits.
+/// On a CPU with AVX2 the same code runs compiled for it (8 lanes to a
+/// register instead of 4); Rust never fuses or reorders float operations, so
+/// both builds give the same bits.
 pub fn observe_all(config: &MatchConfig, players: &[Body], ball: &Ball, out: &mut [f32]) {
-    let mut headings = [Vec2::ZERO; 2 * crate::config::MAX_PLAYERS_PER_TEAM];
-    for (h, b) in headings.iter_mut().zip(players) {
-        *h = unit_from_degrees(b.dir);
+    let mut directions = [0.0f32; 2 * crate::config::MAX_PLAYERS_PER_TEAM];
+    for (d, b) in directions.iter_mut().zip(players) {
+        *d = b.dir;
     }
+    let mut headings = [Vec2::ZERO; 2 * crate::config::MAX_PLAYERS_PER_TEAM];
+    units_from_degrees(&directions[..players.len()], &mut headings[..players.len()]);
     observe_all_with_headings(config, players, &headings[..players.len()], ball, out);
 }
 
@@ -162,56 +146,90 @@ fn observe_all_portable(
 ) {
     // Fewer bodies than a team (a caller's slip, never a match): all are home, as before.
     let n = config.players_per_team.min(players.len());
+    let count = players.len().min(headings.len());
     let d_max = config.max_distance;
     let hl = config.field.half_length();
     let hw = config.field.half_width();
-    let teams = [
-        TeamPositions::of(&players[..n]),
-        TeamPositions::of(&players[n..]),
-    ];
-    for (i, ((me, &fwd), out_row)) in players
-        .iter()
-        .zip(headings)
-        .zip(out.chunks_exact_mut(OBS_SIZE))
-        .enumerate()
-    {
-        let mut row = [0.0; OBS_SIZE];
+
+    // The inputs as columns, one slot a player. Padding slots are a player
+    // at the centre facing +x, computed and never read.
+    let mut columns = [[0.0f32; PLAYER_SLOTS]; OBS_SIZE];
+    let mut pos_x = [0.0f32; PLAYER_SLOTS];
+    let mut pos_y = [0.0f32; PLAYER_SLOTS];
+    let mut head_x = [1.0f32; PLAYER_SLOTS];
+    let mut head_y = [0.0f32; PLAYER_SLOTS];
+    let mut body_dir = [0.0f32; PLAYER_SLOTS];
+    // The x of each player's own and opponent goal (both on the centre line).
+    let mut own_goal_x = [0.0f32; PLAYER_SLOTS];
+    let mut opponent_goal_x = [0.0f32; PLAYER_SLOTS];
+    for (i, (me, &fwd)) in players.iter().zip(headings).enumerate() {
         let home = i < n;
-        let (c, s) = (fwd.x, fwd.y);
-        let to_ball = ball.pos - me.pos;
-        row[index::BALL_DISTANCE] = to_ball.length().min(d_max);
-        row[index::BALL_DIRECTION] = relative_direction(to_ball, me.dir);
+        pos_x[i] = me.pos.x;
+        pos_y[i] = me.pos.y;
+        head_x[i] = fwd.x;
+        head_y[i] = fwd.y;
+        body_dir[i] = me.dir;
+        (own_goal_x[i], opponent_goal_x[i]) = if home { (-hl, hl) } else { (hl, -hl) };
+    }
 
+    // Everything else 8 players at a time: the square roots, the two
+    // arctangents and the border ray (one at a time, the libm arctangent
+    // alone was a fifth of a whole game).
+    for k in 0..count.div_ceil(LANES) {
+        let span = k * LANES..(k + 1) * LANES;
+        let lane = |column: &[f32; PLAYER_SLOTS]| -> [f32; LANES] {
+            column[span.clone()].try_into().expect("whole lanes")
+        };
+        let (px, py, dir) = (lane(&pos_x), lane(&pos_y), lane(&body_dir));
+        let (own_x, opp_x) = (lane(&own_goal_x), lane(&opponent_goal_x));
+        // Vec2 differences and glam's length(): (x * x + y * y).sqrt().
+        let to_ball_x: [f32; LANES] = std::array::from_fn(|l| ball.pos.x - px[l]);
+        let to_ball_y: [f32; LANES] = std::array::from_fn(|l| ball.pos.y - py[l]);
+        let to_goal_x: [f32; LANES] = std::array::from_fn(|l| opp_x[l] - px[l]);
+        let to_goal_y: [f32; LANES] = std::array::from_fn(|l| 0.0 - py[l]);
+        let to_own_x: [f32; LANES] = std::array::from_fn(|l| own_x[l] - px[l]);
+        let length = |x: &[f32; LANES], y: &[f32; LANES]| -> [f32; LANES] {
+            std::array::from_fn(|l| (x[l] * x[l] + y[l] * y[l]).sqrt().min(d_max))
+        };
+        let ball_distance = length(&to_ball_x, &to_ball_y);
+        let own_goal_distance = length(&to_own_x, &to_goal_y);
+        let opponent_goal_distance = length(&to_goal_x, &to_goal_y);
+        let ball_direction = relative_to_body(&to_ball_y, &to_ball_x, &dir);
+        let goal_direction = relative_to_body(&to_goal_y, &to_goal_x, &dir);
+        let (seen, far) = border_crossings_lanes(&px, &py, &lane(&head_x), &lane(&head_y), hl, hw);
+        let border_distance: [f32; LANES] = std::array::from_fn(|l| far[l].min(d_max));
         // Nearest per sector by squared distance; one square root per sector at the end.
-        let (mates, opponents) = if home {
-            (&teams[0], &teams[1])
-        } else {
-            (&teams[1], &teams[0])
-        };
-        let mut nearest2 = [0.0; 6];
-        nearest2[..3].copy_from_slice(&mates.nearest_in_sectors(me.pos, c, s));
-        nearest2[3..].copy_from_slice(&opponents.nearest_in_sectors(me.pos, c, s));
-        for (value, d2) in row[index::TEAMMATE_SECTOR_1..=index::OPPONENT_SECTOR_3]
-            .iter_mut()
-            .zip(nearest2)
-        {
-            *value = d2.sqrt().min(d_max);
+        let (c, s) = (lane(&head_x), lane(&head_y));
+        let of_home = nearest_in_sectors(&players[..n], &px, &py, &c, &s);
+        let of_away = nearest_in_sectors(&players[n..count], &px, &py, &c, &s);
+        for sector in 0..3 {
+            for l in 0..LANES {
+                let home = k * LANES + l < n;
+                let (mates, opponents) = if home {
+                    (of_home[sector][l], of_away[sector][l])
+                } else {
+                    (of_away[sector][l], of_home[sector][l])
+                };
+                columns[index::TEAMMATE_SECTOR_1 + sector][k * LANES + l] = mates.sqrt().min(d_max);
+                columns[index::OPPONENT_SECTOR_1 + sector][k * LANES + l] =
+                    opponents.sqrt().min(d_max);
+            }
         }
+        for (input, values) in [
+            (index::BALL_DISTANCE, ball_distance),
+            (index::BALL_DIRECTION, ball_direction),
+            (index::BORDERS_SEEN, seen),
+            (index::BORDER_DISTANCE, border_distance),
+            (index::OWN_GOAL_DISTANCE, own_goal_distance),
+            (index::OPPONENT_GOAL_DISTANCE, opponent_goal_distance),
+            (index::OPPONENT_GOAL_DIRECTION, goal_direction),
+        ] {
+            columns[input][span.clone()].copy_from_slice(&values);
+        }
+    }
 
-        let (count, far) = border_crossings(me.pos, fwd, hl, hw);
-        row[index::BORDERS_SEEN] = count as f32;
-        row[index::BORDER_DISTANCE] = far.min(d_max);
-
-        let (own_goal, opp_goal) = if home {
-            (Vec2::new(-hl, 0.0), Vec2::new(hl, 0.0))
-        } else {
-            (Vec2::new(hl, 0.0), Vec2::new(-hl, 0.0))
-        };
-        row[index::OWN_GOAL_DISTANCE] = (own_goal - me.pos).length().min(d_max);
-        let to_goal = opp_goal - me.pos;
-        row[index::OPPONENT_GOAL_DISTANCE] = to_goal.length().min(d_max);
-        row[index::OPPONENT_GOAL_DIRECTION] = relative_direction(to_goal, me.dir);
-
+    for (i, out_row) in out.chunks_exact_mut(OBS_SIZE).take(count).enumerate() {
+        let mut row: [f32; OBS_SIZE] = std::array::from_fn(|input| columns[input][i]);
         if config.normalize {
             units::normalize_observation(&mut row, d_max);
         }
@@ -219,13 +237,23 @@ fn observe_all_portable(
     }
 }
 
-#[inline]
-fn relative_direction(v: Vec2, body_dir: f32) -> f32 {
-    if v == Vec2::ZERO {
-        0.0
-    } else {
-        wrap_degrees(degrees_of(v) - body_dir)
-    }
+/// One slot a player, whole lanes of them.
+const PLAYER_SLOTS: usize = (2 * crate::config::MAX_PLAYERS_PER_TEAM).div_ceil(LANES) * LANES;
+
+/// The direction of (x, y) relative to the body, in degrees in [-180, 180),
+/// lane by lane; 0 for a zero vector (the body's own place).
+#[inline(always)]
+fn relative_to_body(y: &[f32; LANES], x: &[f32; LANES], body_dir: &[f32; LANES]) -> [f32; LANES] {
+    let radians = atan2_lanes(y, x);
+    let absolute = wrap_degrees_lanes::<LANES>(&std::array::from_fn(|l| radians[l].to_degrees()));
+    let relative = wrap_degrees_lanes::<LANES>(&std::array::from_fn(|l| absolute[l] - body_dir[l]));
+    std::array::from_fn(|l| {
+        if x[l] == 0.0 && y[l] == 0.0 {
+            0.0
+        } else {
+            relative[l]
+        }
+    })
 }
 
 /// The sensors as they were before the structure-of-arrays rewrite (issue 19):
@@ -234,6 +262,18 @@ fn relative_direction(v: Vec2, body_dir: f32) -> f32 {
 #[cfg(test)]
 pub(crate) mod reference {
     use super::*;
+
+    use crate::geometry::{border_crossings, degrees_of, wrap_degrees};
+
+    /// The direction of `v` relative to the body, one arctangent at a time
+    /// (the same function the lanes compute, [`crate::atan2`]).
+    fn relative_direction(v: Vec2, body_dir: f32) -> f32 {
+        if v == Vec2::ZERO {
+            0.0
+        } else {
+            wrap_degrees(degrees_of(v) - body_dir)
+        }
+    }
 
     /// Writes every player's observation into `out` (num_players x 13, match order).
     /// Team of player i: home when i < players_per_team.
@@ -245,7 +285,7 @@ pub(crate) mod reference {
         // Body axes (forward, left) of every player; at most 2 x 30 players.
         let mut axes = [(Vec2::ZERO, Vec2::ZERO); 2 * crate::config::MAX_PLAYERS_PER_TEAM];
         for (axis, b) in axes.iter_mut().zip(players) {
-            let (s, c) = b.dir.to_radians().sin_cos();
+            let (s, c) = crate::sincos::sin_cos(b.dir.to_radians());
             *axis = (Vec2::new(c, s), Vec2::new(-s, c));
         }
         for (i, (me, out_row)) in players
