@@ -76,7 +76,9 @@ def main() -> None:
         ("SoccerTeamEnv vs still", bench_team, args.steps),
         ("env() AEC, 22 agent turns", bench_aec, args.steps // 10),
         ("vector_env(64), copy=False", bench_vector, args.steps // 10),
-        ("vector_env(256), copy=False", lambda s: bench_vector(s, 256), args.steps // 40),
+        # As many steps as vector_env(64): at a quarter of them a repeat lasted
+        # about 40 ms, too short to measure on a shared machine.
+        ("vector_env(256), copy=False", lambda s: bench_vector(s, 256), args.steps // 10),
     ]:
         fn(steps // 10)
         rate = statistics.median(fn(steps) for _ in range(args.repeats))
