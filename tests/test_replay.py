@@ -5,6 +5,7 @@ from __future__ import annotations
 import base64
 import gzip
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -281,3 +282,14 @@ def test_command_line(tmp_path, capsys):
     (tmp_path / "junk").write_text("junk")
     assert main(["verify", str(tmp_path / "junk")]) == 2
     assert "not a sos-soccer replay" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["ga-chase", "ippo"])
+def test_replays_recorded_with_the_c_librarys_trigonometry_still_reproduce(name):
+    # Recorded on 2026-12-16 (the evolved-against-RL study's replays, noise on), when the
+    # sensors and the physics took atan2f and sincosf from glibc 2.36; the simulator's
+    # own ports of them (issue 19) must replay every cycle bit for bit.
+    path = Path(__file__).parent / "data" / "replays-glibc-2.36" / f"{name}.json.gz"
+    report = load(path, verify=False).verify()
+    assert report["cycles"] == 300
+    assert report["score"] == {"ga-chase": [2, 0], "ippo": [0, 3]}[name]

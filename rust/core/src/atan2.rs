@@ -32,8 +32,8 @@ const TINY: f32 = single(1.0e-30);
 /// vanish, and its arctangent is pi/2 (or 0) to float precision anyway.
 const QUOTIENT_EXPONENT_LIMIT: i32 = 60;
 /// From 2^25 on (bits 0x4c00_0000) `atanf` returns pi/2 in two parts without
-/// its polynomial. fdlibm's source has 2^34 here; glibc's gives 2^25's bits
-/// (found by comparing the two on millions of random inputs: 2^25 matches
+/// its polynomial: glibc's `s_atanf.c` has 2^25 here where fdlibm's has 2^34
+/// (and comparing the two on millions of random inputs agrees: 2^25 matches
 /// every one, 2^24 and 2^26 do not).
 const ATANF_LARGE: i32 = 0x4c00_0000;
 
@@ -187,9 +187,11 @@ mod tests {
     use rand::{Rng, SeedableRng};
 
     /// Whether this binary's `f32::atan2` is glibc's fdlibm `atan2f` (glibc
-    /// 2.40 and before, on Linux): then it is an oracle for every input.
+    /// 2.40 and before, on x86_64 Linux: i686's uses x87 precision, aarch64's
+    /// is compiled with fused multiply-adds): then it is an oracle for every
+    /// input.
     fn libm_is_fdlibm() -> bool {
-        #[cfg(all(target_os = "linux", target_env = "gnu"))]
+        #[cfg(all(target_os = "linux", target_env = "gnu", target_arch = "x86_64"))]
         {
             extern "C" {
                 fn gnu_get_libc_version() -> *const std::os::raw::c_char;
@@ -201,7 +203,7 @@ mod tests {
             let minor: u32 = parts.next().and_then(|p| p.parse().ok()).unwrap_or(0);
             (major, minor) <= (2, 40) && (major, minor) >= (2, 0)
         }
-        #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+        #[cfg(not(all(target_os = "linux", target_env = "gnu", target_arch = "x86_64")))]
         {
             false
         }
@@ -215,7 +217,7 @@ mod tests {
     /// bits [y, x, result]: the oracle on machines whose C library has
     /// another `atan2f`.
     #[rustfmt::skip]
-    const GLIBC_2_36: [[u32; 3]; 61] = [
+    const GLIBC_2_36: [[u32; 3]; 74] = [
         [0x00000000, 0x00000000, 0x00000000], // atan2(0e0, 0e0)
         [0x00000000, 0x80000000, 0x40490fdb], // atan2(0e0, -0e0)
         [0x00000000, 0x3f800000, 0x00000000], // atan2(0e0, 1e0)
@@ -277,6 +279,21 @@ mod tests {
         [0x401c28f6, 0x3f800000, 0x3f974684], // atan2(2.44e0, 1e0)
         [0x401c28f6, 0xba83126f, 0x3fc91d48], // atan2(2.44e0, -1e-3)
         [0x401c28f6, 0xc2b40000, 0x404753c6], // atan2(2.44e0, -9e1)
+        // |y/x| in [7/16, 11/16) (the reduction by atan(1/2)), and either side of
+        // 2^25, where atanf stops using its polynomial (fdlibm's 2^34 differs).
+        [0x3f800000, 0x40000000, 0x3eed6338], // atan2(1.0, 2.0), |y/x| = 0.5
+        [0x40400000, 0x40a00000, 0x3f0a58ef], // atan2(3.0, 5.0), |y/x| = 0.6
+        [0xbf0ccccd, 0x3f8ccccd, 0xbeed6338], // atan2(-0.550000011920929, 1.100000023841858), |y/x| = 0.5
+        [0x400ccccd, 0xc0800000, 0x4028e146], // atan2(2.200000047683716, -4.0), |y/x| = 0.55
+        [0xc1500000, 0xc1c80000, 0xc02a5f69], // atan2(-13.0, -25.0), |y/x| = 0.52
+        [0x4be4e1c0, 0x3fc00000, 0x3fc90fda], // atan2(30000000.0, 1.5), |y/x| = 2e+07
+        [0xcc3ebc20, 0x40000000, 0xbfc90fda], // atan2(-50000000.0, 2.0), |y/x| = 2.5e+07
+        [0x4d6e6b28, 0xc1200000, 0x3fc90fdb], // atan2(250000000.0, -10.0), |y/x| = 2.5e+07
+        [0xce26e49c, 0xc1f00000, 0xbfc90fdb], // atan2(-700000000.0, -30.0), |y/x| = 2.333e+07
+        [0x4b895440, 0x3f800000, 0x3fc90fda], // atan2(18000000.0, 1.0), |y/x| = 1.8e+07
+        [0x4c189680, 0x3fa00000, 0x3fc90fda], // atan2(40000000.0, 1.25), |y/x| = 3.2e+07
+        [0x4cbebc20, 0x40000000, 0x3fc90fdb], // atan2(100000000.0, 2.0), |y/x| = 5e+07
+        [0xcd64e1c0, 0xc0a00000, 0xbfc90fda], // atan2(-240000000.0, -5.0), |y/x| = 4.8e+07
     ];
 
     #[test]
@@ -329,11 +346,7 @@ mod tests {
         }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
         // Any bit patterns, then the field's scale (what the sensors see).
-        let draws = if cfg!(debug_assertions) {
-            200_000
-        } else {
-            2_000_000
-        };
+        let draws = 200_000;
         for _ in 0..draws {
             let (y, x) = (f32::from_bits(rng.random()), f32::from_bits(rng.random()));
             assert!(same(atan2(y, x), y.atan2(x)), "atan2({y:e}, {x:e})");

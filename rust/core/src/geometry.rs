@@ -79,29 +79,29 @@ pub fn units_from_degrees(angles: &[f32], out: &mut [Vec2]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn units_from_degrees_fma(angles: &[f32], out: &mut [Vec2]) {
-    const LANES: usize = 8;
-    for (angles, out) in angles.chunks(LANES).zip(out.chunks_mut(LANES)) {
-        let mut radians = [0.0f32; LANES];
-        for (r, a) in radians.iter_mut().zip(angles) {
-            *r = a.to_radians();
-        }
-        // SAFETY: this function runs only where AVX2 and FMA are.
-        let (sin, cos) = unsafe { crate::sincos::sin_cos_8_fma(&radians) };
-        for (l, unit) in out.iter_mut().enumerate() {
-            *unit = Vec2::new(cos[l], sin[l]);
-        }
-    }
+    // SAFETY: this function runs only where AVX2 and FMA are.
+    units_with(angles, out, |radians| unsafe {
+        crate::sincos::sin_cos_8_fma(radians)
+    });
 }
 
-#[inline(always)]
 fn units_from_degrees_portable(angles: &[f32], out: &mut [Vec2]) {
-    const LANES: usize = 8;
-    for (angles, out) in angles.chunks(LANES).zip(out.chunks_mut(LANES)) {
-        let mut radians = [0.0f32; LANES];
+    units_with(angles, out, crate::sincos::sin_cos_lanes);
+}
+
+/// The loop of [`units_from_degrees`] around one 8-lane sine and cosine.
+#[inline(always)]
+fn units_with(
+    angles: &[f32],
+    out: &mut [Vec2],
+    sin_cos_8: impl Fn(&[f32; 8]) -> ([f32; 8], [f32; 8]),
+) {
+    for (angles, out) in angles.chunks(8).zip(out.chunks_mut(8)) {
+        let mut radians = [0.0f32; 8];
         for (r, a) in radians.iter_mut().zip(angles) {
             *r = a.to_radians();
         }
-        let (sin, cos) = crate::sincos::sin_cos_lanes(&radians);
+        let (sin, cos) = sin_cos_8(&radians);
         for (l, unit) in out.iter_mut().enumerate() {
             *unit = Vec2::new(cos[l], sin[l]);
         }
@@ -230,12 +230,14 @@ mod tests {
             1e9,
             -360.0,
         ];
-        for _ in 0..20_000 {
+        // Mostly batches within a turn and a half (the selects), a quarter
+        // with lanes that need the general path.
+        for round in 0..40_000 {
             let angles: [f32; 8] = std::array::from_fn(|_| {
-                if rng.random_bool(0.2) {
+                if round % 4 == 0 && rng.random_bool(0.2) {
                     special[rng.random_range(0..special.len())]
                 } else {
-                    rng.random_range(-600.0..600.0)
+                    rng.random_range(-540.0..540.0)
                 }
             });
             let lanes = wrap_degrees_lanes(&angles);

@@ -107,7 +107,7 @@ pub fn observe_all(config: &MatchConfig, players: &[Body], ball: &Ball, out: &mu
 
 /// [`observe_all`] with every player's heading already at hand:
 /// `headings[i] = unit_from_degrees(players[i].dir)` (the cycle computes them
-/// for the dash).
+/// for the dash); one heading a player.
 pub(crate) fn observe_all_with_headings(
     config: &MatchConfig,
     players: &[Body],
@@ -144,9 +144,10 @@ fn observe_all_portable(
     ball: &Ball,
     out: &mut [f32],
 ) {
+    assert_eq!(players.len(), headings.len(), "one heading a player");
     // Fewer bodies than a team (a caller's slip, never a match): all are home, as before.
     let n = config.players_per_team.min(players.len());
-    let count = players.len().min(headings.len());
+    let count = players.len();
     let d_max = config.max_distance;
     let hl = config.field.half_length();
     let hw = config.field.half_width();
@@ -196,10 +197,10 @@ fn observe_all_portable(
         let opponent_goal_distance = length(&to_goal_x, &to_goal_y);
         let ball_direction = relative_to_body(&to_ball_y, &to_ball_x, &dir);
         let goal_direction = relative_to_body(&to_goal_y, &to_goal_x, &dir);
-        let (seen, far) = border_crossings_lanes(&px, &py, &lane(&head_x), &lane(&head_y), hl, hw);
+        let (c, s) = (lane(&head_x), lane(&head_y));
+        let (seen, far) = border_crossings_lanes(&px, &py, &c, &s, hl, hw);
         let border_distance: [f32; LANES] = std::array::from_fn(|l| far[l].min(d_max));
         // Nearest per sector by squared distance; one square root per sector at the end.
-        let (c, s) = (lane(&head_x), lane(&head_y));
         let of_home = nearest_in_sectors(&players[..n], &px, &py, &c, &s);
         let of_away = nearest_in_sectors(&players[n..count], &px, &py, &c, &s);
         for sector in 0..3 {
@@ -258,7 +259,9 @@ fn relative_to_body(y: &[f32; LANES], x: &[f32; LANES], body_dir: &[f32; LANES])
 
 /// The sensors as they were before the structure-of-arrays rewrite (issue 19):
 /// one player at a time, a branch per pair. Kept as the oracle the new code
-/// must match bit for bit.
+/// must match bit for bit. Its arctangent, sine and cosine are the
+/// simulator's own ([`crate::atan2`], [`crate::sincos`]), which are checked
+/// against the C library's separately, where that is the ported code.
 #[cfg(test)]
 pub(crate) mod reference {
     use super::*;

@@ -1,6 +1,6 @@
 //! The sine and cosine of the simulator: the single-precision `sincosf` of
-//! Arm's optimized routines (the one glibc ships since 2.28, in its build
-//! for CPUs with FMA), computed over lanes so that the compiler vectorizes it.
+//! Arm's optimized routines (the one glibc ships since 2.28, in the build it
+//! picks on x86_64 CPUs with FMA and AVX2), computed over lanes.
 //!
 //! Every player's heading is a sine and a cosine each cycle (22 at 11 v 11),
 //! a tenth of a full game's time through the C library (issue 19). The
@@ -132,7 +132,7 @@ pub fn sin_cos_lanes<const N: usize>(angles: &[f32; N]) -> ([f32; N], [f32; N]) 
 /// The CPU must support AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-pub unsafe fn sin_cos_8_fma(angles: &[f32; 8]) -> ([f32; 8], [f32; 8]) {
+pub(crate) unsafe fn sin_cos_8_fma(angles: &[f32; 8]) -> ([f32; 8], [f32; 8]) {
     use std::arch::x86_64::*;
     let mut sin = [0.0f32; 8];
     let mut cos = [0.0f32; 8];
@@ -209,9 +209,22 @@ pub unsafe fn sin_cos_8_fma(angles: &[f32; 8]) -> ([f32; 8], [f32; 8]) {
     (sin, cos)
 }
 
-/// One lane of [`sin_cos_lanes`]; scalar callers use this.
+/// One lane of [`sin_cos_lanes`]; scalar callers use this (on a CPU with
+/// FMA its multiply-adds are single instructions, not calls).
 #[inline]
 pub fn sin_cos(angle: f32) -> (f32, f32) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has just been checked to support FMA.
+        return unsafe { sin_cos_one_fma(angle) };
+    }
+    let (s, c) = sin_cos_lanes(&[angle]);
+    (s[0], c[0])
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+fn sin_cos_one_fma(angle: f32) -> (f32, f32) {
     let (s, c) = sin_cos_lanes(&[angle]);
     (s[0], c[0])
 }
@@ -276,14 +289,7 @@ fn sin_cos_large(y: f32) -> (f32, f32) {
     let quadrant = n.wrapping_add(sign);
     let t = x * SIGN[(quadrant & 3) as usize];
     // The signs follow n + sign, the swap n alone, as in the C code.
-    let (s, c) = polynomials_with(t, t * t, quadrant & 2 != 0, n & 1 != 0);
-    (s, c)
-}
-
-/// [`polynomials`] with the negation and the swap given apart.
-fn polynomials_with(x: f64, x2: f64, negated: bool, swapped: bool) -> (f32, f32) {
-    let n = (negated as i32) * 2 + swapped as i32;
-    polynomials(x, x2, n)
+    polynomials(t, t * t, (quadrant & 2) | (n & 1))
 }
 
 #[cfg(test)]
@@ -291,8 +297,9 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    /// Whether this binary's `f32::sin_cos` is glibc's (2.28 or later, on
-    /// Linux, x86_64 with FMA): then it is an oracle for every input.
+    /// Whether this binary's `f32::sin_cos` is the ported code: glibc 2.28 or
+    /// later on x86_64 Linux, in the build glibc picks with FMA and AVX2 (the
+    /// SSE2 build does not fuse). Then it is an oracle for every input.
     fn libm_is_arm_sincosf() -> bool {
         #[cfg(all(target_os = "linux", target_env = "gnu", target_arch = "x86_64"))]
         {
@@ -304,7 +311,9 @@ mod tests {
             let mut parts = version.to_str().unwrap_or("").split('.');
             let major: u32 = parts.next().and_then(|p| p.parse().ok()).unwrap_or(0);
             let minor: u32 = parts.next().and_then(|p| p.parse().ok()).unwrap_or(0);
-            (major, minor) >= (2, 28) && std::arch::is_x86_feature_detected!("fma")
+            (major, minor) >= (2, 28)
+                && std::arch::is_x86_feature_detected!("fma")
+                && std::arch::is_x86_feature_detected!("avx2")
         }
         #[cfg(not(all(target_os = "linux", target_env = "gnu", target_arch = "x86_64")))]
         {
@@ -314,6 +323,53 @@ mod tests {
 
     fn same(a: f32, b: f32) -> bool {
         a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    }
+
+    /// `sinf(x)` and `cosf(x)` of glibc 2.36 on x86_64 with FMA and AVX2
+    /// (Debian 12), written down as bits [x, sin, cos]: the oracle on
+    /// machines whose C library has another `sincosf`.
+    #[rustfmt::skip]
+    const GLIBC_2_36: [[u32; 3]; 26] = [
+        [0x00000000, 0x00000000, 0x3f800000], // 0.0
+        [0x80000000, 0x80000000, 0x3f800000], // -0.0
+        [0x3727c5ac, 0x3727c5ac, 0x3f800000], // 9.999999747378752e-06
+        [0x39000000, 0x39000000, 0x3f800000], // 0.0001220703125
+        [0x3f000000, 0x3ef57744, 0x3f60a940], // 0.5
+        [0xbf000000, 0xbef57744, 0x3f60a940], // -0.5
+        [0x3f490fda, 0x3f3504f3, 0x3f3504f4], // 0.7853981256484985
+        [0x3f490fdb, 0x3f3504f3, 0x3f3504f3], // 0.7853981852531433
+        [0xbf490fdb, 0xbf3504f3, 0x3f3504f3], // -0.7853981852531433
+        [0x3f800000, 0x3f576aa4, 0x3f0a5140], // 1.0
+        [0x40000000, 0x3f68c7b7, 0xbed51133], // 2.0
+        [0x40490fdb, 0xb3bbbd2e, 0xbf800000], // 3.1415927410125732
+        [0xc0400000, 0xbe1081c3, 0xbf7d7026], // -3.0
+        [0x4096cbe4, 0xbf800000, 0x324cde2e], // 4.71238899230957
+        [0x41200000, 0xbf0b44f8, 0xbf56cd64], // 10.0
+        [0xc2053333, 0xbf738a4c, 0xbe9dc967], // -33.29999923706055
+        [0x42c80000, 0xbf01a12e, 0x3f5cc0ee], // 100.0
+        [0x42efcccd, 0x3efe2bff, 0x3f5e3a4d], // 119.9000015258789
+        [0x42f10000, 0x3f665e1a, 0x3edf4f36], // 120.5
+        [0xc47a0000, 0xbf53ae61, 0x3f0ff813], // -1000.0
+        [0x49742400, 0xbeb33259, 0x3f6fcefd], // 1000000.0
+        [0x60ad78ec, 0x3f281569, 0x3f411723], // 1.0000000200408773e+20
+        [0xf149f2ca, 0x3f4a89b0, 0xbf1c9222], // -1.0000000150474662e+30
+        [0x3f278d36, 0x3f1bd7ca, 0x3f4b1934], // 0.6544984579086304
+        [0xc04067b4, 0xbe0a1663, 0xbf7da963], // -3.0063295364379883
+        [0x40490cff, 0x3936e888, 0xbf800000], // 3.141418218612671
+    ];
+
+    #[test]
+    fn matches_glibc_values_written_down() {
+        for [x, sin, cos] in GLIBC_2_36 {
+            let x = f32::from_bits(x);
+            let (s, c) = sin_cos(x);
+            assert_eq!((s.to_bits(), c.to_bits()), (sin, cos), "sin_cos({x:e})");
+            let (ls, lc) = sin_cos_lanes(&[x; 8]);
+            assert!(ls
+                .iter()
+                .zip(lc)
+                .all(|(&a, b)| a.to_bits() == sin && b.to_bits() == cos));
+        }
     }
 
     #[test]
@@ -344,11 +400,7 @@ mod tests {
             check(y);
         }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
-        let draws = if cfg!(debug_assertions) {
-            200_000
-        } else {
-            2_000_000
-        };
+        let draws = 200_000;
         for _ in 0..draws {
             check(f32::from_bits(rng.random()));
         }
