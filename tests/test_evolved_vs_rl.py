@@ -17,7 +17,9 @@ from sos_soccer_env.study import evolved_vs_rl as study
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG = ROOT / "docs" / "evolved-vs-rl" / "study.toml"
-ARMS = {"ga-paper", "ga-chase", "ippo", "ippo-fitness", "mappo", "mappo-fitness"}
+ARMS = {"ga-paper", "ga-chase", "ippo", "ippo-fitness", "mappo", "mappo-fitness", "ippo-self",
+        "mappo-self"}  # fmt: skip
+QUICK_ARMS = {"ga-paper", "ga-chase", "ippo", "mappo"}
 
 
 def evaluation(steps, seconds, chase):
@@ -130,27 +132,28 @@ def test_the_share_outside_the_lines_matches_the_recorded_positions(tmp_path):
         ("reference = 'r=evolved:no/such.json'\n[arms.a]\ntrainer = 'rl'\n",
          "team 'r=evolved:no/such.json': cannot read"),
         ("behaviour_opponent = 'chaser'\n[arms.a]\ntrainer = 'rl'\n", "unknown policy 'chaser'"),
+        ("run_arms = ['b']\n[arms.a]\ntrainer = 'rl'\n", "run_arms names no arm ['b']; the arms"),
+        ("[quick]\nrun_arms = ['b']\n[arms.a]\ntrainer = 'rl'\n", "[quick] run_arms names no arm"),
     ],
 )
-def test_a_bad_config_is_one_line_naming_what_is_allowed(tmp_path, text, message):
+def test_a_bad_config_is_one_line_naming_what_is_allowed(tmp_path, capsys, text, message):
     path = tmp_path / "study.toml"
     path.write_text(text)
-    p = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "sos_soccer_env.study.evolved_vs_rl",
-            str(path),
-            "--out",
-            str(tmp_path / "out"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert p.returncode == 2
-    assert message in p.stderr and "Traceback" not in p.stderr
+    # In process (the command line is main(); a subprocess each cost seconds of imports).
+    assert study.main([str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_the_command_line_refuses_a_bad_config_without_a_traceback(tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text("budget_s = 0\n[arms.a]\ntrainer = 'rl'\n")
+    command = [sys.executable, "-m", "sos_soccer_env.study.evolved_vs_rl", str(path), "--out",
+               str(tmp_path / "out")]  # fmt: skip
+    p = subprocess.run(command, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2
+    assert "budget_s must be a number > 0" in p.stderr and "Traceback" not in p.stderr
 
 
 def test_the_committed_config_is_valid_with_and_without_quick():
@@ -158,7 +161,8 @@ def test_the_committed_config_is_valid_with_and_without_quick():
     quick = study.load_config(CONFIG, quick=True)
     assert set(full["arms"]) == ARMS
     assert len(full["seeds"]) >= 3 and full["budget_s"] >= 300
-    assert quick["budget_s"] < 10 and quick["arms"] == full["arms"]
+    assert quick["budget_s"] < 10 and set(quick["arms"]) == QUICK_ARMS
+    assert all(quick["arms"][a] == full["arms"][a] for a in QUICK_ARMS)
 
 
 def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
@@ -177,9 +181,9 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
     ]
     first = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert first.returncode == 0, first.stderr[-3000:]
-    assert first.stderr.count("sos-study: training") == 6  # 6 arms x 1 seed
+    assert first.stderr.count("sos-study: training") == 4  # 4 arms x 1 seed
     result = json.loads((out / "study.json").read_text())
-    assert set(result["final"]) == ARMS
+    assert set(result["final"]) == QUICK_ARMS
     for arm, runs in result["progress"].items():
         for run in runs:
             assert run["evaluations"], arm

@@ -73,6 +73,8 @@ DEFAULTS: dict[str, Any] = {
     # Flags added to every arm of a trainer (the quick mode's smaller batches).
     "rl_args": [],
     "evolve_args": [],
+    # The arms to train and measure, by name (empty: every [arms.NAME]).
+    "run_arms": [],
 }
 #: League teams beyond the runs and the reference: the whole bot ladder.
 LEAGUE_BOTS = ["still", "random", "chase", "positional", "passing"]
@@ -114,6 +116,7 @@ SETTING_KINDS = {
     "league_first_seed": "an integer >= 0", "behaviour_opponent": "a string",
     "behaviour_seeds": "an integer >= 1", "behaviour_first_seed": "an integer >= 0",
     "rl_args": "a list of strings", "evolve_args": "a list of strings",
+    "run_arms": "a list of strings",
 }  # fmt: skip
 
 
@@ -155,6 +158,14 @@ def load_config(path: str | Path, quick: bool = False) -> dict:
         if not _KINDS["a list of strings"](args):
             raise ValueError(f"{path}: arm {name!r}: args must be a list of strings")
         config["arms"][name] = {"trainer": arm["trainer"], "args": list(args)}
+    for source, settings in merged.items():
+        unknown = [a for a in settings["run_arms"] if a not in config["arms"]]
+        if unknown:
+            raise ValueError(
+                f"{path}: {source}run_arms names no arm {unknown}; the arms: {list(config['arms'])}"
+            )
+    if config["run_arms"]:
+        config["arms"] = {a: config["arms"][a] for a in config["arms"] if a in config["run_arms"]}
     return config
 
 
