@@ -186,31 +186,12 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    /// Whether this binary's `f32::atan2` is glibc's fdlibm `atan2f` (glibc
-    /// 2.40 and before, on x86_64 Linux: i686's uses x87 precision, aarch64's
-    /// is compiled with fused multiply-adds): then it is an oracle for every
-    /// input.
-    fn libm_is_fdlibm() -> bool {
-        #[cfg(all(target_os = "linux", target_env = "gnu", target_arch = "x86_64"))]
-        {
-            extern "C" {
-                fn gnu_get_libc_version() -> *const std::os::raw::c_char;
-            }
-            // SAFETY: glibc returns a static NUL-terminated string.
-            let version = unsafe { std::ffi::CStr::from_ptr(gnu_get_libc_version()) };
-            let mut parts = version.to_str().unwrap_or("").split('.');
-            let major: u32 = parts.next().and_then(|p| p.parse().ok()).unwrap_or(0);
-            let minor: u32 = parts.next().and_then(|p| p.parse().ok()).unwrap_or(0);
-            (major, minor) <= (2, 40) && (major, minor) >= (2, 0)
-        }
-        #[cfg(not(all(target_os = "linux", target_env = "gnu", target_arch = "x86_64")))]
-        {
-            false
-        }
-    }
+    use crate::libm_oracle::{same, x86_64_glibc_version};
 
-    fn same(a: f32, b: f32) -> bool {
-        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    /// Whether this binary's `f32::atan2` is glibc's fdlibm `atan2f` (glibc
+    /// 2.40 and before, on x86_64): then it is an oracle for every input.
+    fn libm_is_fdlibm() -> bool {
+        x86_64_glibc_version().is_some_and(|v| v <= (2, 40))
     }
 
     /// `atan2f(y, x)` of glibc 2.36 on x86_64 (Debian 12), written down as

@@ -25,6 +25,8 @@ pub mod fitness;
 pub mod formation;
 pub mod game;
 pub mod geometry;
+#[cfg(test)]
+mod libm_oracle;
 pub mod physics;
 pub mod policy;
 pub mod render;

@@ -297,32 +297,18 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    /// Whether this binary's `f32::sin_cos` is the ported code: glibc 2.28 or
-    /// later on x86_64 Linux, in the build glibc picks with FMA and AVX2 (the
-    /// SSE2 build does not fuse). Then it is an oracle for every input.
-    fn libm_is_arm_sincosf() -> bool {
-        #[cfg(all(target_os = "linux", target_env = "gnu", target_arch = "x86_64"))]
-        {
-            extern "C" {
-                fn gnu_get_libc_version() -> *const std::os::raw::c_char;
-            }
-            // SAFETY: glibc returns a static NUL-terminated string.
-            let version = unsafe { std::ffi::CStr::from_ptr(gnu_get_libc_version()) };
-            let mut parts = version.to_str().unwrap_or("").split('.');
-            let major: u32 = parts.next().and_then(|p| p.parse().ok()).unwrap_or(0);
-            let minor: u32 = parts.next().and_then(|p| p.parse().ok()).unwrap_or(0);
-            (major, minor) >= (2, 28)
-                && std::arch::is_x86_feature_detected!("fma")
-                && std::arch::is_x86_feature_detected!("avx2")
-        }
-        #[cfg(not(all(target_os = "linux", target_env = "gnu", target_arch = "x86_64")))]
-        {
-            false
-        }
-    }
+    use crate::libm_oracle::{same, x86_64_glibc_version};
 
-    fn same(a: f32, b: f32) -> bool {
-        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+    /// Whether this binary's `f32::sin_cos` is the ported code: glibc 2.28 or
+    /// later on x86_64, in the build glibc picks with FMA and AVX2 (the SSE2
+    /// build does not fuse). Then it is an oracle for every input.
+    fn libm_is_arm_sincosf() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        let fused = std::arch::is_x86_feature_detected!("fma")
+            && std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused = false;
+        fused && x86_64_glibc_version().is_some_and(|v| v >= (2, 28))
     }
 
     /// `sinf(x)` and `cosf(x)` of glibc 2.36 on x86_64 with FMA and AVX2
