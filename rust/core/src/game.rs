@@ -69,6 +69,16 @@ pub struct Match {
     headings: Vec<Vec2>,
 }
 
+/// Every position, velocity and direction of a state is finite (a NaN
+/// direction, say, would put every other player in one sector).
+fn state_is_finite(s: &MatchState) -> bool {
+    s.players
+        .iter()
+        .all(|b| b.pos.is_finite() && b.vel.is_finite() && b.dir.is_finite())
+        && s.ball.pos.is_finite()
+        && s.ball.vel.is_finite()
+}
+
 impl Match {
     /// A match reset with `seed`. Fails when the config is out of range.
     pub fn new(config: MatchConfig, seed: u64) -> Result<Self, ConfigError> {
@@ -143,7 +153,9 @@ impl Match {
     }
 
     /// Puts the match into a constructed state (tests, replays, curricula) and
-    /// recomputes the observations. The fitness counts are kept.
+    /// recomputes the observations. The fitness counts are kept. A state of
+    /// another player count or with a non-finite position, velocity or
+    /// direction is refused and changes nothing.
     pub fn set_state(&mut self, state: MatchState) -> Result<(), ConfigError> {
         if state.players.len() != self.config.num_players() {
             return Err(ConfigError::new(
@@ -153,6 +165,13 @@ impl Match {
                     "{} bodies (2 x players_per_team)",
                     self.config.num_players()
                 ),
+            ));
+        }
+        if !state_is_finite(&state) {
+            return Err(ConfigError::new(
+                "state",
+                "a non-finite number".into(),
+                "finite positions, velocities and directions",
             ));
         }
         self.state = state;
@@ -202,14 +221,8 @@ impl Match {
                 &format!("a cycle in 0..={} (max_cycles)", m.config.max_cycles),
             ));
         }
-        let s = &snapshot.state;
-        let finite = s
-            .players
-            .iter()
-            .all(|b| b.pos.is_finite() && b.vel.is_finite() && b.dir.is_finite())
-            && s.ball.pos.is_finite()
-            && s.ball.vel.is_finite()
-            && snapshot.rewards.iter().all(|r| r.is_finite());
+        let finite =
+            state_is_finite(&snapshot.state) && snapshot.rewards.iter().all(|r| r.is_finite());
         if !finite {
             return Err(ConfigError::new(
                 "snapshot.state",

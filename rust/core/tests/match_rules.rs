@@ -952,3 +952,27 @@ fn autoreset_next_step_and_same_step() {
         assert_eq!(batch.last_result(0), Some(&first.result()));
     }
 }
+
+#[test]
+fn a_non_finite_state_is_refused_and_changes_nothing() {
+    let mut m = Match::new(small(2), 1).unwrap();
+    m.step(&idle(&m)).unwrap();
+    let before = (m.state().clone(), m.observations().to_vec());
+    let broken: [fn(&mut sos_soccer::MatchState); 4] = [
+        |s| s.players[0].dir = f32::NAN,
+        |s| s.players[3].pos.x = f32::INFINITY,
+        |s| s.players[1].vel.y = f32::NAN,
+        |s| s.ball.pos.y = f32::NEG_INFINITY,
+    ];
+    for breaking in broken {
+        let mut s = m.state().clone();
+        breaking(&mut s);
+        let err = m.set_state(s).unwrap_err().to_string();
+        assert!(
+            err.contains("non-finite") && err.contains("finite positions"),
+            "{err}"
+        );
+        assert_eq!(m.state(), &before.0);
+        assert_eq!(m.observations(), &before.1[..]);
+    }
+}
