@@ -88,7 +88,6 @@ const TOP_120: u32 = 0x42f;
 pub fn sin_cos_lanes<const N: usize>(angles: &[f32; N]) -> ([f32; N], [f32; N]) {
     let mut sin = [0.0; N];
     let mut cos = [0.0; N];
-    let mut rare = false;
     for l in 0..N {
         let y = angles[l];
         // Below pi/4 no reduction (quadrant 0); up to 120 the fast one,
@@ -112,16 +111,23 @@ pub fn sin_cos_lanes<const N: usize>(angles: &[f32; N]) -> ([f32; N], [f32; N]) 
         let tiny = abstop12(y) < TOP_TINY;
         sin[l] = if tiny { y } else { s };
         cos[l] = if tiny { 1.0 } else { c };
-        rare |= abstop12(y) >= TOP_120;
     }
-    if rare {
+    redo_large_lanes(angles, &mut sin, &mut cos);
+    (sin, cos)
+}
+
+/// The lanes at or beyond 120 (or not finite), which the fast reduction
+/// cannot take, again through the exact one; a branch never taken by a
+/// heading (at most pi).
+#[inline(always)]
+fn redo_large_lanes<const N: usize>(angles: &[f32; N], sin: &mut [f32; N], cos: &mut [f32; N]) {
+    if angles.iter().any(|&y| abstop12(y) >= TOP_120) {
         for l in 0..N {
             if abstop12(angles[l]) >= TOP_120 {
                 (sin[l], cos[l]) = sin_cos_large(angles[l]);
             }
         }
     }
-    (sin, cos)
 }
 
 /// [`sin_cos_lanes`] of 8 angles in AVX2 and FMA registers, 4 doubles at a
@@ -201,11 +207,7 @@ pub(crate) unsafe fn sin_cos_8_fma(angles: &[f32; 8]) -> ([f32; 8], [f32; 8]) {
         _mm_storeu_ps(sin.as_mut_ptr().add(at), sin_out);
         _mm_storeu_ps(cos.as_mut_ptr().add(at), cos_out);
     }
-    for l in 0..8 {
-        if abstop12(angles[l]) >= TOP_120 {
-            (sin[l], cos[l]) = sin_cos_large(angles[l]);
-        }
-    }
+    redo_large_lanes(angles, &mut sin, &mut cos);
     (sin, cos)
 }
 
