@@ -99,6 +99,32 @@ def test_bad_render_mode():
         sos_soccer_env.parallel_env(render_mode="video")
 
 
+def test_batch_states_into_writes_each_matchs_state_and_refuses_a_wrong_buffer():
+    import json
+
+    from sos_soccer_env import _core
+
+    batch = _core.Batch('{"start_jitter": 1.0}', [3, 4, 5])
+    rng = np.random.default_rng(0)
+    obs, rew = np.zeros((3, 22, 13), np.float32), np.zeros((3, 22), np.float32)
+    over = np.zeros(3, bool)
+    for _ in range(20):
+        batch.step(rng.uniform(-50, 50, (3, 22, 4)).astype(np.float32), obs, rew, over)
+    out = np.zeros((3, 22 * 5 + 4), np.float32)
+    batch.states_into(out)
+    for i in range(3):  # the JSON state of each match, an independent read of the same state
+        s = json.loads(batch.state_json(i))
+        players = [[*p["pos"], *p["vel"], p["dir"]] for p in s["players"]]
+        ball = [*s["ball"]["pos"], *s["ball"]["vel"]]
+        np.testing.assert_array_equal(out[i], np.array(sum(players, []) + ball, np.float32))
+    before = out.copy()
+    with pytest.raises(ValueError, match=r"expected 342 \(3 matches x 114\)"):
+        batch.states_into(np.zeros((2, 114), np.float32))
+    with pytest.raises(ValueError, match="C-contiguous"):
+        batch.states_into(np.zeros((3, 228), np.float32)[:, ::2])
+    np.testing.assert_array_equal(out, before)
+
+
 def test_raw_rust_batch_errors_are_value_errors():
     from sos_soccer_env import _core
 

@@ -199,6 +199,38 @@ def test_shared_team_vec_env_is_seeded_and_matches_the_team_env():
     obs, _ = par.reset(seed=9)
     np.testing.assert_array_equal(env.reset(), np.stack([obs[f"home_{i}"] for i in range(11)]))
 
+def test_shared_team_vec_monitor_gives_the_infos_of_sb3s_vec_monitor():
+    need("stable_baselines3")
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv, SharedTeamVecMonitor
+
+    def rollout(wrapper):
+        env = wrapper(SharedTeamVecEnv(3, opponent="chase", seed=4, max_cycles=7))
+        env.reset()
+        rng = np.random.default_rng(1)
+        steps = []
+        for _ in range(16):  # two whole games and a part
+            steps.append(env.step(rng.uniform(-1, 1, (33, 4)).astype(np.float32)))
+        return env, steps
+
+    ours, theirs = rollout(SharedTeamVecMonitor), rollout(VecMonitor)
+    assert ours[0].episode_count == theirs[0].episode_count == 66
+    episodes = 0
+    for (o_obs, o_rew, o_done, o_infos), (t_obs, t_rew, t_done, t_infos) in zip(ours[1], theirs[1]):
+        np.testing.assert_array_equal(o_obs, t_obs)
+        np.testing.assert_array_equal(o_rew, t_rew)
+        np.testing.assert_array_equal(o_done, t_done)
+        for o, t in zip(o_infos, t_infos):
+            assert o.keys() == t.keys()
+            if "episode" in t:
+                episodes += 1
+                assert o["episode"]["r"] == t["episode"]["r"]
+                assert o["episode"]["l"] == t["episode"]["l"] == 7
+    assert episodes == 66
+    np.testing.assert_array_equal(ours[0].episode_returns, theirs[0].episode_returns)
+
+
 
 def test_shared_team_rewards_use_the_given_fitness_weights():
     need("stable_baselines3")
@@ -446,3 +478,28 @@ def test_a_run_stopped_by_its_budget_resumes_where_it_stopped(tmp_path, algo):
     passed = [p["passed"] for p in run2["schedule"]["promotions"]]
     assert passed.count("still") == 1  # passed once, in the first sitting
     assert run2["algo"] == algo and run2["seed"] == 3
+
+
+def test_the_training_benchmark_reports_each_recipes_throughput_and_its_parts(capsys):
+    need("stable_baselines3")
+    need("torchrl")
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_train.py"
+    spec = importlib.util.spec_from_file_location("bench_train", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    # The quick mode: one rollout each, 4 matches x 11 players x 32 cycles.
+    argv = ["--quick", "--timesteps", "1000", "--repeats", "1", "--recipes", "ippo,mappo"]
+    results = bench.main(argv)
+    for name in ("ippo", "mappo"):
+        (run,) = results[name]
+        assert run["timesteps"] == 4 * 11 * 32
+        parts = run["env_step_s"] + run["policy_and_buffers_s"] + run["update_s"]
+        # The throughput is the player-steps over the training time, which these parts make up.
+        assert run["player_steps_per_s"] == pytest.approx(run["timesteps"] / parts, rel=0.05)
+    table = capsys.readouterr().out
+    assert "| ippo |" in table and "| mappo |" in table
+    with pytest.raises(SystemExit, match="unknown recipe"):
+        bench.main(["--recipes", "ippo,sac"])

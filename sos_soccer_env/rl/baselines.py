@@ -124,7 +124,8 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
             self.games: deque = deque(maxlen=100)
 
         def _on_step(self) -> bool:
-            for info in self.locals["infos"]:
+            # A game's record is in the info of its match's first player.
+            for info in self.locals["infos"][:: env.players_per_team]:
                 game = info.get("game")
                 if game is not None:
                     self.games.append(game)
@@ -268,15 +269,14 @@ def anchor_callback(anchor):
     return AnchorSteps()
 
 
-def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
+def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) -> dict:
+    """IPPO's run; ``restored`` is the resumed run's ``resume.load_state`` (or None)."""
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecMonitor
 
-    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
+    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv, SharedTeamVecMonitor
     from sos_soccer_env.teams.policies import PPOTeam
 
-    restored = resume.load_state(out) if args.resume else None
     # A resumed run draws its games afresh: new match seeds from where it stopped.
     env_seed = args.seed if restored is None else args.seed + restored["timesteps"]
     raw_env = SharedTeamVecEnv(
@@ -306,12 +306,12 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
     if restored is not None:
         # The clock goes on from the sittings before (their training and evaluations).
         start -= restored["train_s"] + restored["evaluation_s"]
-        model = PPO.load(restored["model_path"], env=VecMonitor(raw_env), device="cpu",
+        model = PPO.load(restored["model_path"], env=SharedTeamVecMonitor(raw_env), device="cpu",
                          tensorboard_log=str(out / "tb"), verbose=args.verbose)  # fmt: skip
         raw_env.games_played = restored["games_played"]
         raw_env.step_seconds = restored["env_step_s"]
     else:
-        model = PPO("MlpPolicy", VecMonitor(raw_env), **model_kwargs)
+        model = PPO("MlpPolicy", SharedTeamVecMonitor(raw_env), **model_kwargs)
     if args.warm_start:
         from sos_soccer_env.rl import imitation
 
@@ -327,13 +327,7 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator) -> dict:
             seed=args.seed,
         )  # fmt: skip
     if restored is not None:
-
-        def load_snapshot(name: str):
-            team = PPOTeam.load(resume.snapshot_file(out, name, ".zip"), normalize=True)
-            team.name = name
-            return team
-
-        resume.restore_schedule(schedule, restored["schedule"], load_snapshot)
+        resume.restore_schedule(schedule, restored["schedule"], out, PPOTeam, ".zip")
     else:
         # The initial policy is the self-play pool's first member (kept for a resume).
         frozen = copy.deepcopy(model.policy)
@@ -421,11 +415,11 @@ def train(args) -> dict:
         evaluator.best = restored["best"]
         evaluator.seconds = restored["evaluation_s"]
     if args.algo == "ippo":
-        result = train_ippo(args, out, options, schedule, evaluator)
+        result = train_ippo(args, out, options, schedule, evaluator, restored)
     else:
         from sos_soccer_env.rl.mappo import train_mappo
 
-        result = train_mappo(args, out, options, schedule, evaluator)
+        result = train_mappo(args, out, options, schedule, evaluator, restored)
     curves = read_curves(evaluator.path)
     summary = {
         **result,
@@ -479,12 +473,21 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--timesteps", type=int, default=20_000_000, help="player-cycles to train")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="runs/ippo", help="run directory")
-    p.add_argument("--num-matches", type=int, default=32, help="matches played at once")
+    p.add_argument(
+        "--num-matches", type=int, default=128,
+        help="matches played at once (x 11 players x --n-steps: the samples of a rollout)",
+    )  # fmt: skip
     p.add_argument("--side", choices=("home", "away", "both"), default="both")
     p.add_argument("--max-cycles", type=int, default=300)
-    p.add_argument("--n-steps", type=int, default=128, help="rollout length per sub-env")
-    p.add_argument("--batch-size", type=int, default=4096)
-    p.add_argument("--n-epochs", type=int, default=4)
+    p.add_argument("--n-steps", type=int, default=32, help="rollout length per sub-env")
+    p.add_argument(
+        "--batch-size", type=int, default=11264,
+        help="minibatch, in player-steps (the default: 4 a rollout of 128 x 11 x 32)",
+    )  # fmt: skip
+    p.add_argument(
+        "--n-epochs", type=int, default=2,
+        help="passes over a rollout (the update is most of a run's time: BENCHMARKS.md)",
+    )  # fmt: skip
     p.add_argument("--learning-rate", type=float, default=3e-4)
     p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--gae-lambda", type=float, default=0.95)
@@ -512,7 +515,8 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     p.add_argument(
         "--threads", type=int, default=1,
-        help="torch threads (1: two on two shared cores measured 10x slower, BENCHMARKS.md)",
+        help="torch threads: 2 on a quiet 2-core machine is about 25%% faster, but on "
+        "busy cores 2 measured 10x slower than 1 (BENCHMARKS.md)",
     )  # fmt: skip
     p.add_argument(
         "--fitness", action="append", metavar="KEY=VALUE",

@@ -56,7 +56,8 @@ def save_model(actor: nn.Module, hidden: int, path: Path) -> None:
     tmp.replace(path)
 
 
-def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str, Any]:
+def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -> dict[str, Any]:
+    """MAPPO's run; ``restored`` is the resumed run's ``resume.load_state`` (or None)."""
     from tensordict import TensorDict
     from tensordict.nn import NormalParamExtractor, TensorDictModule
     from torch.utils.tensorboard import SummaryWriter
@@ -66,7 +67,6 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
     from sos_soccer_env.rl.evaluation import timings_summary
     from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
-    restored = resume.load_state(out) if args.resume else None
     # A resumed run draws its games afresh: new seeds from where it stopped.
     seed = args.seed if restored is None else args.seed + restored["timesteps"]
     torch.manual_seed(seed)
@@ -169,13 +169,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
         env.games_played, env.step_seconds = restored["games_played"], restored["env_step_s"]
         # The clock goes on from the sittings before (their training and evaluations).
         start -= restored["train_s"] + restored["evaluation_s"]
-
-        def load_snapshot(name: str) -> MAPPOTeam:
-            team = MAPPOTeam.load(resume.snapshot_file(out, name, ".pt"), normalize=True)
-            team.name = name
-            return team
-
-        resume.restore_schedule(schedule, restored["schedule"], load_snapshot)
+        resume.restore_schedule(schedule, restored["schedule"], out, MAPPOTeam, ".pt")
     else:
         add_snapshot("self@0")
     obs = env.reset().reshape(m, n, -1)
@@ -254,8 +248,11 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator) -> dict[str
         minibatch = max(1, args.batch_size // n)  # batch_size counts player-steps
         stop = False
         for _ in range(args.n_epochs):
-            for idx in torch.randperm(flat.shape[0]).split(minibatch):
-                losses = loss_module(flat[idx])
+            # One gather an epoch, then slices: the same minibatches as gathering each
+            # one's rows, with a tenth of the TensorDict indexing.
+            shuffled = flat[torch.randperm(flat.shape[0])]
+            for batch in shuffled.split(minibatch):
+                losses = loss_module(batch)
                 if args.target_kl is not None and float(losses["kl_approx"]) > 1.5 * args.target_kl:
                     stop = True  # SB3's rule: the update has moved the policy far enough
                     break

@@ -100,13 +100,16 @@ def schedule_state(schedule) -> dict[str, Any]:
     }
 
 
-def restore_schedule(schedule, state: dict[str, Any], load_snapshot: Callable[[str], Any]):
-    """Puts the saved stage, records and snapshots (``load_snapshot(name)``) back."""
+def restore_schedule(schedule, state: dict[str, Any], out: Path, team_class, suffix: str):
+    """Puts the saved stage, records and snapshots back; a snapshot ``self@T`` is
+    ``team_class.load`` of its file in ``out/pool`` (``suffix``: ``.zip``, ``.pt``)."""
     schedule.stage = state["stage"]
     schedule.promotions = list(state["promotions"])
     schedule.snapshots = []
     for name in state["snapshots"]:
-        schedule.add_snapshot(name, load_snapshot(name))
+        team = team_class.load(snapshot_file(out, name, suffix), normalize=True)
+        team.name = name
+        schedule.add_snapshot(name, team)
     for opponent in schedule.pool():
         record = state["record"].get(opponent.name)
         if record:

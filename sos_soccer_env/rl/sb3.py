@@ -29,12 +29,13 @@ from __future__ import annotations
 
 import json
 import time
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 
 try:
-    from stable_baselines3.common.vec_env import VecEnv
+    from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 except ImportError as err:  # pragma: no cover - exercised without the extra
     raise ImportError(
         "sos_soccer_env.sb3 needs the 'rl' extra (stable-baselines3, torch): "
@@ -77,6 +78,10 @@ class OpponentPool:
 
     def __len__(self) -> int:
         return len(self.policies)
+
+
+#: The info of a sub-env whose game goes on (read-only: copy it to add keys).
+_NO_INFO = MappingProxyType({})
 
 
 class SharedTeamVecEnv(VecEnv):
@@ -133,6 +138,10 @@ class SharedTeamVecEnv(VecEnv):
         self._mine = np.where(home[:, None], own, own + n)  # (M, n) player indices
         self._theirs = np.where(home[:, None], own + n, own)
         self._rows = np.arange(num_matches)[:, None]
+        # The same selection as (match, team) blocks of a (M, 2, n, ...) view: a gather of
+        # M contiguous blocks, about 8 times faster than the (M, n) fancy index above.
+        self._matches = np.arange(num_matches)
+        self._learner_team = np.where(home, 0, 1)
         self._batch = _core.Batch(json.dumps(self.config), list(range(num_matches)))
         self._obs = np.zeros((num_matches, 2 * n, soccer_spaces.OBS_SIZE), np.float32)
         self._final_obs = np.zeros_like(self._obs)
@@ -231,9 +240,10 @@ class SharedTeamVecEnv(VecEnv):
                 f"actions have shape {a.shape}, expected ({self.num_envs}, 4): "
                 "one row per learner player (num_matches * players)"
             )
-        theirs = self._opponents.act(self._obs[self._rows, self._theirs])
-        self._full_actions[self._rows, self._mine] = a.reshape(m, n, 4)
-        self._full_actions[self._rows, self._theirs] = theirs
+        theirs = self._opponents.act(self._teams(self._obs, learner=False))
+        full = self._full_actions.reshape(m, 2, n, 4)
+        full[self._matches, self._learner_team] = a.reshape(m, n, 4)
+        full[self._matches, 1 - self._learner_team] = theirs
         self._batch.step_autoreset(
             self._full_actions,
             "same_step",
@@ -246,9 +256,11 @@ class SharedTeamVecEnv(VecEnv):
         self.steps += self.num_envs
         self._cycles = np.where(self._terminated, 0, self._cycles + 1)
         obs = self._learner(self._obs)
-        rewards = self._rewards[self._rows, self._mine].reshape(-1).copy()
+        rewards = self._teams(self._rewards).reshape(-1)
         dones = np.repeat(self._terminated, n)
-        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        # A player whose game goes on has nothing to report: one shared read-only empty
+        # mapping (making 1 408 dicts a step cost 0.1 ms); finished games get dicts.
+        infos: list = [_NO_INFO] * self.num_envs
         for i in np.flatnonzero(self._terminated):
             i = int(i)
             final = self._final_obs[i, self._mine[i]]
@@ -294,8 +306,7 @@ class SharedTeamVecEnv(VecEnv):
         speed, cos and sin of the heading; the ball's x, y and velocity / ball top
         speed; the fraction of the game played."""
         m, n = self.num_matches, self.players_per_team
-        for i in range(m):
-            self._batch.state_into(i, self._raw_state[i])
+        self._batch.states_into(self._raw_state)
         players = self._raw_state[:, : 2 * n * 5].reshape(m, 2 * n, 5).astype(np.float64)
         ball = self._raw_state[:, 2 * n * 5 :].astype(np.float64)
         away = ~self.learner_is_home
@@ -326,7 +337,14 @@ class SharedTeamVecEnv(VecEnv):
         )
 
     def _learner(self, obs: np.ndarray) -> np.ndarray:
-        return obs[self._rows, self._mine].reshape(self.num_envs, -1).copy()
+        return self._teams(obs).reshape(self.num_envs, -1)
+
+    def _teams(self, array: np.ndarray, learner: bool = True) -> np.ndarray:
+        """``array`` (M, 2n, ...) by player -> a copy of (M, n, ...): each match's learner
+        players (or its opponent's)."""
+        m, n = self.num_matches, self.players_per_team
+        team = self._learner_team if learner else 1 - self._learner_team
+        return array.reshape(m, 2, n, *array.shape[2:])[self._matches, team]
 
     def close(self) -> None:
         pass
@@ -350,6 +368,36 @@ class SharedTeamVecEnv(VecEnv):
 
     def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
         return [False] * len(self._indices(indices))
+
+
+class SharedTeamVecMonitor(VecMonitor):
+    """SB3's ``VecMonitor`` (each sub-env's episode return and length in
+    ``info["episode"]`` at its end) with its per-step loop over every sub-env done
+    by numpy: with 1 408 sub-envs (128 matches of 11 players) the loop cost about a
+    tenth of a rollout. The same infos as ``VecMonitor`` (tested)."""
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self.episode_returns += rewards
+        self.episode_lengths += 1
+        done = np.flatnonzero(dones)
+        if len(done) == 0:
+            return obs, rewards, dones, infos
+        infos = list(infos)
+        elapsed = round(time.time() - self.t_start, 6)
+        for i in done:
+            info = dict(infos[i])
+            episode = {"r": self.episode_returns[i], "l": self.episode_lengths[i], "t": elapsed}
+            for key in self.info_keywords:
+                episode[key] = info[key]
+            info["episode"] = episode
+            infos[i] = info
+            if self.results_writer:
+                self.results_writer.write_row(episode)
+        self.episode_count += len(done)
+        self.episode_returns[done] = 0
+        self.episode_lengths[done] = 0
+        return obs, rewards, dones, infos
 
 
 def _rebuild_parallel(render_mode, config):

@@ -284,19 +284,39 @@ impl Batch {
         let out = out
             .as_slice_mut()
             .map_err(|_| PyValueError::new_err("`out` must be a C-contiguous float32 array"))?;
-        let s = m.state();
-        let expected = s.players.len() * 5 + 4;
+        let expected = state_floats(m.state());
         if out.len() != expected {
             return Err(PyValueError::new_err(format!(
                 "`out` has {} values, expected {expected}",
                 out.len()
             )));
         }
-        for (b, row) in s.players.iter().zip(out.chunks_exact_mut(5)) {
-            row.copy_from_slice(&[b.pos.x, b.pos.y, b.vel.x, b.vel.y, b.dir]);
+        write_state(m.state(), out);
+        Ok(())
+    }
+
+    /// Every match's state as `state_into` writes one, into `out` (matches x (players x 5 + 4)),
+    /// in one call (a centralized critic reads it every step).
+    fn states_into(&self, mut out: PyReadwriteArrayDyn<'_, f32>) -> PyResult<()> {
+        let out = out
+            .as_slice_mut()
+            .map_err(|_| PyValueError::new_err("`out` must be a C-contiguous float32 array"))?;
+        let per = self
+            .inner
+            .matches()
+            .first()
+            .map_or(0, |m| state_floats(m.state()));
+        if out.len() != per * self.inner.len() {
+            return Err(PyValueError::new_err(format!(
+                "`out` has {} values, expected {} ({} matches x {per})",
+                out.len(),
+                per * self.inner.len(),
+                self.inner.len()
+            )));
         }
-        let tail = out.len() - 4;
-        out[tail..].copy_from_slice(&[s.ball.pos.x, s.ball.pos.y, s.ball.vel.x, s.ball.vel.y]);
+        for (m, chunk) in self.inner.matches().iter().zip(out.chunks_exact_mut(per)) {
+            write_state(m.state(), chunk);
+        }
         Ok(())
     }
 
@@ -438,6 +458,20 @@ fn denormalize_action<'py>(
             units::denormalize_actions,
         )
     })
+}
+
+/// Floats of one match's state in `state_into`'s layout.
+fn state_floats(s: &sos_soccer::state::MatchState) -> usize {
+    s.players.len() * 5 + 4
+}
+
+/// One match's state in `state_into`'s layout; `out` has `state_floats(s)` values.
+fn write_state(s: &sos_soccer::state::MatchState, out: &mut [f32]) {
+    for (b, row) in s.players.iter().zip(out.chunks_exact_mut(5)) {
+        row.copy_from_slice(&[b.pos.x, b.pos.y, b.vel.x, b.vel.y, b.dir]);
+    }
+    let tail = out.len() - 4;
+    out[tail..].copy_from_slice(&[s.ball.pos.x, s.ball.pos.y, s.ball.vel.x, s.ball.vel.y]);
 }
 
 #[pymodule]
