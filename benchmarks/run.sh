@@ -14,4 +14,6 @@ cargo build --quiet --release -p sos-soccer --example bench_steps -p sos-evolve 
 ./target/release/examples/bench_games 200 7 6
 ./target/release/examples/scaling > benchmarks/scaling.json
 .venv/bin/python benchmarks/plot_scaling.py benchmarks/scaling.json docs/images/scaling.png
+# RL training throughput and its parts (needs the rl extra; a few minutes).
+.venv/bin/python benchmarks/bench_train.py --timesteps 2000000 --repeats 1
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"

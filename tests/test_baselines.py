@@ -276,9 +276,10 @@ def test_short_ppo_run_saves_a_model_that_loads_as_a_policy(ppo_model, genome):
 
     run = json.loads((ppo_model / "run.json").read_text())
     assert run["timesteps"] >= 600 and run["env_options"]["normalize"] is True
-    # The default reward preset: goals plus shaping (its own discount, 1).
-    assert run["reward"] == "progress" and run["env_options"]["reward_mode"] == "goals"
-    assert run["env_options"]["shaping"] == {"ball_progress": 1.0, "player_approach": 0.5,
+    # The default reward preset: goals plus shaping (its own discount, 1), the ball's
+    # progress at a fifth of a goal (rl/rewards.py, "scoring").
+    assert run["reward"] == "scoring" and run["env_options"]["reward_mode"] == "goals"
+    assert run["env_options"]["shaping"] == {"ball_progress": 0.2, "player_approach": 0.5,
                                              "gamma": 1.0}  # fmt: skip
     # A one-opponent run: the fixed opponent, no self-play stage.
     assert run["schedule"]["stage"] == "chase" and not run["schedule"]["promotions"]

@@ -39,7 +39,7 @@ def player_potentials(state: np.ndarray, n: int, weight: float) -> np.ndarray:
 
 
 def test_presets_are_env_options_and_unknown_names_are_named():
-    assert set(REWARD_PRESETS) == {"paper", "zero_sum", "progress"}
+    assert set(REWARD_PRESETS) == {"paper", "zero_sum", "progress", "scoring"}
     for name in REWARD_PRESETS:
         sos_soccer_env.parallel_env(**reward_options(name)).reset(seed=0)
     assert reward_options("progress")["shaping"]["gamma"] == 1.0
@@ -54,13 +54,13 @@ def test_presets_are_env_options_and_unknown_names_are_named():
     assert REWARD_PRESETS["progress"]["shaping"]["ball_progress"] == 1.0
 
 
-@pytest.mark.parametrize("gamma", [1.0, 0.9])
-def test_progress_rewards_are_goals_plus_the_potential_difference(gamma):
+@pytest.mark.parametrize("preset, gamma", [("progress", 1.0), ("progress", 0.9), ("scoring", 1.0)])
+def test_progress_rewards_are_goals_plus_the_potential_difference(preset, gamma):
     """Every player's reward each cycle is its team's goal difference of the cycle
     plus gamma * phi(s') - phi(s) of the team potential (away's is minus home's)
     plus the same of its own potential. Two chase teams: the ball moves both ways."""
     n = 3
-    options = reward_options("progress", gamma=gamma)
+    options = reward_options(preset, gamma=gamma)
     options["shaping"]["ball_approach"] = 0.3  # all three terms at once
     env = sos_soccer_env.parallel_env(players_per_team=n, max_cycles=120, noise=True,
                                       **options)  # fmt: skip
@@ -103,6 +103,25 @@ def test_progress_rewards_are_goals_plus_the_potential_difference(gamma):
         env.reset(seed=4)
         phi0 = potential(env.state(), n, w["ball_progress"], w["ball_approach"])
         assert total_shaping == pytest.approx(phi_end - phi0, abs=1e-4)
+
+
+@pytest.mark.parametrize("preset, parked", [("progress", 0.99), ("scoring", 0.198)])
+def test_a_goal_is_worth_more_than_a_ball_parked_on_the_goal_line(preset, parked):
+    """A game's shaping (discount 1) is phi(end) - phi(start) (tested above), so by hand,
+    from the centre spot: a ball left at rest 0.5 m before the opponent goal line earns
+    w (104.5 - 0.5) / 105 = 0.99 w; a goal nets +1 (the ball is back on the centre spot
+    at the end). With ``progress`` (w = 1) the two are worth the same; with ``scoring``
+    (w = 0.2) a goal is worth 5 parked balls."""
+    w = reward_options(preset)["shaping"]["ball_progress"]
+    n = 1
+    state = np.zeros(2 * n * 5 + 4, np.float32)
+    state[0], state[5] = -10.0, 10.0  # the players: only the ball terms matter here
+    start = potential(state, n, w, 0.0)
+    state[2 * n * 5] = 52.0
+    earned = potential(state, n, w, 0.0) - start
+    assert earned == pytest.approx(parked, abs=1e-3)
+    goal = 1.0
+    assert (goal / earned > 5.0) == (preset == "scoring")
 
 
 def test_shaping_does_not_touch_the_fitness():

@@ -2,7 +2,7 @@
 
 ::
 
-    sos-baselines train --algo ippo|mappo --reward progress \\
+    sos-baselines train --algo ippo|mappo --reward scoring \\
         --opponents still,random,chase,positional,passing [--no-self-play] \\
         --timesteps N [--time-budget SECONDS] --seed S --out DIR
 
@@ -13,7 +13,7 @@
 - ``mappo``: the same, with a centralized critic on the game's ``state()``
   (``rl/mappo.py``, TorchRL's PPO loss and GAE).
 
-Reward: a preset of ``rl/rewards.py`` (default ``progress``: goals plus
+Reward: a preset of ``rl/rewards.py`` (default ``scoring``: goals plus
 potential-based shaping of the ball's progress and of each player's distance
 to the ball). The paper's fitness stays the evaluation.
 
@@ -448,7 +448,7 @@ def train(args) -> dict:
 def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", choices=ALGOS, default="ippo", help="ippo (SB3) or mappo (TorchRL)")
     p.add_argument(
-        "--reward", choices=tuple(REWARD_PRESETS), default="progress",
+        "--reward", choices=tuple(REWARD_PRESETS), default="scoring",
         help="reward preset (rl/rewards.py); --shaping/--fitness KEY=VALUE change one option",
     )  # fmt: skip
     p.add_argument(

@@ -13,7 +13,7 @@ first. Each preset is a dict of env options (``reward_mode``, ``fitness``,
   (near ball 0.005 a sample, ball in the opponent half 0.01 a sample, goal 1;
   no coverage and no kick term). Zero-sum, so nothing is earned by a state
   both teams share, and kicking for its own sake earns nothing.
-- ``progress`` (the baselines' default): +1 for a goal, -1 for a goal against,
+- ``progress``: +1 for a goal, -1 for a goal against,
   plus potential-based shaping (Ng, Harada and Russell 1999; the simulator's
   ``shaping`` options, ``rust/core/src/shaping.rs``) of the ball's progress
   towards the opponent goal (weight 1: the ball carried from the centre spot
@@ -26,6 +26,17 @@ first. Each preset is a dict of env options (``reward_mode``, ``fitness``,
   progress term is zero-sum; the player term is not: with a team term only
   (the nearest player's distance) only one player's moves counted, and PPO
   scored no goal against ``still`` in 3 million player-steps.
+
+- ``scoring`` (the baselines' default since 2026-12-17): ``progress`` with the
+  ball progress at weight 0.2. The potential is not zeroed at the final whistle
+  (below), so a game's shaping is ``phi(end) - phi(start)``: with weight 1 a
+  ball left on the opponent goal line at the whistle earns about 1, what a goal
+  nets (its +1 and the shaping it earned, less the shaping given back when the
+  ball returns to the centre spot), so pushing the ball up and keeping it there
+  pays as well as scoring. With 0.2 a goal is worth 5 such balls. Measured
+  (docs/rl-baselines.md): IPPO trained with ``progress`` for 30 minutes won
+  12-27% of its training games against ``still`` by goals (the rest drawn 0-0,
+  won on fitness); with ``scoring`` 51% after 20-30 million player-steps.
 
 The shaping's discount is 1, not the learner's 0.99: the player potential is
 never positive, and with the learner's own discount standing 30 m off the
@@ -56,6 +67,10 @@ REWARD_PRESETS: dict[str, dict[str, Any]] = {
     "progress": {
         "reward_mode": "goals",
         "shaping": {"ball_progress": 1.0, "player_approach": 0.5, "gamma": 1.0},
+    },
+    "scoring": {
+        "reward_mode": "goals",
+        "shaping": {"ball_progress": 0.2, "player_approach": 0.5, "gamma": 1.0},
     },
 }
 
