@@ -515,8 +515,8 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     p.add_argument(
         "--threads", type=int, default=1,
-        help="torch threads: 2 on a quiet 2-core machine is about 25%% faster, but on "
-        "busy cores 2 measured 10x slower than 1 (BENCHMARKS.md)",
+        help="torch threads: 2 on a quiet 2-core machine measured 5-27%% faster, but "
+        "on busy cores 2 measured 10x slower than 1 (BENCHMARKS.md)",
     )  # fmt: skip
     p.add_argument(
         "--fitness", action="append", metavar="KEY=VALUE",

@@ -34,9 +34,10 @@ first. Each preset is a dict of env options (``reward_mode``, ``fitness``,
   nets (its +1 and the shaping it earned, less the shaping given back when the
   ball returns to the centre spot), so pushing the ball up and keeping it there
   pays as well as scoring. With 0.2 a goal is worth 5 such balls. Measured
-  (docs/rl-baselines.md): IPPO trained with ``progress`` for 30 minutes won
-  12-27% of its training games against ``still`` by goals (the rest drawn 0-0,
-  won on fitness); with ``scoring`` 51% after 20-30 million player-steps.
+  (docs/rl-baselines.md, section 5): IPPO trained with ``progress`` for 30
+  minutes (162 million player-steps) won about 1 training game in 6 against
+  ``still`` by goals (the rest drawn 0-0, won on fitness) and never passed it;
+  with ``scoring`` the same run passed ``still`` at 19 million player-steps.
 
 The shaping's discount is 1, not the learner's 0.99: the player potential is
 never positive, and with the learner's own discount standing 30 m off the
