@@ -498,8 +498,11 @@ def test_the_training_benchmark_reports_each_recipes_throughput_and_its_parts(ca
         (run,) = results[name]
         assert run["timesteps"] == 4 * 11 * 32
         parts = run["env_step_s"] + run["policy_and_buffers_s"] + run["update_s"]
-        # The throughput is the player-steps over the training time, which these parts make up.
-        assert run["player_steps_per_s"] == pytest.approx(run["timesteps"] / parts, rel=0.05)
+        # The throughput is the player-steps over the training time, which these parts make
+        # up (each part rounded to 0.01 s, the rate to 1 player-step/s).
+        training_s = run["timesteps"] / run["player_steps_per_s"]
+        assert parts == pytest.approx(training_s, abs=0.016)
+        assert min(run["env_step_s"], run["policy_and_buffers_s"], run["update_s"]) >= 0
     table = capsys.readouterr().out
     assert "| ippo |" in table and "| mappo |" in table
     with pytest.raises(SystemExit, match="unknown recipe"):
