@@ -134,12 +134,9 @@ class SharedTeamVecEnv(VecEnv):
              for i in range(num_matches)]
         )  # fmt: skip
         self.learner_is_home = home
-        own = np.arange(n)
-        self._mine = np.where(home[:, None], own, own + n)  # (M, n) player indices
-        self._theirs = np.where(home[:, None], own + n, own)
-        self._rows = np.arange(num_matches)[:, None]
-        # The same selection as (match, team) blocks of a (M, 2, n, ...) view: a gather of
-        # M contiguous blocks, about 8 times faster than the (M, n) fancy index above.
+        # Each match's learner team (0 home, 1 away): its players are the (match, team)
+        # block of a (M, 2, n, ...) view of any per-player array (``_teams``), a gather
+        # of M contiguous blocks, about 8 times faster than an (M, n) fancy index.
         self._matches = np.arange(num_matches)
         self._learner_team = np.where(home, 0, 1)
         self._batch = _core.Batch(json.dumps(self.config), list(range(num_matches)))
@@ -263,7 +260,8 @@ class SharedTeamVecEnv(VecEnv):
         infos: list = [_NO_INFO] * self.num_envs
         for i in np.flatnonzero(self._terminated):
             i = int(i)
-            final = self._final_obs[i, self._mine[i]]
+            team = self._learner_team[i]
+            final = self._final_obs[i, team * n : (team + 1) * n]
             for j in range(n):
                 infos[i * n + j] = {
                     "terminal_observation": final[j].copy(),
@@ -314,8 +312,8 @@ class SharedTeamVecEnv(VecEnv):
         players[away, :, :4] *= -1.0
         players[away, :, 4] += 180.0
         ball[away] *= -1.0
-        order = np.concatenate([self._mine, self._theirs], axis=1)
-        players = players[self._rows, order]
+        players = np.concatenate([self._teams(players), self._teams(players, learner=False)],
+                                 axis=1)  # fmt: skip
         field, physics = self.config["field"], self.config["physics"]
         half_l, half_w = field["length"] / 2, field["width"] / 2
         heading = np.radians(players[..., 4])
