@@ -391,6 +391,40 @@ def test_supersuit_route_trains_ppo_for_a_few_hundred_steps():
 # -- MAPPO -----------------------------------------------------------------------------
 
 
+def test_mappo_rollout_samples_its_actions_and_their_log_probability():
+    """The rollout must explore: TorchRL's actor plays the mean unless told to sample.
+    With an actor whose outputs are all 0, an action is tanh(N(0, s)) with s =
+    exp(log_std_init), and its log-probability is the Gaussian's of atanh(a) less
+    log(1 - a^2), summed over the 4 outputs (the change of variables, by hand)."""
+    torch = need("torch")
+    need("torchrl")
+    from tensordict import TensorDict
+
+    from sos_soccer_env.rl.mappo import sampling_policy
+    from sos_soccer_env.teams.policies import mappo_actor_network
+
+    actor = mappo_actor_network(8)
+    with torch.no_grad():
+        for p in actor.parameters():
+            p.zero_()
+    policy = sampling_policy(actor, log_std_init=-1.0)
+    torch.manual_seed(0)
+    td = TensorDict({"players": {"observation": torch.zeros(2000, 11, 13)}}, batch_size=[2000])
+    with torch.no_grad():
+        policy(td)
+    a = td["players", "action"].double()
+    assert a.shape == (2000, 11, 4) and bool((a.abs() < 1).all())
+    pre = torch.atanh(a.clamp(-1 + 1e-7, 1 - 1e-7))
+    s = float(np.exp(-1.0))
+    assert abs(float(pre.mean())) < 0.01  # 88 000 draws: the mean's error is about 0.001
+    assert float(pre.std()) == pytest.approx(s, rel=0.02)
+    by_hand = (-0.5 * (pre / s) ** 2 - np.log(s * np.sqrt(2 * np.pi))
+               - torch.log1p(-a**2)).sum(-1)  # fmt: skip
+    logp = td["players", "action_log_prob"].double()
+    assert logp.shape == (2000, 11)
+    assert torch.allclose(logp, by_hand, atol=1e-3)
+
+
 def test_short_mappo_run_writes_a_model_curves_and_plays(tmp_path):
     need("torch")
     need("torchrl")

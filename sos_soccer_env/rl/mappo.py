@@ -56,12 +56,44 @@ def save_model(actor: nn.Module, hidden: int, path: Path) -> None:
     tmp.replace(path)
 
 
+def sampling_policy(actor_net: nn.Module, log_std_init: float):
+    """The rollout's stochastic policy around ``actor_net``: TorchRL's
+    ``ProbabilisticActor`` with a tanh-squashed Gaussian, writing each player's
+    ``("players", "action")`` and its log-probability.
+
+    It samples (``InteractionType.RANDOM``). TorchRL's default is the
+    deterministic action, and only its collectors switch to sampling; this
+    rollout is a plain loop, and with the default every action was the mean,
+    so PPO saw no exploration and MAPPO learned nothing (no goal in 44 288
+    training games against ``still``, its reward falling)."""
+    from tensordict.nn import InteractionType, NormalParamExtractor, TensorDictModule
+    from torchrl.modules import ProbabilisticActor, TanhNormal
+
+    return ProbabilisticActor(
+        module=TensorDictModule(
+            # The scale is softplus-mapped so that a zero output is exp(log_std_init).
+            nn.Sequential(
+                actor_net,
+                NormalParamExtractor(scale_mapping=f"biased_softplus_{np.exp(log_std_init)}"),
+            ),
+            in_keys=[("players", "observation")],
+            out_keys=[("players", "loc"), ("players", "scale")],
+        ),
+        in_keys={"loc": ("players", "loc"), "scale": ("players", "scale")},
+        out_keys=[("players", "action")],
+        distribution_class=TanhNormal,
+        distribution_kwargs={"low": -1.0, "high": 1.0},
+        return_log_prob=True,
+        log_prob_key=("players", "action_log_prob"),
+        default_interaction_type=InteractionType.RANDOM,
+    )
+
+
 def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -> dict[str, Any]:
     """MAPPO's run; ``restored`` is the resumed run's ``resume.load_state`` (or None)."""
     from tensordict import TensorDict
-    from tensordict.nn import NormalParamExtractor, TensorDictModule
     from torch.utils.tensorboard import SummaryWriter
-    from torchrl.modules import ProbabilisticActor, TanhNormal, ValueOperator
+    from torchrl.modules import ValueOperator
     from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
     from sos_soccer_env.rl.evaluation import timings_summary
@@ -76,23 +108,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     m, n = env.num_matches, env.players_per_team
     state_size = env.state_size
     actor_net = mappo_actor_network(args.hidden)
-    policy = ProbabilisticActor(
-        module=TensorDictModule(
-            # The scale is softplus-mapped so that a zero output is exp(log_std_init).
-            nn.Sequential(
-                actor_net,
-                NormalParamExtractor(scale_mapping=f"biased_softplus_{np.exp(args.log_std_init)}"),
-            ),
-            in_keys=[("players", "observation")],
-            out_keys=[("players", "loc"), ("players", "scale")],
-        ),
-        in_keys={"loc": ("players", "loc"), "scale": ("players", "scale")},
-        out_keys=[("players", "action")],
-        distribution_class=TanhNormal,
-        distribution_kwargs={"low": -1.0, "high": 1.0},
-        return_log_prob=True,
-        log_prob_key=("players", "action_log_prob"),
-    )
+    policy = sampling_policy(actor_net, args.log_std_init)
 
     class TeamValue(nn.Module):
         """V(state), one per player of the team (they share the reward)."""
@@ -274,8 +290,12 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         if warm_start is not None:
             anchor.after_update(steps)
         timings["update_s"] += time.perf_counter() - t
-        writer.add_scalar("train/loss_objective", float(losses["loss_objective"]), steps)
-        writer.add_scalar("train/loss_critic", float(losses["loss_critic"]), steps)
+        writer.add_scalar("train/loss_objective", float(losses["loss_objective"].detach()), steps)
+        writer.add_scalar("train/loss_critic", float(losses["loss_critic"].detach()), steps)
+        # SB3's diagnostics of an update, for comparing the two baselines' curves.
+        writer.add_scalar("train/approx_kl", float(losses["kl_approx"]), steps)
+        writer.add_scalar("train/clip_fraction", float(losses["clip_fraction"]), steps)
+        writer.add_scalar("train/entropy", float(losses["entropy"]), steps)
         writer.add_scalar("train/reward_per_step", float(data["next", "players", "reward"].mean()),
                           steps)  # fmt: skip
         writer.add_scalar("schedule/stage", schedule.stage, steps)
