@@ -296,6 +296,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         writer.add_scalar("train/approx_kl", float(losses["kl_approx"]), steps)
         writer.add_scalar("train/clip_fraction", float(losses["clip_fraction"]), steps)
         writer.add_scalar("train/entropy", float(losses["entropy"]), steps)
+        # The Gaussian's spread before the tanh: the entropy also falls as means near a bound.
+        writer.add_scalar("train/std", float(data["players", "scale"].mean()), steps)
         writer.add_scalar("train/reward_per_step", float(data["next", "players", "reward"].mean()),
                           steps)  # fmt: skip
         writer.add_scalar("schedule/stage", schedule.stage, steps)
