@@ -9,6 +9,7 @@ import importlib
 import json
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -400,14 +401,17 @@ def test_mappo_rollout_samples_its_actions_and_their_log_probability():
     need("torchrl")
     from tensordict import TensorDict
 
-    from sos_soccer_env.rl.mappo import sampling_policy
+    from sos_soccer_env.rl.mappo import action_scale, sampling_policy
     from sos_soccer_env.teams.policies import mappo_actor_network
 
     actor = mappo_actor_network(8)
     with torch.no_grad():
         for p in actor.parameters():
             p.zero_()
-    policy = sampling_policy(actor, log_std_init=-1.0)
+    scale = action_scale(log_std_init=-1.0)
+    policy = sampling_policy(actor, scale)
+    # One spread for every state: a parameter of its own, not an output of the actor.
+    assert [tuple(p.shape) for p in scale.parameters()] == [(4,)]
     torch.manual_seed(0)
     td = TensorDict({"players": {"observation": torch.zeros(2000, 11, 13)}}, batch_size=[2000])
     with torch.no_grad():
@@ -423,6 +427,11 @@ def test_mappo_rollout_samples_its_actions_and_their_log_probability():
     logp = td["players", "action_log_prob"].double()
     assert logp.shape == (2000, 11)
     assert torch.allclose(logp, by_hand, atol=1e-3)
+    # The spread is the same whatever the player sees.
+    td = TensorDict({"players": {"observation": torch.randn(5, 11, 13)}}, batch_size=[5])
+    with torch.no_grad():
+        policy(td)
+    assert torch.allclose(td["players", "scale"], torch.full((5, 11, 4), s))
 
 
 def test_short_mappo_run_writes_a_model_curves_and_plays(tmp_path):
@@ -451,6 +460,12 @@ def test_short_mappo_run_writes_a_model_curves_and_plays(tmp_path):
     obs = np.random.default_rng(0).uniform(-1, 1, (11, 13)).astype(np.float32)
     a = MAPPOTeam.load(tmp_path / "model.pt", normalize=True).act(obs)
     assert a.shape == (11, 4) and np.all(np.abs(a) <= 1.0)
+    # A model of the earlier actor (8 outputs: the means, then a raw scale each) still
+    # plays its means: the committed warm-started MAPPO's clone of chase.
+    old = MAPPOTeam.load(Path(__file__).resolve().parents[1] / "docs" / "models" / "mappo-warm"
+                         / "best_model.pt")  # fmt: skip
+    assert old.actor[-1].out_features == 8 and team.actor[-1].out_features == 4
+    assert play_game(old, load_policy("still"), seed=3, max_cycles=300)["score"]["home"] >= 1
     (tmp_path / "junk.pt").write_bytes(b"not a model")
     with pytest.raises(ValueError, match="is not a MAPPO model"):
         load_policy(f"mappo:{tmp_path / 'junk.pt'}")
@@ -519,7 +534,6 @@ def test_the_training_benchmark_reports_each_recipes_throughput_and_its_parts(ca
     need("stable_baselines3")
     need("torchrl")
     import importlib.util
-    from pathlib import Path
 
     path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_train.py"
     spec = importlib.util.spec_from_file_location("bench_train", path)

@@ -24,8 +24,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from sos_soccer_env._core import ACTION_SIZE
 from sos_soccer_env.rl import resume
 from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
 
@@ -56,26 +55,37 @@ def save_model(actor: nn.Module, hidden: int, path: Path) -> None:
     tmp.replace(path)
 
 
-def sampling_policy(actor_net: nn.Module, log_std_init: float):
-    """The rollout's stochastic policy around ``actor_net``: TorchRL's
-    ``ProbabilisticActor`` with a tanh-squashed Gaussian, writing each player's
-    ``("players", "action")`` and its log-probability.
+def action_scale(log_std_init: float) -> nn.Module:
+    """The actions' Gaussian spread: one learned log standard deviation per
+    output, the same in every state (tensordict's ``AddStateIndependentNormalScale``),
+    as IPPO's SB3 policy has and the MAPPO paper's code, so the two baselines'
+    actors differ in nothing but their critics. A spread computed from the state
+    (TorchRL's multi-agent example) shrank from e^-1 to 0.12 in 23 million
+    player-steps and 0.03 by 185 million, with half of each update's samples
+    clipped (IPPO's: 0.29 at 26 million, 1-3% clipped)."""
+    from tensordict.nn import AddStateIndependentNormalScale
+
+    return AddStateIndependentNormalScale(ACTION_SIZE, scale_mapping="exp",
+                                          init_value=float(log_std_init))  # fmt: skip
+
+
+def sampling_policy(actor_net: nn.Module, scale: nn.Module):
+    """The rollout's stochastic policy: the means of ``actor_net`` and the spread
+    of ``scale`` (``action_scale``), a tanh-squashed Gaussian (TorchRL's
+    ``ProbabilisticActor``), writing each player's ``("players", "action")`` and
+    its log-probability.
 
     It samples (``InteractionType.RANDOM``). TorchRL's default is the
     deterministic action, and only its collectors switch to sampling; this
     rollout is a plain loop, and with the default every action was the mean,
     so PPO saw no exploration and MAPPO learned nothing (no goal in 44 288
     training games against ``still``, its reward falling)."""
-    from tensordict.nn import InteractionType, NormalParamExtractor, TensorDictModule
+    from tensordict.nn import InteractionType, TensorDictModule
     from torchrl.modules import ProbabilisticActor, TanhNormal
 
     return ProbabilisticActor(
         module=TensorDictModule(
-            # The scale is softplus-mapped so that a zero output is exp(log_std_init).
-            nn.Sequential(
-                actor_net,
-                NormalParamExtractor(scale_mapping=f"biased_softplus_{np.exp(log_std_init)}"),
-            ),
+            nn.Sequential(actor_net, scale),
             in_keys=[("players", "observation")],
             out_keys=[("players", "loc"), ("players", "scale")],
         ),
@@ -108,7 +118,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     m, n = env.num_matches, env.players_per_team
     state_size = env.state_size
     actor_net = mappo_actor_network(args.hidden)
-    policy = sampling_policy(actor_net, args.log_std_init)
+    scale = action_scale(args.log_std_init)
+    policy = sampling_policy(actor_net, scale)
 
     class TeamValue(nn.Module):
         """V(state), one per player of the team (they share the reward)."""
@@ -178,6 +189,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         saved = torch.load(restored["model_path"], weights_only=True)
         actor_net.load_state_dict(saved["actor"])
         team_value.load_state_dict(saved["critic"])
+        scale.load_state_dict(saved["scale"])
         optim.load_state_dict(saved["optim"])
         steps, next_eval = restored["timesteps"], restored["next_eval"]
         next_snapshot = restored["next_snapshot"]
@@ -205,7 +217,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
 
         def write(path: Path) -> None:
             state = {"actor": actor_net.state_dict(), "critic": team_value.state_dict(),
-                     "optim": optim.state_dict()}  # fmt: skip
+                     "scale": scale.state_dict(), "optim": optim.state_dict()}  # fmt: skip
             torch.save(state, path)
 
         resume.save_state(

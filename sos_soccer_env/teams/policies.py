@@ -184,16 +184,18 @@ def _torch():
     return torch
 
 
-def mappo_actor_network(hidden: int):
+def mappo_actor_network(hidden: int, outputs: int = _core.ACTION_SIZE):
     """MAPPO's actor (``sos-baselines train --algo mappo``): each player's 13
-    normalized inputs -> the mean and raw scale of its 4 outputs (torch)."""
+    normalized inputs -> the Gaussian's mean of its 4 outputs (torch). Models
+    made before 2026-12-17 (commit a14f8c9 and earlier) have ``outputs=8``: the
+    4 means, then a raw scale per output; a team plays the means of either."""
     nn = _torch().nn
     return nn.Sequential(
         nn.Linear(_core.OBS_SIZE, hidden),
         nn.Tanh(),
         nn.Linear(hidden, hidden),
         nn.Tanh(),
-        nn.Linear(hidden, 2 * _core.ACTION_SIZE),
+        nn.Linear(hidden, outputs),
     )
 
 
@@ -221,7 +223,9 @@ class MAPPOTeam:
         torch = _torch()
         try:
             saved = torch.load(path, map_location="cpu", weights_only=True)
-            actor = mappo_actor_network(int(saved["hidden"]))
+            # The last layer's rows: 4 (the means) or, in older models, 8.
+            outputs = int(saved["actor"]["4.weight"].shape[0])
+            actor = mappo_actor_network(int(saved["hidden"]), outputs)
             actor.load_state_dict(saved["actor"])
         except Exception as err:  # a damaged or foreign file
             raise ValueError(
