@@ -528,6 +528,18 @@ def test_a_run_stopped_by_its_budget_resumes_where_it_stopped(tmp_path, algo):
     passed = [p["passed"] for p in run2["schedule"]["promotions"]]
     assert passed.count("still") == 1  # passed once, in the first sitting
     assert run2["algo"] == algo and run2["seed"] == 3
+    if algo == "mappo":
+        # A sitting written by the earlier MAPPO (no learned spread) is refused, untouched.
+        import torch
+
+        state2 = json.loads((out / "resume.json").read_text())
+        saved = torch.load(out / state2["model"], weights_only=True)
+        del saved["scale"]
+        torch.save(saved, out / state2["model"])
+        files = sorted(p.relative_to(out) for p in out.rglob("*"))
+        assert baselines.main(["train", "--resume", str(out), "--timesteps", "2640"]) == 2
+        assert sorted(p.relative_to(out) for p in out.rglob("*")) == files
+        assert json.loads((out / "resume.json").read_text()) == state2
 
 
 def test_the_training_benchmark_reports_each_recipes_throughput_and_its_parts(capsys):

@@ -109,6 +109,15 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     from sos_soccer_env.rl.evaluation import timings_summary
     from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
+    saved = None
+    if restored is not None:
+        saved = torch.load(restored["model_path"], weights_only=True)
+        if "scale" not in saved:  # checked before the run directory is touched
+            raise ValueError(
+                f"{restored['model_path']} was written by an earlier MAPPO (an actor with "
+                "its spread computed from the state, commit a14f8c9 or before); resume it "
+                "with that version, or start a new run"
+            )
     # A resumed run draws its games afresh: new seeds from where it stopped.
     seed = args.seed if restored is None else args.seed + restored["timesteps"]
     torch.manual_seed(seed)
@@ -186,7 +195,6 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     next_snapshot = args.snapshot_every
     timings = {"rollout_s": 0.0, "update_s": 0.0, "skipped_minibatches": 0}
     if restored is not None:
-        saved = torch.load(restored["model_path"], weights_only=True)
         actor_net.load_state_dict(saved["actor"])
         team_value.load_state_dict(saved["critic"])
         scale.load_state_dict(saved["scale"])
