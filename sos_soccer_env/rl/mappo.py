@@ -1,12 +1,14 @@
 """MAPPO: PPO with a centralized critic on the game's state (TorchRL; ``rl`` extra).
 
-The learner's players share one actor (each player's 13 inputs to its 4
-outputs, a tanh-squashed Gaussian), as in IPPO; the critic is centralized:
+The learner's players share one actor (each player's 13 inputs to the means
+of its 4 outputs, a tanh-squashed Gaussian with one learned spread per output,
+sampled in the rollout), as in IPPO; the critic is centralized:
 one value of the team from the whole game state (``SharedTeamVecEnv.states``:
 every player's and the ball's position and velocity, seen from the learner's
-side), the same for all its players, since they share the team's reward (Yu et
-al. 2022, "The Surprising Effectiveness of PPO in Cooperative Multi-Agent
-Games"). The PPO pieces are TorchRL's (``ClipPPOLoss``, ``GAE``,
+side), the same for all its players: the goals and the ball's progress are the
+team's (each player's own approach shaping stays in its reward, so its
+advantage), as in Yu et al. 2022, "The Surprising Effectiveness of PPO in
+Cooperative Multi-Agent Games". The PPO pieces are TorchRL's (``ClipPPOLoss``, ``GAE``,
 ``ProbabilisticActor``, ``TanhNormal``), used as in TorchRL's
 ``examples/multiagent/mappo_ippo.py``; the rollout is a plain loop over
 ``SharedTeamVecEnv`` (one Rust batch, the opponents in one call a step), so
