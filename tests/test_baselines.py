@@ -486,7 +486,7 @@ def test_baselines_reject_bad_arguments(capsys):
 
 
 @pytest.mark.parametrize("algo", ["ippo", "mappo"])
-def test_a_run_stopped_by_its_budget_resumes_where_it_stopped(tmp_path, algo):
+def test_a_run_stopped_by_its_budget_resumes_where_it_stopped(tmp_path, algo, capsys):
     """A run cut at timesteps T goes on from its last evaluation with --resume: the
     timesteps, curves, games and the opponent schedule continue (the ladder's first
     rung passed in the first sitting stays passed), and only the budget may change."""
@@ -534,12 +534,16 @@ def test_a_run_stopped_by_its_budget_resumes_where_it_stopped(tmp_path, algo):
 
         state2 = json.loads((out / "resume.json").read_text())
         saved = torch.load(out / state2["model"], weights_only=True)
+        # The spread is trained (in the optimizer) and saved: no longer its initial e^-1.
+        log_std = saved["scale"]["state_independent_scale"]
+        assert log_std.shape == (4,) and not torch.allclose(log_std, torch.full((4,), -1.0))
         del saved["scale"]
         torch.save(saved, out / state2["model"])
-        files = sorted(p.relative_to(out) for p in out.rglob("*"))
+        files = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+        capsys.readouterr()
         assert baselines.main(["train", "--resume", str(out), "--timesteps", "2640"]) == 2
-        assert sorted(p.relative_to(out) for p in out.rglob("*")) == files
-        assert json.loads((out / "resume.json").read_text()) == state2
+        assert "written by an earlier MAPPO" in capsys.readouterr().err
+        assert {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()} == files
 
 
 def test_the_training_benchmark_reports_each_recipes_throughput_and_its_parts(capsys):

@@ -405,8 +405,12 @@ def train(args) -> dict:
     schedule = build_schedule(args)
     if not args.resume:
         resume.save_args(out, args)
-    resume.remember_budget(out, args)
     restored = resume.load_state(out) if args.resume else None
+    if restored is not None and args.algo == "mappo":
+        from sos_soccer_env.rl.mappo import load_resumable
+
+        load_resumable(restored["model_path"])  # refused before anything is written
+    resume.remember_budget(out, args)
     evaluator = Evaluator(
         out, [s for s in args.eval_opponents.split(",") if s], args.eval_seeds, args.max_cycles,
         keep_until=None if restored is None else restored["timesteps"],

@@ -26,6 +26,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from sos_soccer_env._core import ACTION_SIZE
 from sos_soccer_env.rl import resume
 from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
@@ -60,11 +62,11 @@ def save_model(actor: nn.Module, hidden: int, path: Path) -> None:
 def action_scale(log_std_init: float) -> nn.Module:
     """The actions' Gaussian spread: one learned log standard deviation per
     output, the same in every state (tensordict's ``AddStateIndependentNormalScale``),
-    as IPPO's SB3 policy has and the MAPPO paper's code, so the two baselines'
-    actors differ in nothing but their critics. A spread computed from the state
-    (TorchRL's multi-agent example) shrank from e^-1 to 0.12 in 23 million
-    player-steps and 0.03 by 185 million, with half of each update's samples
-    clipped (IPPO's: 0.29 at 26 million, 1-3% clipped)."""
+    as IPPO's SB3 policy has and the MAPPO paper's code. A spread computed from
+    the state (TorchRL's multi-agent example) shrank from e^-1 to 0.10-0.12 in
+    23 million player-steps and 0.02-0.03 by 185 million, with a median 27% of
+    an update's last minibatch clipped from 20 million on (IPPO's spread: 0.29
+    at 26 million, 1-3% clipped)."""
     from tensordict.nn import AddStateIndependentNormalScale
 
     return AddStateIndependentNormalScale(ACTION_SIZE, scale_mapping="exp",
@@ -101,6 +103,19 @@ def sampling_policy(actor_net: nn.Module, scale: nn.Module):
     )
 
 
+def load_resumable(path: Path) -> dict:
+    """A sitting's saved actor, critic, spread and optimizer (``resume-*.pt``); one
+    written by the earlier MAPPO, whose spread came from the state, is refused."""
+    saved = torch.load(path, weights_only=True)
+    if "scale" not in saved:
+        raise ValueError(
+            f"{path} was written by an earlier MAPPO (an actor with its spread computed "
+            "from the state, commit a14f8c9 or before); resume it with that version, or "
+            "start a new run"
+        )
+    return saved
+
+
 def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -> dict[str, Any]:
     """MAPPO's run; ``restored`` is the resumed run's ``resume.load_state`` (or None)."""
     from tensordict import TensorDict
@@ -111,15 +126,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     from sos_soccer_env.rl.evaluation import timings_summary
     from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
-    saved = None
-    if restored is not None:
-        saved = torch.load(restored["model_path"], weights_only=True)
-        if "scale" not in saved:  # checked before the run directory is touched
-            raise ValueError(
-                f"{restored['model_path']} was written by an earlier MAPPO (an actor with "
-                "its spread computed from the state, commit a14f8c9 or before); resume it "
-                "with that version, or start a new run"
-            )
+    saved = None if restored is None else load_resumable(restored["model_path"])
     # A resumed run draws its games afresh: new seeds from where it stopped.
     seed = args.seed if restored is None else args.seed + restored["timesteps"]
     torch.manual_seed(seed)
@@ -285,12 +292,15 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         flat = data.reshape(-1)
         minibatch = max(1, args.batch_size // n)  # batch_size counts player-steps
         stop = False
+        diagnostics = {"kl_approx": [], "clip_fraction": [], "entropy": []}
         for _ in range(args.n_epochs):
             # One gather an epoch, then slices: the same minibatches as gathering each
             # one's rows, with a tenth of the TensorDict indexing.
             shuffled = flat[torch.randperm(flat.shape[0])]
             for batch in shuffled.split(minibatch):
                 losses = loss_module(batch)
+                for key, values in diagnostics.items():
+                    values.append(float(losses[key]))
                 if args.target_kl is not None and float(losses["kl_approx"]) > 1.5 * args.target_kl:
                     stop = True  # SB3's rule: the update has moved the policy far enough
                     break
@@ -314,10 +324,11 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         timings["update_s"] += time.perf_counter() - t
         writer.add_scalar("train/loss_objective", float(losses["loss_objective"].detach()), steps)
         writer.add_scalar("train/loss_critic", float(losses["loss_critic"].detach()), steps)
-        # SB3's diagnostics of an update, for comparing the two baselines' curves.
-        writer.add_scalar("train/approx_kl", float(losses["kl_approx"]), steps)
-        writer.add_scalar("train/clip_fraction", float(losses["clip_fraction"]), steps)
-        writer.add_scalar("train/entropy", float(losses["entropy"]), steps)
+        # SB3's diagnostics of an update, as it logs them: means over its minibatches.
+        writer.add_scalar("train/approx_kl", float(np.mean(diagnostics["kl_approx"])), steps)
+        writer.add_scalar("train/clip_fraction", float(np.mean(diagnostics["clip_fraction"])),
+                          steps)  # fmt: skip
+        writer.add_scalar("train/entropy", float(np.mean(diagnostics["entropy"])), steps)
         # The Gaussian's spread before the tanh: the entropy also falls as means near a bound.
         writer.add_scalar("train/std", float(data["players", "scale"].mean()), steps)
         writer.add_scalar("train/reward_per_step", float(data["next", "players", "reward"].mean()),
