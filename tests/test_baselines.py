@@ -571,3 +571,32 @@ def test_the_training_benchmark_reports_each_recipes_throughput_and_its_parts(ca
     assert "| ippo |" in table and "| mappo |" in table
     with pytest.raises(SystemExit, match="unknown recipe"):
         bench.main(["--recipes", "ippo,sac"])
+
+
+@pytest.mark.parametrize(
+    "spec, won_by_fitness, goals",
+    [
+        ("ppo:docs/models/ippo-scoring/best_model.zip", 21, (7, 7)),
+        ("mappo:docs/models/mappo-scoring/best_model.pt", 29, (30, 18)),
+    ],
+)
+def test_committed_models_replay_their_documented_games_against_chase(spec, won_by_fitness, goals):
+    """The 40 league games against chase that docs/models/*-scoring/README.md quote
+    (seeds 90000-90019, both sides, noise on, 1 m jitter): a game is a pure function of
+    its seed and actions, so the committed model plays them again to the goal."""
+    pytest.importorskip("torch")
+    from sos_soccer_env.study.league import LEAGUE_OPTIONS, play_games
+
+    root = Path(__file__).resolve().parents[1]
+    prefix, path = spec.split(":", 1)
+    model, chase = load_policy(f"{prefix}:{root / path}"), load_policy("chase")
+    seeds = range(90000, 90020)
+    games = [(model, chase, s) for s in seeds] + [(chase, model, s) for s in seeds]
+    results = play_games(games, **LEAGUE_OPTIONS, max_cycles=300)
+    won = goals_for = goals_against = 0
+    for k, r in enumerate(results):
+        me = 0 if k < len(seeds) else 1
+        won += r["fitness"][me] > r["fitness"][1 - me]
+        goals_for += r["score"][me]
+        goals_against += r["score"][1 - me]
+    assert (won, (goals_for, goals_against)) == (won_by_fitness, goals)

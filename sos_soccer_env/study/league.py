@@ -431,12 +431,12 @@ def plot(league: dict, path: str | Path) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="sos-league",
-        description="Round robin among policies (bots, evolved:PATH, ppo:PATH), both sides, "
-        "K seeds; writes league.md, league.json and league.png",
+        description="Round robin among policies (bots, evolved:PATH, ppo:PATH, mappo:PATH), "
+        "both sides, K seeds; writes league.md, league.json and league.png",
     )
     parser.add_argument(
         "participants", nargs="+", help="SPEC or NAME=SPEC: still, random, chase, evolved:PATH, "
-        "ppo:PATH"
+        "ppo:PATH (an SB3 model), mappo:PATH (a MAPPO model)"
     )  # fmt: skip
     parser.add_argument("--seeds", type=int, default=10, help="seeds per pairing and side")
     parser.add_argument("--first-seed", type=int, default=0)
@@ -453,7 +453,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="who wins a game: the higher fitness (the paper's rule, default) or more goals",
     )
     parser.add_argument(
-        "--threads", type=int, default=1, help="torch threads for ppo: participants"
+        "--threads", type=int, default=1, help="torch threads for ppo: and mappo: participants"
     )
     parser.add_argument(
         "--alpha-rank",
@@ -471,7 +471,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         participants = [parse_participant(p) for p in args.participants]
-        if any(spec.startswith("ppo:") for _, spec in participants):
+        if any(spec.startswith(("ppo:", "mappo:")) for _, spec in participants):
             # Small networks: one thread avoids oversubscribing a shared machine.
             import torch
 
