@@ -529,7 +529,6 @@ def test_a_run_stopped_by_its_budget_resumes_where_it_stopped(tmp_path, algo, ca
     assert passed.count("still") == 1  # passed once, in the first sitting
     assert run2["algo"] == algo and run2["seed"] == 3
     if algo == "mappo":
-        # A sitting written by the earlier MAPPO (no learned spread) is refused, untouched.
         import torch
 
         state2 = json.loads((out / "resume.json").read_text())
@@ -537,6 +536,7 @@ def test_a_run_stopped_by_its_budget_resumes_where_it_stopped(tmp_path, algo, ca
         # The spread is trained (in the optimizer) and saved: no longer its initial e^-1.
         log_std = saved["scale"]["state_independent_scale"]
         assert log_std.shape == (4,) and not torch.allclose(log_std, torch.full((4,), -1.0))
+        # A sitting written by the earlier MAPPO (no learned spread) is refused, untouched.
         del saved["scale"]
         torch.save(saved, out / state2["model"])
         files = {p.relative_to(out): p.read_bytes() for p in out.rglob("*") if p.is_file()}
@@ -584,7 +584,7 @@ def test_committed_models_replay_their_documented_games_against_chase(spec, won_
     """The 40 league games against chase that docs/models/*-scoring/README.md quote
     (seeds 90000-90019, both sides, noise on, 1 m jitter): a game is a pure function of
     its seed and actions, so the committed model plays them again to the goal."""
-    pytest.importorskip("torch")
+    need("stable_baselines3" if spec.startswith("ppo:") else "torch")
     from sos_soccer_env.study.league import LEAGUE_OPTIONS, play_games
 
     root = Path(__file__).resolve().parents[1]

@@ -409,7 +409,8 @@ def train(args) -> dict:
     if restored is not None and args.algo == "mappo":
         from sos_soccer_env.rl.mappo import load_resumable
 
-        load_resumable(restored["model_path"])  # refused before anything is written
+        # Refused before anything is written; train_mappo starts from what was read.
+        restored["mappo_state"] = load_resumable(restored["model_path"])
     resume.remember_budget(out, args)
     evaluator = Evaluator(
         out, [s for s in args.eval_opponents.split(",") if s], args.eval_seeds, args.max_cycles,

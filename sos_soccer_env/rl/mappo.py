@@ -117,7 +117,8 @@ def load_resumable(path: Path) -> dict:
 
 
 def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -> dict[str, Any]:
-    """MAPPO's run; ``restored`` is the resumed run's ``resume.load_state`` (or None)."""
+    """MAPPO's run; ``restored`` is the resumed run's ``resume.load_state`` with its
+    ``load_resumable`` as ``"mappo_state"`` (or None)."""
     from tensordict import TensorDict
     from torch.utils.tensorboard import SummaryWriter
     from torchrl.modules import ValueOperator
@@ -126,7 +127,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     from sos_soccer_env.rl.evaluation import timings_summary
     from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
-    saved = None if restored is None else load_resumable(restored["model_path"])
+    saved = None if restored is None else restored["mappo_state"]
     # A resumed run draws its games afresh: new seeds from where it stopped.
     seed = args.seed if restored is None else args.seed + restored["timesteps"]
     torch.manual_seed(seed)
