@@ -600,3 +600,57 @@ def test_committed_models_replay_their_documented_games_against_chase(spec, won_
         goals_for += r["score"][me]
         goals_against += r["score"][1 - me]
     assert (won, (goals_for, goals_against)) == (won_by_fitness, goals)
+
+
+def test_run_progress_is_the_further_of_timesteps_and_training_time():
+    from sos_soccer_env.rl.learning_rate import LearningRate, run_progress
+
+    assert run_progress(250, 1000, 0.0, None) == 0.25
+    assert run_progress(250, 1000, 900.0, 1800.0) == 0.5  # the clock is further
+    assert run_progress(750, 1000, 900.0, 1800.0) == 0.75  # the steps are
+    assert run_progress(1200, 1000, 0.0, None) == 1.0  # the last rollout overshoots
+    rate = LearningRate(3e-4, "linear")
+    assert rate.update(0.25) == pytest.approx(2.25e-4) and rate(0.9) == pytest.approx(2.25e-4)
+    assert rate.update(1.0) == 0.0
+    assert LearningRate(3e-4).update(0.5) == 3e-4  # constant
+    with pytest.raises(ValueError, match="--lr-schedule must be one of constant, linear"):
+        LearningRate(3e-4, "cosine")
+
+
+@pytest.mark.parametrize("algo", ["ippo", "mappo"])
+def test_a_linear_learning_rate_falls_to_zero_at_the_runs_end(tmp_path, algo):
+    """Three rollouts of 2 x 11 x 20 player-steps in a run of 1320: the updates' rate
+    is 1e-3 x (1 - 440 k / 1320), k = 1, 2, 3, as the optimizer was set (logged)."""
+    need("stable_baselines3")
+    need("tensorboard")
+    if algo == "mappo":
+        need("torchrl")
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from sos_soccer_env.rl import baselines
+
+    code = baselines.main(
+        ["train", "--algo", algo, "--opponent", "still", "--timesteps", "1320", "--seed", "1",
+         "--out", str(tmp_path), "--num-matches", "2", "--n-steps", "20", "--batch-size",
+         "110", "--n-epochs", "1", "--max-cycles", "20", "--eval-every", "100000",
+         "--eval-seeds", "1", "--eval-opponents", "still", "--learning-rate", "1e-3",
+         "--lr-schedule", "linear", "--no-progress"]
+    )  # fmt: skip
+    assert code == 0
+    rates = []
+    for events in sorted((tmp_path / "tb").rglob("events.out.tfevents.*")):
+        acc = EventAccumulator(str(events))
+        acc.Reload()
+        if "train/learning_rate" in acc.Tags()["scalars"]:
+            rates += [e.value for e in acc.Scalars("train/learning_rate")]
+    expected = [1e-3 * 2 / 3, 1e-3 / 3, 0.0]
+    if algo == "ippo":
+        # SB3 writes an update's record with the next rollout's: the last one is in
+        # the saved optimizer instead.
+        from stable_baselines3 import PPO
+
+        model = PPO.load(tmp_path / "model.zip", device="cpu")
+        rates.append(model.policy.optimizer.param_groups[0]["lr"])
+    assert rates == pytest.approx(expected, abs=1e-9)
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["ppo" if algo == "ippo" else "mappo"]["lr_schedule"] == "linear"

@@ -60,6 +60,7 @@ from sos_soccer_env.rl.evaluation import (
     read_curves,
     timings_summary,
 )
+from sos_soccer_env.rl.learning_rate import SCHEDULES, LearningRate, run_progress
 from sos_soccer_env.rl.rewards import REWARD_PRESETS, reward_options
 
 #: The bot ladder, easiest first (calibrated by sos-league: README "The bot ladder").
@@ -254,6 +255,24 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
     return callbacks, evaluation, timings
 
 
+def learning_rate_callback(learning_rate, evaluator, args, start: float):
+    """Sets ``learning_rate`` (the model's ``lr_schedule``) from the run's progress at
+    the end of each rollout, before SB3's update reads it."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class LearningRateSchedule(BaseCallback):
+        def _on_rollout_end(self) -> None:
+            trained_s = evaluator.training_seconds(time.perf_counter() - start)
+            learning_rate.update(
+                run_progress(self.num_timesteps, args.timesteps, trained_s, args.time_budget)
+            )
+
+        def _on_step(self) -> bool:
+            return True
+
+    return LearningRateSchedule()
+
+
 def anchor_callback(anchor):
     """Runs the warm start's anchor after every PPO update (a rollout starts after one)."""
     from stable_baselines3.common.callbacks import BaseCallback
@@ -340,6 +359,10 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
     )
     if warm_start is not None:
         callbacks.append(anchor_callback(anchor))
+    # SB3's own schedules follow timesteps only; this one also follows --time-budget.
+    learning_rate = LearningRate(args.learning_rate, args.lr_schedule)
+    model.lr_schedule = learning_rate
+    callbacks.append(learning_rate_callback(learning_rate, evaluator, args, start))
     model.learn(
         # A resumed model goes on counting (SB3 adds its num_timesteps to this).
         total_timesteps=max(0, args.timesteps - model.num_timesteps),
@@ -369,6 +392,7 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
         ),
         "ppo": {k: v for k, v in model_kwargs.items() if k not in ("tensorboard_log", "verbose")}
         | {
+            "lr_schedule": args.lr_schedule,
             "policy_kwargs": {
                 "net_arch": [args.hidden, args.hidden],
                 "activation_fn": "tanh",
@@ -494,6 +518,11 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
         help="passes over a rollout (the update is most of a run's time: BENCHMARKS.md)",
     )  # fmt: skip
     p.add_argument("--learning-rate", type=float, default=3e-4)
+    p.add_argument(
+        "--lr-schedule", choices=SCHEDULES, default="constant",
+        help="the learning rate over the run: constant, or linear from --learning-rate to 0 "
+        "at its end (--timesteps or --time-budget, whichever comes first)",
+    )  # fmt: skip
     p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--gae-lambda", type=float, default=0.95)
     p.add_argument("--ent-coef", type=float, default=0.0)

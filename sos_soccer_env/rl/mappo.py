@@ -30,6 +30,7 @@ import numpy as np
 
 from sos_soccer_env._core import ACTION_SIZE
 from sos_soccer_env.rl import resume
+from sos_soccer_env.rl.learning_rate import LearningRate, run_progress
 from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
 
 try:
@@ -188,6 +189,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     )
     loss_module.make_value_estimator(ValueEstimators.GAE, gamma=args.gamma, lmbda=args.gae_lambda)
     optim = torch.optim.Adam(loss_module.parameters(), args.learning_rate)
+    learning_rate = LearningRate(args.learning_rate, args.lr_schedule)
     writer = SummaryWriter(str(out / "tb" / "mappo"))
 
     def learner_team() -> MAPPOTeam:
@@ -284,6 +286,11 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         timings["rollout_s"] += time.perf_counter() - t
         # -- update: GAE, then epochs of minibatches ------------------------------------
         t = time.perf_counter()
+        trained_s = evaluator.training_seconds(t - start)
+        for group in optim.param_groups:
+            group["lr"] = learning_rate.update(
+                run_progress(steps, args.timesteps, trained_s, args.time_budget)
+            )
         with torch.no_grad():
             loss_module.value_estimator(
                 data,
@@ -329,6 +336,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         writer.add_scalar("train/approx_kl", float(np.mean(diagnostics["kl_approx"])), steps)
         writer.add_scalar("train/clip_fraction", float(np.mean(diagnostics["clip_fraction"])),
                           steps)  # fmt: skip
+        writer.add_scalar("train/learning_rate", optim.param_groups[0]["lr"], steps)
         writer.add_scalar("train/entropy", float(np.mean(diagnostics["entropy"])), steps)
         # The Gaussian's spread before the tanh: the entropy also falls as means near a bound.
         writer.add_scalar("train/std", float(data["players", "scale"].mean()), steps)
@@ -359,7 +367,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         ),
         "mappo": {
             "n_steps": args.n_steps, "batch_size": args.batch_size, "n_epochs": args.n_epochs,
-            "learning_rate": args.learning_rate, "gamma": args.gamma,
+            "learning_rate": args.learning_rate, "lr_schedule": args.lr_schedule,
+            "gamma": args.gamma,
             "gae_lambda": args.gae_lambda, "ent_coef": args.ent_coef, "hidden": args.hidden,
             "clip_epsilon": 0.2, "max_grad_norm": 0.5, "state_size": state_size,
             "log_std_init": args.log_std_init, "target_kl": args.target_kl,
