@@ -589,7 +589,8 @@ def test_committed_models_replay_their_documented_games_against_chase(spec, won_
     IPPO's model won 25 (9:9) where the README says 21 (7:7), MAPPO's 28 (28:20) for
     29 (30:18). So the replay must land within 6 wins (about 2 standard deviations of a
     40-game rate) and 8 goals of goal difference of the documented games: a model that
-    loads or normalizes wrongly loses nearly all of them."""
+    loads or normalizes wrongly loses nearly all of them. The actions on fixed
+    observations are checked more tightly below."""
     need("stable_baselines3" if spec.startswith("ppo:") else "torch")
     from sos_soccer_env.study.league import LEAGUE_OPTIONS, play_games
 
@@ -609,6 +610,29 @@ def test_committed_models_replay_their_documented_games_against_chase(spec, won_
     assert abs((goals_for - goals_against) - (goals[0] - goals[1])) <= 8, (goals_for, goals_against)
 
 
+@pytest.mark.parametrize(
+    "spec",
+    [
+        "ppo:docs/models/ippo-scoring/best_model.zip",
+        "mappo:docs/models/mappo-scoring/best_model.pt",
+    ],
+)
+def test_committed_models_map_observations_to_their_recorded_actions(spec):
+    """Without a game to amplify last-bit differences, a committed model's actions on
+    fixed observations match those recorded (tests/data/committed_model_actions.json)
+    to 1e-3 in the env's units (the actions are up to 100): a model loaded, normalized
+    or squashed differently fails this at once."""
+    need("stable_baselines3" if spec.startswith("ppo:") else "torch")
+    root = Path(__file__).resolve().parents[1]
+    recorded = json.loads((root / "tests" / "data" / "committed_model_actions.json").read_text())
+    obs = np.random.default_rng(0).uniform(-1, 1, (3, 11, 13)).astype(np.float32)
+    prefix, path = spec.split(":", 1)
+    team = load_policy(f"{prefix}:{root / path}")
+    team.reset(0)
+    actions = np.stack([team.act(o) for o in obs])
+    np.testing.assert_allclose(actions, np.array(recorded["actions"][spec]), rtol=0, atol=1e-3)
+
+
 def test_run_progress_is_the_further_of_timesteps_and_training_time():
     from sos_soccer_env.rl.learning_rate import LearningRate, run_progress
 
@@ -625,9 +649,10 @@ def test_run_progress_is_the_further_of_timesteps_and_training_time():
 
 
 @pytest.mark.parametrize("algo", ["ippo", "mappo"])
-def test_a_linear_learning_rate_falls_to_zero_at_the_runs_end(tmp_path, algo):
+def test_a_linear_learning_rate_falls_with_the_runs_progress_before_each_update(tmp_path, algo):
     """Three rollouts of 2 x 11 x 20 player-steps in a run of 1320: the updates' rate
-    is 1e-3 x (1 - 440 k / 1320), k = 1, 2, 3, as the optimizer was set (logged)."""
+    is 1e-3 x (1 - 440 k / 1320) by the steps before each, k = 0, 1, 2, as the
+    optimizer was set (logged)."""
     need("stable_baselines3")
     need("tensorboard")
     if algo == "mappo":
@@ -650,7 +675,7 @@ def test_a_linear_learning_rate_falls_to_zero_at_the_runs_end(tmp_path, algo):
         acc.Reload()
         if "train/learning_rate" in acc.Tags()["scalars"]:
             rates += [e.value for e in acc.Scalars("train/learning_rate")]
-    expected = [1e-3 * 2 / 3, 1e-3 / 3, 0.0]
+    expected = [1e-3, 1e-3 * 2 / 3, 1e-3 / 3]
     if algo == "ippo":
         # SB3 writes an update's record with the next rollout's: the last one is in
         # the saved optimizer instead.

@@ -257,11 +257,11 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
 
 def learning_rate_callback(learning_rate, evaluator, args, start: float):
     """Sets ``learning_rate`` (the model's ``lr_schedule``) from the run's progress at
-    the end of each rollout, before SB3's update reads it."""
+    the start of each rollout; SB3's update after the rollout reads it."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class LearningRateSchedule(BaseCallback):
-        def _on_rollout_end(self) -> None:
+        def _on_rollout_start(self) -> None:
             trained_s = evaluator.training_seconds(time.perf_counter() - start)
             learning_rate.update(
                 run_progress(self.num_timesteps, args.timesteps, trained_s, args.time_budget)
@@ -520,8 +520,9 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--learning-rate", type=float, default=3e-4)
     p.add_argument(
         "--lr-schedule", choices=SCHEDULES, default="constant",
-        help="the learning rate over the run: constant, or linear from --learning-rate to 0 "
-        "at its end (--timesteps or --time-budget, whichever comes first)",
+        help="the learning rate over the run: constant, or linear from --learning-rate "
+        "towards 0 at its end (--timesteps or --time-budget, whichever comes first; a "
+        "--resume with a larger budget stretches the rest of the schedule)",
     )  # fmt: skip
     p.add_argument("--gamma", type=float, default=0.99)
     p.add_argument("--gae-lambda", type=float, default=0.95)

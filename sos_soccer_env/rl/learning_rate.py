@@ -1,13 +1,15 @@
-"""The learning rate over a run: constant, or falling linearly to zero at its end.
+"""The learning rate over a run: constant, or falling linearly towards zero.
 
-A linear decay is PPO's usual schedule (Schulman et al. 2017, CleanRL's
-``anneal_lr``, the MAPPO paper's code): the late updates get small, so a run
-ends on a policy that has stopped moving instead of drifting in and out of
-beating its opponent (docs/rl-baselines.md, section 5). A run ends at
-``--timesteps`` or at ``--time-budget`` seconds of training, whichever comes
-first, so its progress is the larger of the two fractions: with a time budget
-the schedule follows the training clock, and the rate reaches zero when the
-run stops.
+A linear decay is a usual PPO schedule (Schulman et al. 2017; CleanRL's
+``anneal_lr``; optional in the MAPPO paper's code). It aims at the drift of
+docs/rl-baselines.md, section 5 (policies that beat chase and then lose it):
+the late updates get small. As in CleanRL, each update's rate comes from the
+run's progress before its rollout, so the first update has the full rate. A
+run ends at ``--timesteps`` or at ``--time-budget`` seconds of training,
+whichever comes first, so its progress is the larger of the two fractions:
+with a time budget the schedule follows the training clock. A ``--resume``
+with a larger budget recomputes the progress against the new end, so the
+rate rises again to what the longer run would have there.
 """
 
 from __future__ import annotations

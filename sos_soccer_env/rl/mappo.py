@@ -258,6 +258,11 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
             evaluate()
         # -- rollout: n_steps cycles of every match --------------------------------------
         t = time.perf_counter()
+        # The rate of this rollout's update, from the run's progress before it.
+        for group in optim.param_groups:
+            group["lr"] = learning_rate.update(run_progress(
+                steps, args.timesteps, evaluator.training_seconds(t - start), args.time_budget
+            ))  # fmt: skip
         frames = []
         with torch.no_grad():
             for _ in range(args.n_steps):
@@ -286,11 +291,6 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         timings["rollout_s"] += time.perf_counter() - t
         # -- update: GAE, then epochs of minibatches ------------------------------------
         t = time.perf_counter()
-        trained_s = evaluator.training_seconds(t - start)
-        for group in optim.param_groups:
-            group["lr"] = learning_rate.update(
-                run_progress(steps, args.timesteps, trained_s, args.time_budget)
-            )
         with torch.no_grad():
             loss_module.value_estimator(
                 data,
