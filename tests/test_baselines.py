@@ -644,6 +644,9 @@ def test_run_progress_is_the_further_of_timesteps_and_training_time():
     assert rate.update(0.25) == pytest.approx(2.25e-4) and rate(0.9) == pytest.approx(2.25e-4)
     assert rate.update(1.0) == 0.0
     assert LearningRate(3e-4).update(0.5) == 3e-4  # constant
+    # By the run's own limits: 300 of 1000 steps, 900 of 1800 s: half done.
+    assert LearningRate(3e-4, "linear", 1000, 1800.0).at(300, 900.0) == pytest.approx(1.5e-4)
+    assert LearningRate(3e-4, "linear", 1000).at(300, 900.0) == pytest.approx(2.1e-4)
     with pytest.raises(ValueError, match="--lr-schedule must be one of constant, linear"):
         LearningRate(3e-4, "cosine")
 

@@ -60,7 +60,7 @@ from sos_soccer_env.rl.evaluation import (
     read_curves,
     timings_summary,
 )
-from sos_soccer_env.rl.learning_rate import SCHEDULES, LearningRate, run_progress
+from sos_soccer_env.rl.learning_rate import SCHEDULES, LearningRate
 from sos_soccer_env.rl.rewards import REWARD_PRESETS, reward_options
 
 #: The bot ladder, easiest first (calibrated by sos-league: README "The bot ladder").
@@ -255,7 +255,7 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
     return callbacks, evaluation, timings
 
 
-def learning_rate_callback(learning_rate, evaluator, args, start: float):
+def learning_rate_callback(learning_rate, evaluator, start: float):
     """Sets ``learning_rate`` (the model's ``lr_schedule``) from the run's progress at
     the start of each rollout; SB3's update after the rollout reads it."""
     from stable_baselines3.common.callbacks import BaseCallback
@@ -263,9 +263,7 @@ def learning_rate_callback(learning_rate, evaluator, args, start: float):
     class LearningRateSchedule(BaseCallback):
         def _on_rollout_start(self) -> None:
             trained_s = evaluator.training_seconds(time.perf_counter() - start)
-            learning_rate.update(
-                run_progress(self.num_timesteps, args.timesteps, trained_s, args.time_budget)
-            )
+            learning_rate.at(self.num_timesteps, trained_s)
 
         def _on_step(self) -> bool:
             return True
@@ -360,9 +358,10 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
     if warm_start is not None:
         callbacks.append(anchor_callback(anchor))
     # SB3's own schedules follow timesteps only; this one also follows --time-budget.
-    learning_rate = LearningRate(args.learning_rate, args.lr_schedule)
+    learning_rate = LearningRate(args.learning_rate, args.lr_schedule, args.timesteps,
+                                 args.time_budget)  # fmt: skip
     model.lr_schedule = learning_rate
-    callbacks.append(learning_rate_callback(learning_rate, evaluator, args, start))
+    callbacks.append(learning_rate_callback(learning_rate, evaluator, start))
     model.learn(
         # A resumed model goes on counting (SB3 adds its num_timesteps to this).
         total_timesteps=max(0, args.timesteps - model.num_timesteps),

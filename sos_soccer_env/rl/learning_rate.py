@@ -28,24 +28,35 @@ def run_progress(timesteps: int, total_timesteps: int, trained_s: float,
 
 
 class LearningRate:
-    """``schedule`` ("constant" or "linear") from ``initial``; ``value`` is the rate
-    now, set from the run's progress by ``update``. Called with anything (SB3 calls
-    its schedules with the progress remaining by timesteps), it returns ``value``:
-    so one object serves SB3's ``lr_schedule`` and MAPPO's optimizer."""
+    """``schedule`` ("constant" or "linear") from ``initial`` over a run of
+    ``total_timesteps`` or ``time_budget`` training seconds; ``value`` is the rate
+    now, set by ``update`` (from a progress) or ``at`` (from the run's steps and
+    training seconds). Called with anything (SB3 calls its schedules with the
+    progress remaining by timesteps), it returns ``value``: so one object serves
+    SB3's ``lr_schedule`` and MAPPO's optimizer."""
 
-    def __init__(self, initial: float, schedule: str = "constant"):
+    def __init__(self, initial: float, schedule: str = "constant",
+                 total_timesteps: int = 1, time_budget: float | None = None):  # fmt: skip
         if schedule not in SCHEDULES:
             raise ValueError(
                 f"--lr-schedule must be one of {', '.join(SCHEDULES)}, got {schedule!r}"
             )
         self.initial = initial
         self.schedule = schedule
+        self.total_timesteps = total_timesteps
+        self.time_budget = time_budget
         self.value = initial
 
     def update(self, progress: float) -> float:
         if self.schedule == "linear":
             self.value = self.initial * (1.0 - progress)
         return self.value
+
+    def at(self, timesteps: int, trained_s: float) -> float:
+        """The rate for a run ``timesteps`` and ``trained_s`` seconds of training in."""
+        return self.update(
+            run_progress(timesteps, self.total_timesteps, trained_s, self.time_budget)
+        )
 
     def __call__(self, _progress_remaining: float = 0.0) -> float:
         return self.value

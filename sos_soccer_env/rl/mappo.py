@@ -30,7 +30,7 @@ import numpy as np
 
 from sos_soccer_env._core import ACTION_SIZE
 from sos_soccer_env.rl import resume
-from sos_soccer_env.rl.learning_rate import LearningRate, run_progress
+from sos_soccer_env.rl.learning_rate import LearningRate
 from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
 
 try:
@@ -189,7 +189,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     )
     loss_module.make_value_estimator(ValueEstimators.GAE, gamma=args.gamma, lmbda=args.gae_lambda)
     optim = torch.optim.Adam(loss_module.parameters(), args.learning_rate)
-    learning_rate = LearningRate(args.learning_rate, args.lr_schedule)
+    learning_rate = LearningRate(args.learning_rate, args.lr_schedule, args.timesteps,
+                                 args.time_budget)  # fmt: skip
     writer = SummaryWriter(str(out / "tb" / "mappo"))
 
     def learner_team() -> MAPPOTeam:
@@ -260,9 +261,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         t = time.perf_counter()
         # The rate of this rollout's update, from the run's progress before it.
         for group in optim.param_groups:
-            group["lr"] = learning_rate.update(run_progress(
-                steps, args.timesteps, evaluator.training_seconds(t - start), args.time_budget
-            ))  # fmt: skip
+            group["lr"] = learning_rate.at(steps, evaluator.training_seconds(t - start))
         frames = []
         with torch.no_grad():
             for _ in range(args.n_steps):
