@@ -20,6 +20,9 @@ CONFIG = ROOT / "docs" / "evolved-vs-rl" / "study.toml"
 ARMS = {"ga-paper", "ga-chase", "ippo", "ippo-fitness", "mappo", "mappo-fitness", "ippo-self",
         "mappo-self"}  # fmt: skip
 QUICK_ARMS = {"ga-paper", "ga-chase", "ippo", "mappo"}
+# The second study: the RL baselines' defaults since 2026-12-17 (scoring, MAPPO sampling).
+CURRENT_CONFIG = ROOT / "docs" / "evolved-vs-rl" / "current-baselines.toml"
+CURRENT_ARMS = {"ga-paper", "ga-chase", "ippo", "mappo", "ippo-self", "mappo-self"}
 
 
 def evaluation(steps, seconds, chase):
@@ -156,10 +159,11 @@ def test_the_command_line_refuses_a_bad_config_without_a_traceback(tmp_path):
     assert "budget_s must be a number > 0" in p.stderr and "Traceback" not in p.stderr
 
 
-def test_the_committed_config_is_valid_with_and_without_quick():
-    full = study.load_config(CONFIG)
-    quick = study.load_config(CONFIG, quick=True)
-    assert set(full["arms"]) == ARMS
+@pytest.mark.parametrize("config, arms", [(CONFIG, ARMS), (CURRENT_CONFIG, CURRENT_ARMS)])
+def test_the_committed_config_is_valid_with_and_without_quick(config, arms):
+    full = study.load_config(config)
+    quick = study.load_config(config, quick=True)
+    assert set(full["arms"]) == arms
     assert len(full["seeds"]) >= 3 and full["budget_s"] >= 300
     assert quick["budget_s"] < 10 and set(quick["arms"]) == QUICK_ARMS
     assert all(quick["arms"][a] == full["arms"][a] for a in QUICK_ARMS)
