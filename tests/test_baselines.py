@@ -689,3 +689,67 @@ def test_a_linear_learning_rate_falls_with_the_runs_progress_before_each_update(
     assert rates == pytest.approx(expected, abs=1e-9)
     run = json.loads((tmp_path / "run.json").read_text())
     assert run["ppo" if algo == "ippo" else "mappo"]["lr_schedule"] == "linear"
+
+
+def test_restarts_run_independent_attempts_keep_the_best_and_go_on(tmp_path, capsys):
+    """Two attempts at once, each a train process with its own SeedSequence seed; the
+    kept model is the attempt with the best evaluation score; the same command again
+    runs nothing finished and resumes an interrupted attempt; other options are refused
+    before anything is written."""
+    need("torch")
+    need("torchrl")
+    from sos_soccer_env.rl import baselines, restarts
+
+    out = tmp_path / "race"
+    tiny = ["--algo", "mappo", "--opponents", "still", "--no-self-play", "--timesteps",
+            "1200", "--num-matches", "2", "--n-steps", "20", "--batch-size", "110",
+            "--n-epochs", "1", "--max-cycles", "20", "--eval-every", "440", "--eval-seeds",
+            "2", "--eval-opponents", "still,chase"]  # fmt: skip
+    command = ["restarts", "--attempts", "2", "--parallel", "2", "--seed", "5",
+               "--out", str(out), *tiny]  # fmt: skip
+    assert baselines.main(command) == 0
+    record = json.loads((out / "restarts.json").read_text())
+    runs = [json.loads((out / f"attempt-{k}" / "run.json").read_text()) for k in (0, 1)]
+    seeds = [r["seed"] for r in runs]
+    assert seeds == [a["seed"] for a in record["attempts"]] == restarts.attempt_seeds(5, 2)
+    assert len(set(seeds)) == 2 and not set(seeds) & set(restarts.attempt_seeds(6, 2))
+    assert all(0 <= s < 2**31 for s in seeds)
+    assert all(r["num_matches"] == 2 and r["algo"] == "mappo" for r in runs)
+    scores = [r["best_eval_score"] for r in runs]
+    chosen = 1 if scores[1] > scores[0] else 0
+    assert record["chosen"] == chosen and record["rounds_this_sitting"] == 1
+    kept = (out / f"attempt-{chosen}" / "best_model.pt").read_bytes()
+    assert (out / "best_model.pt").read_bytes() == kept
+    assert isinstance(load_policy(f"mappo:{out / 'best_model.pt'}"), Policy)
+    # Again: nothing to run. Then attempt 1 as if killed after its last evaluation.
+    assert baselines.main(command) == 0
+    assert json.loads((out / "restarts.json").read_text())["rounds_this_sitting"] == 0
+    curves1 = (out / "attempt-1" / "curves.jsonl").read_text()
+    (out / "attempt-1" / "run.json").unlink()
+    capsys.readouterr()
+    assert baselines.main(command) == 0
+    log = capsys.readouterr().err
+    assert f"--resume {out / 'attempt-1'}" in log and "attempt 0 (" not in log
+    again = json.loads((out / "attempt-1" / "run.json").read_text())
+    assert again["seed"] == seeds[1] and again["timesteps"] >= runs[1]["timesteps"]
+    assert (out / "attempt-1" / "curves.jsonl").read_text().startswith(curves1)
+    capsys.readouterr()
+    # Refused, and nothing changes: other options on the same directory, bad values.
+    settings = (out / "restarts-args.json").read_bytes()
+    assert baselines.main([*command[:2], "3", *command[3:]]) == 2
+    assert "holds attempts of other options" in capsys.readouterr().err
+    assert (out / "restarts-args.json").read_bytes() == settings
+    for bad, message in [(["--attempts", "0"], "--attempts and --parallel must be >= 1"),
+                         (["--stop-at", "2"], "--stop-at is a score in (0, 1]"),
+                         (["--resume", str(out)], "--resume is set by the restarts command"),
+                         (["--timesteps", "0"], "--timesteps must be >= 1")]:  # fmt: skip
+        assert baselines.main(["restarts", "--out", str(tmp_path / "bad"), *bad]) == 2
+        assert message in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()
+    # --stop-at: one attempt at a time; the second runs only if the first fell short.
+    stop_out = tmp_path / "stop"
+    assert baselines.main(["restarts", "--attempts", "2", "--parallel", "1", "--stop-at",
+                           "0.01", "--out", str(stop_out), *tiny]) == 0  # fmt: skip
+    first = json.loads((stop_out / "attempt-0" / "run.json").read_text())["best_eval_score"]
+    ran = [a["ran"] for a in json.loads((stop_out / "restarts.json").read_text())["attempts"]]
+    assert ran == [True, first < 0.01]

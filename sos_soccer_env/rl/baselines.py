@@ -38,6 +38,9 @@ DIR gets ``model.zip`` (the last), ``best_model.zip``, ``curves.jsonl``,
 ``curves.png`` (with matplotlib), ``checkpoints/``, ``pool/`` (self-play
 snapshots), ``tb/`` (``tensorboard --logdir DIR/tb``) and ``run.json``
 (arguments, env options, timesteps, games, wall time, the schedule's record).
+``sos-baselines restarts`` (``rl/restarts.py``) runs several independent attempts of
+one train command within a budget and keeps the best.
+
 Load a model with ``load_policy("ppo:DIR/best_model.zip")`` (IPPO) or
 ``load_policy("mappo:DIR/best_model.pt")`` (MAPPO).
 """
@@ -594,6 +597,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_train_arguments(train_parser)
     ppo = sub.add_parser("ppo", help="the same as 'train --algo ippo'")
     add_train_arguments(ppo)
+    # Listed for --help; main() hands 'restarts' to rl/restarts.py's own parser.
+    sub.add_parser(
+        "restarts", add_help=False,
+        help="independent attempts of one train command, the best kept "
+        "(sos-baselines restarts --help)",
+    )  # fmt: skip
     return parser
 
 
@@ -604,7 +613,24 @@ _POSITIVE = (
 )  # fmt: skip
 
 
+def check_train_args(args) -> str | None:
+    """The first bad value among the train options, as a message (None: all good)."""
+    for name in _POSITIVE:
+        if getattr(args, name) < 1:
+            return f"--{name.replace('_', '-')} must be >= 1"
+    if args.warm_start_anchor < 0:
+        return f"--warm-start-anchor must be >= 0 (0: none), got {args.warm_start_anchor}"
+    if not 0.0 <= args.gamma <= 1.0:
+        return f"--gamma must be in [0, 1], got {args.gamma}"
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
+    raw = sys.argv[1:] if argv is None else argv
+    if raw[:1] == ["restarts"]:  # its own parser: the options it does not know are train's
+        from sos_soccer_env.rl import restarts
+
+        return restarts.main(raw[1:])
     args = build_parser().parse_args(argv)
     args.record_argv = argv is None
     if args.command == "ppo":
@@ -617,16 +643,9 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as err:
             print(f"sos-baselines: {err}", file=sys.stderr)
             return 2
-    for name in _POSITIVE:
-        if getattr(args, name) < 1:
-            print(f"sos-baselines: --{name.replace('_', '-')} must be >= 1", file=sys.stderr)
-            return 2
-    if args.warm_start_anchor < 0:
-        print(f"sos-baselines: --warm-start-anchor must be >= 0 (0: none), got "
-              f"{args.warm_start_anchor}", file=sys.stderr)  # fmt: skip
-        return 2
-    if not 0.0 <= args.gamma <= 1.0:
-        print(f"sos-baselines: --gamma must be in [0, 1], got {args.gamma}", file=sys.stderr)
+    error = check_train_args(args)
+    if error:
+        print(f"sos-baselines: {error}", file=sys.stderr)
         return 2
     try:
         summary = train(args)

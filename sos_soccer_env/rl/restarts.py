@@ -1,0 +1,216 @@
+"""``sos-baselines restarts``: independent attempts of one training command, the best kept.
+
+::
+
+    sos-baselines restarts --attempts 6 --parallel 2 [--stop-at SCORE] --seed S --out DIR \\
+        [train options, e.g. --algo mappo --time-budget 560]
+
+Against a strong opponent a PPO run's outcome depends on its seed more than on its
+length (docs/rl-baselines.md: MAPPO's 10-minute runs beat chase on 3 seeds of 5, its
+30-minute runs on 1 or 2 of 3). So within a fixed budget several shorter independent
+runs, the best by each run's own evaluation kept, reach a strong team more often than
+one long run: random restarts. The budget is all of them together.
+
+- Each attempt is one ``sos-baselines train`` process with the train options given
+  (``--time-budget`` is each attempt's), in ``DIR/attempt-K/`` with its log in
+  ``DIR/attempt-K.log``. Attempt K's seed is the K-th child of numpy's
+  ``SeedSequence(S)``: independent streams, and the attempts of seeds S and S + 1
+  share no run.
+- ``--parallel`` attempts run at once, a round; each process gets ``--threads`` torch
+  threads and as many for its other thread pools (OpenMP, MKL, rayon).
+- After a round, if an attempt's best evaluation score (``best_eval_score`` in its
+  ``run.json``: mean points over ``--eval-opponents``, what its ``best_model`` maximizes)
+  reached ``--stop-at``, no further round starts.
+- The attempt with the highest best score is kept (the lowest K on a tie): its best
+  model is copied to ``DIR/best_model.zip`` (IPPO) or ``.pt`` (MAPPO), its curves to
+  ``DIR/curves.jsonl`` and ``.png``; ``DIR/restarts.json`` records every attempt
+  (seed, score, last evaluation, timesteps, wall time), the chosen one and the wall
+  time of the whole command.
+- The same command again on DIR goes on: a finished attempt (its ``run.json``) is
+  kept, an unfinished one resumes from its last evaluation (``train --resume``), so an
+  interruption loses at most an evaluation interval of each running attempt. Other
+  options than the first sitting's are refused before anything is written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from sos_soccer_env.rl import resume
+
+ARGS_FILE = "restarts-args.json"
+RECORD_FILE = "restarts.json"
+#: Train options the restarts command sets for each attempt itself.
+OWNED = ("--seed", "--out", "--resume")
+
+
+def attempt_seeds(seed: int, attempts: int) -> list[int]:
+    """The attempts' training seeds: ``SeedSequence(seed)``'s children, 31 bits each
+    (torch and the env take them as they take any ``--seed``)."""
+    import numpy as np
+
+    children = np.random.SeedSequence(seed).spawn(attempts)
+    return [int(child.generate_state(1)[0] >> 1) for child in children]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="sos-baselines restarts",
+        description="independent attempts of one `sos-baselines train` command, the best "
+        "kept; options it does not know are the attempts' train options",
+    )
+    p.add_argument("--attempts", type=int, default=6, help="attempts in all (>= 1)")
+    p.add_argument("--parallel", type=int, default=2, help="attempts at once (>= 1)")
+    p.add_argument(
+        "--stop-at", type=float, default=None, metavar="SCORE",
+        help="start no further round once an attempt's best evaluation score (mean "
+        "points over --eval-opponents, 0-1) reached this",
+    )  # fmt: skip
+    p.add_argument("--seed", type=int, default=0, help="the attempts' seeds derive from it")
+    p.add_argument("--out", default="runs/restarts", help="directory of the attempts")
+    return p
+
+
+def parse(argv: list[str]) -> tuple[argparse.Namespace, argparse.Namespace, list[str]]:
+    """(the restarts options, an attempt's parsed train options, their argv); a
+    ``ValueError`` names a bad option."""
+    from sos_soccer_env.rl import baselines
+
+    args, train_argv = build_parser().parse_known_args(argv)
+    for flag in OWNED:
+        if any(a == flag or a.startswith(flag + "=") for a in train_argv):
+            raise ValueError(f"{flag} is set by the restarts command for each attempt")
+    if args.attempts < 1 or args.parallel < 1:
+        raise ValueError(
+            f"--attempts and --parallel must be >= 1, got {args.attempts} and {args.parallel}"
+        )
+    if args.stop_at is not None and not 0.0 < args.stop_at <= 1.0:
+        raise ValueError(f"--stop-at is a score in (0, 1], got {args.stop_at}")
+    train_args = baselines.build_parser().parse_args(["train", *train_argv])
+    if train_args.resume:
+        raise ValueError("--resume is set by the restarts command for each attempt")
+    error = baselines.check_train_args(train_args)
+    if error:
+        raise ValueError(error)
+    return args, train_args, train_argv
+
+
+def attempt_command(out: Path, k: int, seed: int, train_argv: list[str]) -> list[str]:
+    run = out / f"attempt-{k}"
+    base = [sys.executable, "-m", "sos_soccer_env.rl.baselines", "train"]
+    if (run / resume.STATE_FILE).exists():
+        return [*base, "--resume", str(run), "--no-progress"]
+    return [*base, *train_argv, "--seed", str(seed), "--out", str(run), "--no-progress"]
+
+
+def run_attempts(args, train_args, train_argv: list[str], log=print) -> dict:
+    out = Path(args.out)
+    settings = {"attempts": args.attempts, "parallel": args.parallel, "stop_at": args.stop_at,
+                "seed": args.seed, "train": train_argv}  # fmt: skip
+    stored_path = out / ARGS_FILE
+    if stored_path.exists():
+        stored = json.loads(stored_path.read_text())
+        if stored != settings:
+            raise ValueError(
+                f"{out} holds attempts of other options ({stored_path}: {stored}); "
+                "give the same options to go on, or another --out"
+            )
+    out.mkdir(parents=True, exist_ok=True)
+    resume.write_json(stored_path, settings)
+    seeds = attempt_seeds(args.seed, args.attempts)
+    threads = str(train_args.threads)
+    env = os.environ | {"OMP_NUM_THREADS": threads, "MKL_NUM_THREADS": threads,
+                        "RAYON_NUM_THREADS": threads}  # fmt: skip
+    start = time.perf_counter()
+    finished: dict[int, dict] = {}
+    for k in range(args.attempts):
+        if (out / f"attempt-{k}" / "run.json").exists():
+            finished[k] = json.loads((out / f"attempt-{k}" / "run.json").read_text())
+    rounds = 0
+    pending = [k for k in range(args.attempts) if k not in finished]
+    while pending and not _reached(finished, args.stop_at):
+        batch, pending = pending[: args.parallel], pending[args.parallel :]
+        rounds += 1
+        processes = []
+        for k in batch:
+            command = attempt_command(out, k, seeds[k], train_argv)
+            log_file = open(out / f"attempt-{k}.log", "a")
+            log(f"attempt {k} (seed {seeds[k]}): {' '.join(command[1:])}")
+            process = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=env)
+            processes.append((k, process, log_file))
+        failed = []
+        for k, process, log_file in processes:
+            code = process.wait()
+            log_file.close()
+            if code != 0:
+                failed.append(f"attempt {k} exited with {code} (its log: {out}/attempt-{k}.log)")
+                continue
+            finished[k] = json.loads((out / f"attempt-{k}" / "run.json").read_text())
+            log(f"attempt {k}: best evaluation score {finished[k]['best_eval_score']}")
+        if failed:
+            raise RuntimeError("; ".join(failed))
+    chosen = max(finished, key=lambda k: (finished[k]["best_eval_score"], -k))
+    suffix = ".pt" if train_args.algo == "mappo" else ".zip"
+    chosen_dir = out / f"attempt-{chosen}"
+    shutil.copyfile(chosen_dir / f"best_model{suffix}", out / f"best_model{suffix}")
+    for name in ("curves.jsonl", "curves.png"):
+        if (chosen_dir / name).exists():
+            shutil.copyfile(chosen_dir / name, out / name)
+    record = {
+        "algo": train_args.algo,
+        "seed": args.seed,
+        "settings": settings,
+        "chosen": chosen,
+        "best_model": str(out / f"best_model{suffix}"),
+        "attempts": [
+            {
+                "attempt": k,
+                "seed": seeds[k],
+                "best_eval_score": finished[k]["best_eval_score"] if k in finished else None,
+                "last_eval": finished[k]["last_eval"] if k in finished else None,
+                "timesteps": finished[k]["timesteps"] if k in finished else None,
+                "wall_s": finished[k]["wall_s"] if k in finished else None,
+                "ran": k in finished,
+            }
+            for k in range(args.attempts)
+        ],
+        "rounds_this_sitting": rounds,
+        "wall_s_this_sitting": round(time.perf_counter() - start, 1),
+    }
+    resume.write_json(out / RECORD_FILE, record)
+    return record
+
+
+def _reached(finished: dict[int, dict], stop_at: float | None) -> bool:
+    return stop_at is not None and any(
+        r["best_eval_score"] >= stop_at for r in finished.values()
+    )
+
+
+def main(argv: list[str]) -> int:
+    from sos_soccer_env.rl.baselines import _require_rl
+
+    try:
+        args, train_args, train_argv = parse(argv)
+    except ValueError as err:
+        print(f"sos-baselines restarts: {err}", file=sys.stderr)
+        return 2
+    _require_rl()
+    try:
+        record = run_attempts(args, train_args, train_argv,
+                              log=lambda m: print(m, file=sys.stderr, flush=True))  # fmt: skip
+    except ValueError as err:
+        print(f"sos-baselines restarts: {err}", file=sys.stderr)
+        return 2
+    except RuntimeError as err:
+        print(f"sos-baselines restarts: {err}", file=sys.stderr)
+        return 1
+    print(json.dumps(record, indent=2))
+    return 0
