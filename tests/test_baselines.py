@@ -582,7 +582,7 @@ def test_the_training_benchmark_reports_each_recipes_throughput_and_its_parts(ca
     ],
 )
 def test_committed_models_replay_their_documented_games_against_chase(spec, won_by_fitness, goals):
-    """The 40 league games against chase that docs/models/*-scoring/README.md quote
+    """The 40 league games against chase that docs/models/*/README.md quote
     (seeds 90000-90019, both sides, noise on, 1 m jitter). A game is a pure function of
     its seed and actions, but a network's actions are not the same to the last bit on
     every torch build and CPU, and a game amplifies a last-bit difference: on torch
@@ -693,22 +693,20 @@ def test_a_linear_learning_rate_falls_with_the_runs_progress_before_each_update(
     assert run["ppo" if algo == "ippo" else "mappo"]["lr_schedule"] == "linear"
 
 
-def test_restarts_run_independent_attempts_keep_the_best_and_go_on(tmp_path, capsys):
-    """Two attempts at once, each a train process with its own SeedSequence seed; the
-    kept model is the attempt with the best evaluation score; the same command again
-    runs nothing finished and resumes an interrupted attempt; other options are refused
-    before anything is written."""
+def test_restarts_run_two_real_attempts_at_once_and_keep_the_better(tmp_path, capsys):
+    """Two tiny MAPPO attempts in one round, each a train process with its own
+    SeedSequence seed and the train options given; the kept model is the better
+    attempt's; the same command again runs nothing."""
     need("torch")
     need("torchrl")
     from sos_soccer_env.rl import baselines, restarts
 
     out = tmp_path / "race"
-    tiny = ["--algo", "mappo", "--opponents", "still", "--no-self-play", "--timesteps",
-            "1200", "--num-matches", "2", "--n-steps", "20", "--batch-size", "110",
-            "--n-epochs", "1", "--max-cycles", "20", "--eval-every", "440", "--eval-seeds",
-            "2", "--eval-opponents", "still,chase"]  # fmt: skip
-    command = ["restarts", "--attempts", "2", "--parallel", "2", "--seed", "5",
-               "--out", str(out), *tiny]  # fmt: skip
+    command = ["restarts", "--attempts", "2", "--parallel", "2", "--seed", "5", "--out",
+               str(out), "--algo", "mappo", "--opponents", "still", "--no-self-play",
+               "--timesteps", "1200", "--num-matches", "2", "--n-steps", "20", "--batch-size",
+               "110", "--n-epochs", "1", "--max-cycles", "20", "--eval-every", "440",
+               "--eval-seeds", "2", "--eval-opponents", "still,chase"]  # fmt: skip
     assert baselines.main(command) == 0
     record = json.loads((out / "restarts.json").read_text())
     runs = [json.loads((out / f"attempt-{k}" / "run.json").read_text()) for k in (0, 1)]
@@ -717,41 +715,110 @@ def test_restarts_run_independent_attempts_keep_the_best_and_go_on(tmp_path, cap
     assert len(set(seeds)) == 2 and not set(seeds) & set(restarts.attempt_seeds(6, 2))
     assert all(0 <= s < 2**31 for s in seeds)
     assert all(r["num_matches"] == 2 and r["algo"] == "mappo" for r in runs)
+    assert record["rounds_this_sitting"] == 1  # both in one round
     scores = [r["best_eval_score"] for r in runs]
     chosen = 1 if scores[1] > scores[0] else 0
-    assert record["chosen"] == chosen and record["rounds_this_sitting"] == 1
+    assert record["chosen"] == chosen
     kept = (out / f"attempt-{chosen}" / "best_model.pt").read_bytes()
     assert (out / "best_model.pt").read_bytes() == kept
     assert isinstance(load_policy(f"mappo:{out / 'best_model.pt'}"), Policy)
-    # Again: nothing to run. Then attempt 1 as if killed after its last evaluation.
     assert baselines.main(command) == 0
     assert json.loads((out / "restarts.json").read_text())["rounds_this_sitting"] == 0
-    curves1 = (out / "attempt-1" / "curves.jsonl").read_text()
-    (out / "attempt-1" / "run.json").unlink()
+
+
+def test_restarts_rounds_stop_rule_failures_and_refusals(tmp_path, monkeypatch, capsys):
+    """With stand-in attempts that write a chosen score (no training): rounds of
+    --parallel, no round after --stop-at is reached, the best kept (the first on a
+    tie), more rounds when --stop-at is raised, a failed attempt reported and run
+    again, and refused calls that change nothing."""
+    need("torch")
+    import fcntl
+    import sys
+
+    from sos_soccer_env.rl import restarts
+
+    plan: dict[int, object] = {}
+
+    def stand_in(out, k, seed, train_argv, can_resume=True):
+        script = f"""
+import json, os, pathlib, sys
+run = pathlib.Path({str(out / f"attempt-{k}")!r})
+run.mkdir(parents=True, exist_ok=True)
+if {plan[k]!r} == "fail":
+    sys.exit(3)
+(run / "best_model.pt").write_bytes(b"model {k}")
+(run / "run.json").write_text(json.dumps({{"seed": {seed}, "best_eval_score": {plan[k]!r},
+    "last_eval": [], "timesteps": 1, "wall_s": 0.1, "threads": os.environ["OMP_NUM_THREADS"]}}))
+"""
+        return [sys.executable, "-c", script]
+
+    monkeypatch.setattr(restarts, "attempt_command", stand_in)
+    out = tmp_path / "r"
+    base = ["--parallel", "2", "--seed", "2", "--out", str(out), "--algo", "mappo",
+            "--threads", "3"]  # fmt: skip
+    plan.update({0: 0.3, 1: 0.75, 2: 0.75, 3: 0.9})
+    assert restarts.main(["--attempts", "4", "--stop-at", "0.7", *base]) == 0
+    record = json.loads((out / "restarts.json").read_text())
+    assert [a["ran"] for a in record["attempts"]] == [True, True, False, False]
+    assert record["chosen"] == 1 and (out / "best_model.pt").read_bytes() == b"model 1"
+    assert json.loads((out / "attempt-0" / "run.json").read_text())["threads"] == "3"
+    assert [a["seed"] for a in record["attempts"]] == restarts.attempt_seeds(2, 4)
+    # A higher bar: the second round runs; 2 ties 1 at 0.75 and 3 is better.
+    assert restarts.main(["--attempts", "4", "--stop-at", "0.95", *base]) == 0
+    record = json.loads((out / "restarts.json").read_text())
+    assert record["rounds_this_sitting"] == 1 and record["chosen"] == 3
+    assert all(a["ran"] for a in record["attempts"])
+    # As if attempt 3 had scored 0.75 too: three tie, the first of them is kept.
+    run3 = json.loads((out / "attempt-3" / "run.json").read_text())
+    (out / "attempt-3" / "run.json").write_text(json.dumps(run3 | {"best_eval_score": 0.75}))
+    assert restarts.main(["--attempts", "4", "--stop-at", "0.95", *base]) == 0
+    assert json.loads((out / "restarts.json").read_text())["chosen"] == 1
     capsys.readouterr()
-    assert baselines.main(command) == 0
-    log = capsys.readouterr().err
-    assert f"--resume {out / 'attempt-1'}" in log and "attempt 0 (" not in log
-    again = json.loads((out / "attempt-1" / "run.json").read_text())
-    assert again["seed"] == seeds[1] and again["timesteps"] >= runs[1]["timesteps"]
-    assert (out / "attempt-1" / "curves.jsonl").read_text().startswith(curves1)
-    capsys.readouterr()
-    # Refused, and nothing changes: other options on the same directory, bad values.
+    # Refused, nothing written: other train options or seed once attempts exist, a
+    # negative seed, a second command while one holds the lock.
     settings = (out / "restarts-args.json").read_bytes()
-    assert baselines.main([*command[:2], "3", *command[3:]]) == 2
-    assert "holds attempts of other options" in capsys.readouterr().err
+    assert restarts.main(["--attempts", "4", *base, "--n-epochs", "3"]) == 2
+    assert "another seed or other train options" in capsys.readouterr().err
+    assert restarts.main(["--attempts", "4", *base[:3], "3", *base[4:]]) == 2
     assert (out / "restarts-args.json").read_bytes() == settings
+    assert restarts.main(["--seed", "-1", "--out", str(tmp_path / "neg")]) == 2
+    assert "--seed must be >= 0" in capsys.readouterr().err
+    assert not (tmp_path / "neg").exists()
     for bad, message in [(["--attempts", "0"], "--attempts and --parallel must be >= 1"),
                          (["--stop-at", "2"], "--stop-at is a score in (0, 1]"),
                          (["--resume", str(out)], "--resume is set by the restarts command"),
+                         (["--ou", "x"], "--out is set by the restarts command"),
                          (["--timesteps", "0"], "--timesteps must be >= 1")]:  # fmt: skip
-        assert baselines.main(["restarts", "--out", str(tmp_path / "bad"), *bad]) == 2
+        assert restarts.main(["--out", str(tmp_path / "bad"), *bad]) == 2
         assert message in capsys.readouterr().err
     assert not (tmp_path / "bad").exists()
-    # --stop-at: one attempt at a time; the second runs only if the first fell short.
-    stop_out = tmp_path / "stop"
-    assert baselines.main(["restarts", "--attempts", "2", "--parallel", "1", "--stop-at",
-                           "0.01", "--out", str(stop_out), *tiny]) == 0  # fmt: skip
-    first = json.loads((stop_out / "attempt-0" / "run.json").read_text())["best_eval_score"]
-    ran = [a["ran"] for a in json.loads((stop_out / "restarts.json").read_text())["attempts"]]
-    assert ran == [True, first < 0.01]
+    with open(out / ".lock", "w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        assert restarts.main(["--attempts", "4", *base]) == 2
+        assert "another restarts command is running" in capsys.readouterr().err
+    # A failing attempt: exit code 1 naming it; the finished one is kept and recorded.
+    fail_out = tmp_path / "f"
+    plan.update({0: 0.4, 1: "fail"})
+    args = ["--attempts", "2", "--out", str(fail_out), "--algo", "mappo"]
+    assert restarts.main(args) == 1
+    assert "attempt 1 exited with 3" in capsys.readouterr().err
+    assert json.loads((fail_out / "restarts.json").read_text())["chosen"] == 0
+    plan[1] = 0.6  # run again: only the failed one runs, and is now the best
+    assert restarts.main(args) == 0
+    record = json.loads((fail_out / "restarts.json").read_text())
+    assert record["chosen"] == 1 and record["rounds_this_sitting"] == 1
+
+
+def test_restarts_resume_an_attempt_that_stopped_after_an_evaluation(tmp_path):
+    from sos_soccer_env.rl import restarts
+
+    run = tmp_path / "attempt-0"
+    run.mkdir()
+    (run / "resume.json").write_text("{}")
+    command = restarts.attempt_command(tmp_path, 0, 11, ["--algo", "mappo"])
+    assert command[-4:] == ["train", "--resume", str(run), "--no-progress"]
+    # One that cannot resume (a warm start) starts again, its partial state cleared.
+    command = restarts.attempt_command(tmp_path, 0, 11, ["--algo", "mappo"], can_resume=False)
+    assert command[-7:] == ["--algo", "mappo", "--seed", "11", "--out", str(run),
+                            "--no-progress"]  # fmt: skip
+    assert not run.exists()

@@ -3,38 +3,43 @@
 ::
 
     sos-baselines restarts --attempts 6 --parallel 2 [--stop-at SCORE] --seed S --out DIR \\
-        [train options, e.g. --algo mappo --time-budget 560]
+        [train options, e.g. --algo mappo --time-budget 550]
 
-Against a strong opponent a PPO run's outcome depends on its seed more than on its
-length (docs/rl-baselines.md: MAPPO's 10-minute runs beat chase on 3 seeds of 5, its
-30-minute runs on 1 or 2 of 3). So within a fixed budget several shorter independent
-runs, the best by each run's own evaluation kept, reach a strong team more often than
-one long run: random restarts. The budget is all of them together.
+Against a strong opponent a PPO run's outcome appears to depend on its seed more than
+on its length (docs/rl-baselines.md: MAPPO's 10-minute runs beat chase on 3 seeds of
+5, its 30-minute runs on 1 or 2 of 3). So within a fixed budget several shorter
+independent runs, the best by each run's own evaluation kept, reach a strong team
+more often than one long run: random restarts.
 
-- Each attempt is one ``sos-baselines train`` process with the train options given
-  (``--time-budget`` is each attempt's), in ``DIR/attempt-K/`` with its log in
-  ``DIR/attempt-K.log``. Attempt K's seed is the K-th child of numpy's
-  ``SeedSequence(S)``: independent streams, and the attempts of seeds S and S + 1
-  share no run.
+- Each attempt is one ``sos-baselines train`` process with the train options given,
+  in ``DIR/attempt-K/`` with its log in ``DIR/attempt-K.log``. ``--time-budget`` is
+  each attempt's training time, so the command takes about ceil(attempts / parallel)
+  rounds of that plus the evaluations; nothing caps the total. Attempt K's seed is
+  the K-th child of numpy's ``SeedSequence(S)``: independent streams, the attempts of
+  seeds S and S + 1 share no run, and more attempts keep the first ones' seeds.
 - ``--parallel`` attempts run at once, a round; each process gets ``--threads`` torch
   threads and as many for its other thread pools (OpenMP, MKL, rayon).
 - After a round, if an attempt's best evaluation score (``best_eval_score`` in its
-  ``run.json``: mean points over ``--eval-opponents``, what its ``best_model`` maximizes)
-  reached ``--stop-at``, no further round starts.
+  ``run.json``: mean points over ``--eval-opponents``, what its ``best_model``
+  maximizes) reached ``--stop-at``, no further round starts.
 - The attempt with the highest best score is kept (the lowest K on a tie): its best
   model is copied to ``DIR/best_model.zip`` (IPPO) or ``.pt`` (MAPPO), its curves to
   ``DIR/curves.jsonl`` and ``.png``; ``DIR/restarts.json`` records every attempt
-  (seed, score, last evaluation, timesteps, wall time), the chosen one and the wall
-  time of the whole command.
+  (seed, score, last evaluation, timesteps, wall time), the chosen one and this
+  sitting's rounds and wall time.
 - The same command again on DIR goes on: a finished attempt (its ``run.json``) is
-  kept, an unfinished one resumes from its last evaluation (``train --resume``), so an
-  interruption loses at most an evaluation interval of each running attempt. Other
-  options than the first sitting's are refused before anything is written.
+  kept, an unfinished one resumes from its last evaluation (``train --resume``; a
+  warm-started one, which cannot resume, starts again), so an interruption loses at
+  most an evaluation interval of each running attempt. ``--attempts``, ``--parallel``
+  and ``--stop-at`` may change between sittings; the seed and the train options may
+  not once an attempt has started (another ``--out`` for those). A second command on
+  the same DIR at once is refused (a lock).
 """
 
 from __future__ import annotations
 
 import argparse
+import fcntl
 import json
 import os
 import shutil
@@ -47,8 +52,6 @@ from sos_soccer_env.rl import resume
 
 ARGS_FILE = "restarts-args.json"
 RECORD_FILE = "restarts.json"
-#: Train options the restarts command sets for each attempt itself.
-OWNED = ("--seed", "--out", "--resume")
 
 
 def attempt_seeds(seed: int, attempts: int) -> list[int]:
@@ -64,17 +67,24 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="sos-baselines restarts",
         description="independent attempts of one `sos-baselines train` command, the best "
-        "kept; options it does not know are the attempts' train options",
+        "kept; options it does not know are the attempts' train options "
+        "(sos-baselines train --help)",
+        epilog="example: sos-baselines restarts --attempts 6 --parallel 2 --stop-at 0.7 "
+        "--seed 0 --out runs/mappo-restarts --algo mappo --time-budget 550 "
+        "--timesteps 1000000000000 --eval-every 2000000 (docs/rl-baselines.md, Restarts)",
+        allow_abbrev=False,  # a prefix of a train option must reach train, not --out
     )
-    p.add_argument("--attempts", type=int, default=6, help="attempts in all (>= 1)")
-    p.add_argument("--parallel", type=int, default=2, help="attempts at once (>= 1)")
+    p.add_argument("--attempts", type=int, default=6, help="attempts in all (>= 1; default 6)")
+    p.add_argument("--parallel", type=int, default=2, help="attempts at once (>= 1; default 2)")
     p.add_argument(
         "--stop-at", type=float, default=None, metavar="SCORE",
         help="start no further round once an attempt's best evaluation score (mean "
         "points over --eval-opponents, 0-1) reached this",
     )  # fmt: skip
-    p.add_argument("--seed", type=int, default=0, help="the attempts' seeds derive from it")
-    p.add_argument("--out", default="runs/restarts", help="directory of the attempts")
+    p.add_argument("--seed", type=int, default=0,
+                   help="the attempts' seeds derive from it (>= 0; default 0)")  # fmt: skip
+    p.add_argument("--out", default="runs/restarts",
+                   help="directory of the attempts (default runs/restarts)")  # fmt: skip
     return p
 
 
@@ -84,46 +94,75 @@ def parse(argv: list[str]) -> tuple[argparse.Namespace, argparse.Namespace, list
     from sos_soccer_env.rl import baselines
 
     args, train_argv = build_parser().parse_known_args(argv)
-    for flag in OWNED:
-        if any(a == flag or a.startswith(flag + "=") for a in train_argv):
-            raise ValueError(f"{flag} is set by the restarts command for each attempt")
     if args.attempts < 1 or args.parallel < 1:
         raise ValueError(
             f"--attempts and --parallel must be >= 1, got {args.attempts} and {args.parallel}"
         )
+    if args.seed < 0:
+        raise ValueError(f"--seed must be >= 0, got {args.seed}")
     if args.stop_at is not None and not 0.0 < args.stop_at <= 1.0:
         raise ValueError(f"--stop-at is a score in (0, 1], got {args.stop_at}")
     train_args = baselines.build_parser().parse_args(["train", *train_argv])
-    if train_args.resume:
-        raise ValueError("--resume is set by the restarts command for each attempt")
+    defaults = baselines.build_parser().parse_args(["train"])
+    for name in ("resume", "seed", "out"):  # also given as a prefix (--see, --ou)
+        if getattr(train_args, name) != getattr(defaults, name):
+            raise ValueError(f"--{name} is set by the restarts command for each attempt")
     error = baselines.check_train_args(train_args)
     if error:
         raise ValueError(error)
     return args, train_args, train_argv
 
 
-def attempt_command(out: Path, k: int, seed: int, train_argv: list[str]) -> list[str]:
+def attempt_command(out: Path, k: int, seed: int, train_argv: list[str],
+                    can_resume: bool = True) -> list[str]:  # fmt: skip
+    """Attempt K's train process: ``--resume`` where it stopped after an evaluation,
+    else a fresh start (an earlier start that cannot resume is cleared first)."""
     run = out / f"attempt-{k}"
     base = [sys.executable, "-m", "sos_soccer_env.rl.baselines", "train"]
-    if (run / resume.STATE_FILE).exists():
+    if can_resume and (run / resume.STATE_FILE).exists():
         return [*base, "--resume", str(run), "--no-progress"]
+    if run.exists():
+        shutil.rmtree(run)  # no run.json: nothing finished is lost
     return [*base, *train_argv, "--seed", str(seed), "--out", str(run), "--no-progress"]
 
 
+def _comparable(train_args: argparse.Namespace) -> dict:
+    """The train options as parsed, less those a resume may change: what must stay."""
+    return {k: v for k, v in sorted(vars(train_args).items()) if k not in resume.MAY_CHANGE}
+
+
+def _started(out: Path) -> bool:
+    """Whether an attempt in ``out`` has anything to keep: a finished run or a state."""
+    return any((run / name).exists() for run in out.glob("attempt-*")
+               for name in ("run.json", resume.STATE_FILE))  # fmt: skip
+
+
 def run_attempts(args, train_args, train_argv: list[str], log=print) -> dict:
+    """Runs the pending attempts in rounds, keeps the best; ``ValueError``: refused
+    (nothing written), ``RuntimeError``: an attempt failed (the others are kept)."""
     out = Path(args.out)
-    settings = {"attempts": args.attempts, "parallel": args.parallel, "stop_at": args.stop_at,
-                "seed": args.seed, "train": train_argv}  # fmt: skip
+    fixed = {"seed": args.seed, "train": _comparable(train_args)}
     stored_path = out / ARGS_FILE
     if stored_path.exists():
         stored = json.loads(stored_path.read_text())
-        if stored != settings:
+        if stored.get("fixed") != json.loads(json.dumps(fixed)) and _started(out):
             raise ValueError(
-                f"{out} holds attempts of other options ({stored_path}: {stored}); "
-                "give the same options to go on, or another --out"
+                f"{out} holds attempts of another seed or other train options "
+                f"({stored_path}); give the same ones to go on, or another --out"
             )
     out.mkdir(parents=True, exist_ok=True)
-    resume.write_json(stored_path, settings)
+    with open(out / ".lock", "w") as lock:
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ValueError(f"another restarts command is running on {out}") from None
+        settings = {"fixed": fixed, "attempts": args.attempts, "parallel": args.parallel,
+                    "stop_at": args.stop_at, "train_argv": train_argv}  # fmt: skip
+        resume.write_json(stored_path, settings)
+        return _run_rounds(args, train_args, train_argv, out, log)
+
+
+def _run_rounds(args, train_args, train_argv: list[str], out: Path, log) -> dict:
     seeds = attempt_seeds(args.seed, args.attempts)
     threads = str(train_args.threads)
     env = os.environ | {"OMP_NUM_THREADS": threads, "MKL_NUM_THREADS": threads,
@@ -133,29 +172,45 @@ def run_attempts(args, train_args, train_argv: list[str], log=print) -> dict:
     for k in range(args.attempts):
         if (out / f"attempt-{k}" / "run.json").exists():
             finished[k] = json.loads((out / f"attempt-{k}" / "run.json").read_text())
-    rounds = 0
+    rounds, failed = 0, []
     pending = [k for k in range(args.attempts) if k not in finished]
-    while pending and not _reached(finished, args.stop_at):
+    while pending and not failed and not _reached(finished, args.stop_at):
         batch, pending = pending[: args.parallel], pending[args.parallel :]
         rounds += 1
         processes = []
-        for k in batch:
-            command = attempt_command(out, k, seeds[k], train_argv)
-            log_file = open(out / f"attempt-{k}.log", "a")
-            log(f"attempt {k} (seed {seeds[k]}): {' '.join(command[1:])}")
-            process = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=env)
-            processes.append((k, process, log_file))
-        failed = []
-        for k, process, log_file in processes:
-            code = process.wait()
-            log_file.close()
-            if code != 0:
-                failed.append(f"attempt {k} exited with {code} (its log: {out}/attempt-{k}.log)")
-                continue
-            finished[k] = json.loads((out / f"attempt-{k}" / "run.json").read_text())
-            log(f"attempt {k}: best evaluation score {finished[k]['best_eval_score']}")
-        if failed:
-            raise RuntimeError("; ".join(failed))
+        try:
+            for k in batch:
+                command = attempt_command(out, k, seeds[k], train_argv,
+                                          can_resume=not train_args.warm_start)  # fmt: skip
+                log_file = open(out / f"attempt-{k}.log", "a")
+                log(f"attempt {k} (seed {seeds[k]}): {' '.join(command[1:])}")
+                process = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT,
+                                           env=env)  # fmt: skip
+                processes.append((k, process, log_file))
+            for k, process, _ in processes:
+                code = process.wait()
+                run_json = out / f"attempt-{k}" / "run.json"
+                if code != 0 or not run_json.exists():
+                    failed.append(f"attempt {k} exited with {code}"
+                                  + ("" if code else " and no run.json")
+                                  + f" (its log: {out}/attempt-{k}.log)")  # fmt: skip
+                    continue
+                finished[k] = json.loads(run_json.read_text())
+                log(f"attempt {k}: best evaluation score {finished[k]['best_eval_score']}")
+        finally:  # an interrupted command takes its attempts with it (they resume later)
+            for _, process, log_file in processes:
+                if process.poll() is None:
+                    process.terminate()
+                    process.wait()
+                log_file.close()
+    record = _record(args, train_args, seeds, finished, out, rounds, start) if finished else None
+    if failed:
+        raise RuntimeError("; ".join(failed))
+    return record
+
+
+def _record(args, train_args, seeds, finished, out: Path, rounds: int, start: float) -> dict:
+    """Keeps the best attempt's model and curves in ``out`` and writes restarts.json."""
     chosen = max(finished, key=lambda k: (finished[k]["best_eval_score"], -k))
     suffix = ".pt" if train_args.algo == "mappo" else ".zip"
     chosen_dir = out / f"attempt-{chosen}"
@@ -163,22 +218,22 @@ def run_attempts(args, train_args, train_argv: list[str], log=print) -> dict:
     for name in ("curves.jsonl", "curves.png"):
         if (chosen_dir / name).exists():
             shutil.copyfile(chosen_dir / name, out / name)
+        elif (out / name).exists():
+            (out / name).unlink()  # another attempt's, no longer the kept one
     record = {
         "algo": train_args.algo,
         "seed": args.seed,
-        "settings": settings,
+        "settings": json.loads((out / ARGS_FILE).read_text()),
         "chosen": chosen,
         "best_model": str(out / f"best_model{suffix}"),
         "attempts": [
             {
                 "attempt": k,
                 "seed": seeds[k],
-                "best_eval_score": finished[k]["best_eval_score"] if k in finished else None,
-                "last_eval": finished[k]["last_eval"] if k in finished else None,
-                "timesteps": finished[k]["timesteps"] if k in finished else None,
-                "wall_s": finished[k]["wall_s"] if k in finished else None,
                 "ran": k in finished,
-            }
+                **{key: finished[k][key] if k in finished else None
+                   for key in ("best_eval_score", "last_eval", "timesteps", "wall_s")},
+            }  # fmt: skip
             for k in range(args.attempts)
         ],
         "rounds_this_sitting": rounds,
