@@ -49,6 +49,7 @@ import time
 from pathlib import Path
 
 from sos_soccer_env.rl import resume
+from sos_soccer_env.rl.train_options import add_train_arguments, check_train_args, require_rl
 
 ARGS_FILE = "restarts-args.json"
 RECORD_FILE = "restarts.json"
@@ -61,6 +62,13 @@ def attempt_seeds(seed: int, attempts: int) -> list[int]:
 
     children = np.random.SeedSequence(seed).spawn(attempts)
     return [int(child.generate_state(1)[0] >> 1) for child in children]
+
+
+def train_parser() -> argparse.ArgumentParser:
+    """The parser of an attempt's options: those of ``sos-baselines train``."""
+    p = argparse.ArgumentParser(prog="sos-baselines restarts (train options)")
+    add_train_arguments(p)
+    return p
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -91,8 +99,6 @@ def build_parser() -> argparse.ArgumentParser:
 def parse(argv: list[str]) -> tuple[argparse.Namespace, argparse.Namespace, list[str]]:
     """(the restarts options, an attempt's parsed train options, their argv); a
     ``ValueError`` names a bad option."""
-    from sos_soccer_env.rl import baselines
-
     args, train_argv = build_parser().parse_known_args(argv)
     if args.attempts < 1 or args.parallel < 1:
         raise ValueError(
@@ -102,12 +108,12 @@ def parse(argv: list[str]) -> tuple[argparse.Namespace, argparse.Namespace, list
         raise ValueError(f"--seed must be >= 0, got {args.seed}")
     if args.stop_at is not None and not 0.0 < args.stop_at <= 1.0:
         raise ValueError(f"--stop-at is a score in (0, 1], got {args.stop_at}")
-    train_args = baselines.build_parser().parse_args(["train", *train_argv])
-    defaults = baselines.build_parser().parse_args(["train"])
+    train_args = train_parser().parse_args(train_argv)
+    defaults = train_parser().parse_args([])
     for name in ("resume", "seed", "out"):  # also given as a prefix (--see, --ou)
         if getattr(train_args, name) != getattr(defaults, name):
             raise ValueError(f"--{name} is set by the restarts command for each attempt")
-    error = baselines.check_train_args(train_args)
+    error = check_train_args(train_args)
     if error:
         raise ValueError(error)
     return args, train_args, train_argv
@@ -250,14 +256,12 @@ def _reached(finished: dict[int, dict], stop_at: float | None) -> bool:
 
 
 def main(argv: list[str]) -> int:
-    from sos_soccer_env.rl.baselines import _require_rl
-
     try:
         args, train_args, train_argv = parse(argv)
     except ValueError as err:
         print(f"sos-baselines restarts: {err}", file=sys.stderr)
         return 2
-    _require_rl()
+    require_rl()
     try:
         record = run_attempts(args, train_args, train_argv,
                               log=lambda m: print(m, file=sys.stderr, flush=True))  # fmt: skip

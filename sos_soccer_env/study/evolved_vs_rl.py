@@ -172,7 +172,7 @@ def load_config(path: str | Path, quick: bool = False) -> dict:
 def check_teams(config: dict) -> None:
     """Loads every team the measurements name and checks the trainers' extras, before
     any training: a typo found after an hour of training costs the hour."""
-    from sos_soccer_env.rl.baselines import _require_rl
+    from sos_soccer_env.rl.train_options import require_rl
     from sos_soccer_env.study.league import parse_participant
     from sos_soccer_env.teams.policies import load_policy
 
@@ -185,7 +185,7 @@ def check_teams(config: dict) -> None:
         except OSError as err:
             raise ValueError(f"team {text!r}: cannot read {err.filename}: {err.strerror}") from None
     if any(a["trainer"] == "rl" for a in config["arms"].values()):
-        _require_rl()
+        require_rl()
     if any("mappo" in a["args"] for a in config["arms"].values()):
         try:
             import torchrl  # noqa: F401

@@ -1,0 +1,161 @@
+"""The options of ``sos-baselines train``: the parser's arguments and their checks.
+
+Shared by the train command (``rl/baselines.py``) and ``sos-baselines restarts``
+(``rl/restarts.py``), which parses an attempt's options before it starts one.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from sos_soccer_env.rl.learning_rate import SCHEDULES
+from sos_soccer_env.rl.rewards import REWARD_PRESETS
+
+#: The bot ladder, easiest first (calibrated by sos-league: README "The bot ladder").
+LADDER = ("still", "random", "chase", "positional", "passing")
+
+ALGOS = ("ippo", "mappo")
+
+
+def require_rl():
+    """Exit with the install command when the 'rl' extra is missing."""
+    try:
+        import stable_baselines3  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError as err:
+        raise SystemExit(
+            f"sos-baselines needs the 'rl' extra ({err.name} is missing): "
+            "pip install 'sos-soccer[rl]'"
+        ) from None
+
+
+
+def add_train_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--algo", choices=ALGOS, default="ippo", help="ippo (SB3) or mappo (TorchRL)")
+    p.add_argument(
+        "--reward", choices=tuple(REWARD_PRESETS), default="scoring",
+        help="reward preset (rl/rewards.py); --shaping/--fitness KEY=VALUE change one option",
+    )  # fmt: skip
+    p.add_argument(
+        "--opponents", default=",".join(LADDER),
+        help="the opponent ladder, easiest first: bots, evolved:PATH, ppo:PATH, NAME=SPEC",
+    )  # fmt: skip
+    p.add_argument(
+        "--self-play", action=argparse.BooleanOptionalAction, default=True,
+        help="after the ladder: PFSP over the ladder and the learner's snapshots",
+    )  # fmt: skip
+    p.add_argument(
+        "--opponent", default=None,
+        help="short form: one fixed opponent (no ladder, no self-play), or 'self'",
+    )  # fmt: skip
+    p.add_argument("--promote-at", type=float, default=0.8, help="points per game to pass a rung")
+    p.add_argument("--promote-window", type=int, default=100, help="games counted for it")
+    p.add_argument(
+        "--promote-by", choices=("goals", "fitness"), default="goals",
+        help="what wins a game for the ladder and PFSP: more goals (a goalless draw is "
+        "half), or the higher fitness (the paper's rule, as the evaluation and the league)",
+    )  # fmt: skip
+    p.add_argument("--timesteps", type=int, default=20_000_000, help="player-cycles to train")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default="runs/ippo", help="run directory")
+    p.add_argument(
+        "--num-matches", type=int, default=128,
+        help="matches played at once (x 11 players x --n-steps: the samples of a rollout)",
+    )  # fmt: skip
+    p.add_argument("--side", choices=("home", "away", "both"), default="both")
+    p.add_argument("--max-cycles", type=int, default=300)
+    p.add_argument("--n-steps", type=int, default=32, help="rollout length per sub-env")
+    p.add_argument(
+        "--batch-size", type=int, default=11264,
+        help="minibatch, in player-steps (the default: 4 a rollout of 128 x 11 x 32)",
+    )  # fmt: skip
+    p.add_argument(
+        "--n-epochs", type=int, default=2,
+        help="passes over a rollout (the update is most of a run's time: BENCHMARKS.md)",
+    )  # fmt: skip
+    p.add_argument("--learning-rate", type=float, default=3e-4)
+    p.add_argument(
+        "--lr-schedule", choices=SCHEDULES, default="constant",
+        help="the learning rate over the run: constant, or linear from --learning-rate "
+        "towards 0 at its end (--timesteps or --time-budget, whichever comes first; a "
+        "--resume with a larger budget stretches the rest of the schedule)",
+    )  # fmt: skip
+    p.add_argument("--gamma", type=float, default=0.99)
+    p.add_argument("--gae-lambda", type=float, default=0.95)
+    p.add_argument("--ent-coef", type=float, default=0.0)
+    p.add_argument(
+        "--target-kl", type=float, default=None,
+        help="stop an update's epochs once the approximate KL to the rollout's policy "
+        "exceeds 1.5 x this (SB3's rule; off by default)",
+    )  # fmt: skip
+    p.add_argument("--hidden", type=int, default=64, help="units of each of the 2 hidden layers")
+    p.add_argument(
+        "--log-std-init", type=float, default=-1.0,
+        help="initial log standard deviation of the actions (normalized units)",
+    )  # fmt: skip
+    p.add_argument("--snapshot-every", type=int, default=2_000_000, help="timesteps")
+    p.add_argument("--pool-size", type=int, default=8, help="self-play snapshots kept")
+    p.add_argument("--checkpoint-every", type=int, default=5_000_000, help="timesteps")
+    p.add_argument("--eval-every", type=int, default=1_000_000, help="timesteps")
+    p.add_argument("--eval-opponents", default=",".join(LADDER))
+    p.add_argument("--eval-seeds", type=int, default=10, help="seeds a side and opponent")
+    p.add_argument(
+        "--time-budget", type=float, default=None, metavar="SECONDS",
+        help="stop after this much training time (wall time less the evaluation games) even "
+        "before --timesteps (run.json has the count)",
+    )  # fmt: skip
+    p.add_argument(
+        "--threads", type=int, default=1,
+        help="torch threads: 2 on a quiet 2-core machine measured 5-27%% faster, but "
+        "on busy cores 2 measured 10x slower than 1 (BENCHMARKS.md)",
+    )  # fmt: skip
+    p.add_argument(
+        "--fitness", action="append", metavar="KEY=VALUE",
+        help="override a fitness weight of the reward preset (e.g. goal_weight=2)",
+    )  # fmt: skip
+    p.add_argument(
+        "--shaping", action="append", metavar="KEY=VALUE",
+        help="override a shaping option of the reward preset (e.g. ball_approach=0.5)",
+    )  # fmt: skip
+    p.add_argument(
+        "--warm-start", default=None, metavar="SPEC",
+        help="behaviour-clone this team (a bot, evolved:PATH, ppo:PATH) before RL "
+        "(rl/imitation.py); the run then counts as kickstarted, not from scratch",
+    )  # fmt: skip
+    p.add_argument("--warm-start-games", type=int, default=10,
+                   help="the teacher's games a match for the warm start")  # fmt: skip
+    p.add_argument("--warm-start-epochs", type=int, default=30,
+                   help="passes over the teacher's games")  # fmt: skip
+    p.add_argument(
+        "--warm-start-anchor", type=int, default=20_000_000, metavar="STEPS",
+        help="after each update, a few steps back towards the teacher, fading out at "
+        "STEPS player-steps (0: none)",
+    )  # fmt: skip
+    p.add_argument("--warm-start-anchor-steps", type=int, default=4,
+                   help="the anchor's minibatch steps after an update, at its start")  # fmt: skip
+    p.add_argument(
+        "--resume", default=None, metavar="DIR",
+        help="go on with the run in DIR from its last evaluation (rl/resume.py); only "
+        "--time-budget and --timesteps may change",
+    )  # fmt: skip
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--verbose", type=int, default=0)
+
+
+_POSITIVE = (
+    "timesteps", "num_matches", "n_steps", "batch_size", "n_epochs", "snapshot_every",
+    "checkpoint_every", "eval_every", "eval_seeds", "promote_window", "hidden", "max_cycles",
+    "pool_size", "threads", "warm_start_games", "warm_start_epochs", "warm_start_anchor_steps",
+)  # fmt: skip
+
+
+def check_train_args(args) -> str | None:
+    """The first bad value among the train options, as a message (None: all good)."""
+    for name in _POSITIVE:
+        if getattr(args, name) < 1:
+            return f"--{name.replace('_', '-')} must be >= 1"
+    if args.warm_start_anchor < 0:
+        return f"--warm-start-anchor must be >= 0 (0: none), got {args.warm_start_anchor}"
+    if not 0.0 <= args.gamma <= 1.0:
+        return f"--gamma must be in [0, 1], got {args.gamma}"
+    return None
