@@ -1,11 +1,11 @@
-"""MAPPO's restarts: every attempt's evaluation win rate against chase over the
-player-steps it trained (docs/rl-baselines.md, "Restarts").
+"""Restarts: every attempt's evaluation win rate against chase over the player-steps
+it trained, MAPPO's and IPPO's (docs/rl-baselines.md, "Restarts").
 
     .venv/bin/python docs/restarts_figure.py
 
-Reads the committed curves of docs/models/mappo-restarts/ (curves-sS-attemptK.jsonl,
+Reads the committed curves of docs/models/ALGO-restarts/ (curves-sS-attemptK.jsonl,
 restarts-sS.json for the attempt each seed kept) and writes
-docs/images/mappo-restarts-chase.png.
+docs/images/ALGO-restarts-chase.png.
 """
 
 from __future__ import annotations
@@ -19,13 +19,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 DOCS = Path(__file__).resolve().parent
-RUNS = DOCS / "models" / "mappo-restarts"
-FIGURE = DOCS / "images" / "mappo-restarts-chase.png"
+TITLES = {
+    "mappo": "MAPPO restarts: 2 attempts of 550 s per training seed",
+    "ippo": "IPPO restarts: 2 attempts of 1 740 s per training seed",
+}
 
 
-def main() -> None:
+def draw(algo: str) -> Path:
+    runs = DOCS / "models" / f"{algo}-restarts"
+    figure = DOCS / "images" / f"{algo}-restarts-chase.png"
     fig, ax = plt.subplots(figsize=(8, 4.2))
-    for record_path in sorted(RUNS.glob("restarts-s*.json")):
+    for record_path in sorted(runs.glob("restarts-s*.json")):
         record = json.loads(record_path.read_text())
         seed = record["seed"]
         color = f"C{seed}"
@@ -33,7 +37,7 @@ def main() -> None:
             if not attempt["ran"]:
                 continue
             k = attempt["attempt"]
-            curves = (RUNS / f"curves-s{seed}-attempt{k}.jsonl").read_text().splitlines()
+            curves = (runs / f"curves-s{seed}-attempt{k}.jsonl").read_text().splitlines()
             rows = [json.loads(line) for line in curves]
             chase = [r for r in rows if r["opponent"] == "chase"]
             kept = k == record["chosen"]
@@ -42,13 +46,19 @@ def main() -> None:
                     label=f"seed {seed}, attempt {k}" + (" (kept)" if kept else ""))  # fmt: skip
     ax.set_xlabel("player-steps trained (millions)")
     ax.set_ylabel("win rate against chase, by fitness")
-    ax.set_title("MAPPO restarts: 2 attempts of 550 s per training seed (20 games an evaluation)")
+    ax.set_title(TITLES[algo] + " (20 games an evaluation)")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2, loc="upper left")
     fig.tight_layout()
-    fig.savefig(FIGURE, dpi=100)
-    print(FIGURE)
+    fig.savefig(figure, dpi=100)
+    plt.close(fig)
+    return figure
+
+
+def main() -> None:
+    for algo in TITLES:
+        print(draw(algo))
 
 
 if __name__ == "__main__":

@@ -579,6 +579,7 @@ def test_the_training_benchmark_reports_each_recipes_throughput_and_its_parts(ca
         ("ppo:docs/models/ippo-scoring/best_model.zip", 21, (7, 7)),
         ("mappo:docs/models/mappo-scoring/best_model.pt", 29, (30, 18)),
         ("mappo:docs/models/mappo-restarts/best_model-s2.pt", 34, (40, 11)),
+        ("ppo:docs/models/ippo-restarts/best_model-s0.zip", 27, (9, 6)),
     ],
 )
 def test_committed_models_replay_their_documented_games_against_chase(spec, won_by_fitness, goals):
@@ -617,6 +618,7 @@ def test_committed_models_replay_their_documented_games_against_chase(spec, won_
         "ppo:docs/models/ippo-scoring/best_model.zip",
         "mappo:docs/models/mappo-scoring/best_model.pt",
         "mappo:docs/models/mappo-restarts/best_model-s2.pt",
+        "ppo:docs/models/ippo-restarts/best_model-s0.zip",
     ],
 )
 def test_committed_models_map_observations_to_their_recorded_actions(spec):
