@@ -485,6 +485,26 @@ def test_baselines_reject_bad_arguments(capsys):
     assert "invalid choice: 'nope'" in capsys.readouterr().err
 
 
+def test_a_missing_opponent_file_and_an_interrupt_are_one_line_each(tmp_path, monkeypatch, capsys):
+    need("stable_baselines3")
+    from sos_soccer_env.rl import baselines
+
+    missing = tmp_path / "nowhere.json"
+    command = ["train", "--opponents", f"still,evolved:{missing}", "--timesteps", "100",
+               "--out", str(tmp_path / "run")]  # fmt: skip
+    assert baselines.main(command) == 2
+    err = capsys.readouterr().err
+    assert f"genome file {missing} does not exist" in err and "Traceback" not in err
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(baselines, "train", interrupted)
+    assert baselines.main(["train", "--out", str(tmp_path / "run")]) == 130
+    expected = f"interrupted; `sos-baselines train --resume {tmp_path / 'run'}`"
+    assert expected in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("algo", ["ippo", "mappo"])
 def test_a_run_stopped_by_its_budget_resumes_where_it_stopped(tmp_path, algo, capsys):
     """A run cut at timesteps T goes on from its last evaluation with --resume: the
@@ -747,6 +767,8 @@ import json, os, pathlib, sys
 run = pathlib.Path({str(out / f"attempt-{k}")!r})
 run.mkdir(parents=True, exist_ok=True)
 if {plan[k]!r} == "fail":
+    print("Traceback ...", file=sys.stderr)
+    print("ValueError: a stand-in failure", file=sys.stderr)
     sys.exit(3)
 (run / "best_model.pt").write_bytes(b"model {k}")
 (run / "run.json").write_text(json.dumps({{"seed": {seed}, "best_eval_score": {plan[k]!r},
@@ -780,8 +802,16 @@ if {plan[k]!r} == "fail":
     # negative seed, a second command while one holds the lock.
     settings = (out / "restarts-args.json").read_bytes()
     assert restarts.main(["--attempts", "4", *base, "--n-epochs", "3"]) == 2
-    assert "another seed or other train options" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "another seed or other train options" in err and "--n-epochs: stored 2, given 3" in err
     assert restarts.main(["--attempts", "4", *base[:3], "3", *base[4:]]) == 2
+    assert "--seed: stored 2, given 3" in capsys.readouterr().err
+    # The budget too: a resumed attempt would keep its old one.
+    assert restarts.main(["--attempts", "4", *base, "--time-budget", "5"]) == 2
+    assert "--time-budget: stored None, given 5.0" in capsys.readouterr().err
+    # Fewer attempts than have run: the best would be chosen over some of them only.
+    assert restarts.main(["--attempts", "3", *base]) == 2
+    assert "--attempts must be at least 4 (given 3)" in capsys.readouterr().err
     assert (out / "restarts-args.json").read_bytes() == settings
     assert restarts.main(["--seed", "-1", "--out", str(tmp_path / "neg")]) == 2
     assert "--seed must be >= 0" in capsys.readouterr().err
@@ -803,12 +833,19 @@ if {plan[k]!r} == "fail":
     plan.update({0: 0.4, 1: "fail"})
     args = ["--attempts", "2", "--out", str(fail_out), "--algo", "mappo"]
     assert restarts.main(args) == 1
-    assert "attempt 1 exited with 3" in capsys.readouterr().err
+    assert "attempt 1 exited with 3: ValueError: a stand-in failure" in capsys.readouterr().err
     assert json.loads((fail_out / "restarts.json").read_text())["chosen"] == 0
     plan[1] = 0.6  # run again: only the failed one runs, and is now the best
     assert restarts.main(args) == 0
     record = json.loads((fail_out / "restarts.json").read_text())
     assert record["chosen"] == 1 and record["rounds_this_sitting"] == 1
+    # Interrupted (Ctrl-C): a line saying how to go on, not a traceback.
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(restarts, "run_attempts", interrupted)
+    assert restarts.main(args) == 130
+    assert "interrupted; the same command again goes on" in capsys.readouterr().err
 
 
 def test_restarts_resume_an_attempt_that_stopped_after_an_evaluation(tmp_path):

@@ -506,9 +506,13 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         summary = train(args)
-    except ValueError as err:
+    except (ValueError, FileNotFoundError) as err:  # a bad option, an opponent's missing file
         print(f"sos-baselines: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"sos-baselines: interrupted; `sos-baselines train --resume {args.out}` goes on "
+              "from its last evaluation", file=sys.stderr)  # fmt: skip
+        return 130
     print(json.dumps(summary, indent=2))
     return 0
 

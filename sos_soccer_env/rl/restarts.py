@@ -76,7 +76,10 @@ def build_parser() -> argparse.ArgumentParser:
         prog="sos-baselines restarts",
         description="independent attempts of one `sos-baselines train` command, the best "
         "kept; options it does not know are the attempts' train options "
-        "(sos-baselines train --help)",
+        "(sos-baselines train --help), less --seed, --out and --resume, which it sets for "
+        "each attempt. The same command again goes on where it stopped; once an attempt "
+        "has started, the seed and the train options are fixed for --out, while "
+        "--attempts (not fewer than started), --parallel and --stop-at may change",
         epilog="example: sos-baselines restarts --attempts 6 --parallel 2 --stop-at 0.7 "
         "--seed 0 --out runs/mappo-restarts --algo mappo --time-budget 550 "
         "--timesteps 1000000000000 --eval-every 2000000 (docs/rl-baselines.md, Restarts)",
@@ -132,15 +135,41 @@ def attempt_command(out: Path, k: int, seed: int, train_argv: list[str],
     return [*base, *train_argv, "--seed", str(seed), "--out", str(run), "--no-progress"]
 
 
+#: Train options that may differ between sittings: how an attempt reports, and the
+#: three the restarts command sets for each attempt itself.
+_NOT_FIXED = ("no_progress", "verbose", "record_argv", "resume", "seed", "out")
+
+
 def _comparable(train_args: argparse.Namespace) -> dict:
-    """The train options as parsed, less those a resume may change: what must stay."""
-    return {k: v for k, v in sorted(vars(train_args).items()) if k not in resume.MAY_CHANGE}
+    """The train options as parsed that every attempt shares and must keep, the budget
+    included (a resumed attempt keeps the budget it started with, so a changed one would
+    leave the attempts trained on different budgets)."""
+    return {k: v for k, v in sorted(vars(train_args).items()) if k not in _NOT_FIXED}
 
 
-def _started(out: Path) -> bool:
-    """Whether an attempt in ``out`` has anything to keep: a finished run or a state."""
-    return any((run / name).exists() for run in out.glob("attempt-*")
-               for name in ("run.json", resume.STATE_FILE))  # fmt: skip
+def _differences(stored: dict, given: dict) -> list[str]:
+    """``--name: stored X, given Y`` for each fixed setting that differs."""
+    found = []
+    if stored.get("seed") != given["seed"]:
+        found.append(f"--seed: stored {stored.get('seed')}, given {given['seed']}")
+    old, new = stored.get("train", {}), given["train"]
+    for key in sorted(set(old) | set(new)):
+        if old.get(key) != new.get(key):
+            flag = "--" + key.replace("_", "-")
+            found.append(f"{flag}: stored {old.get(key)!r}, given {new.get(key)!r}")
+    return found
+
+
+def _started_attempts(out: Path) -> list[int]:
+    """The attempts in ``out`` with anything to keep: a finished run or a state."""
+    started = []
+    for run in out.glob("attempt-*"):
+        number = run.name.removeprefix("attempt-")
+        if number.isdigit() and any(
+            (run / name).exists() for name in ("run.json", resume.STATE_FILE)
+        ):
+            started.append(int(number))
+    return sorted(started)
 
 
 def run_attempts(args, train_args, train_argv: list[str], log=print) -> dict:
@@ -149,13 +178,21 @@ def run_attempts(args, train_args, train_argv: list[str], log=print) -> dict:
     out = Path(args.out)
     fixed = {"seed": args.seed, "train": _comparable(train_args)}
     stored_path = out / ARGS_FILE
-    if stored_path.exists():
-        stored = json.loads(stored_path.read_text())
-        if stored.get("fixed") != json.loads(json.dumps(fixed)) and _started(out):
+    started = _started_attempts(out) if out.is_dir() else []
+    if started and stored_path.exists():
+        stored = json.loads(stored_path.read_text()).get("fixed", {})
+        differences = _differences(stored, json.loads(json.dumps(fixed)))
+        if differences:
             raise ValueError(
                 f"{out} holds attempts of another seed or other train options "
-                f"({stored_path}); give the same ones to go on, or another --out"
+                f"({'; '.join(differences)}; {stored_path}): give the stored ones to go "
+                "on, or another --out"
             )
+    if started and started[-1] >= args.attempts:
+        raise ValueError(
+            f"{out} holds attempt {started[-1]} already, so --attempts must be at least "
+            f"{started[-1] + 1} (given {args.attempts}): the best is chosen over all of them"
+        )
     out.mkdir(parents=True, exist_ok=True)
     with open(out / ".lock", "w") as lock:
         try:
@@ -199,6 +236,7 @@ def _run_rounds(args, train_args, train_argv: list[str], out: Path, log) -> dict
                 if code != 0 or not run_json.exists():
                     failed.append(f"attempt {k} exited with {code}"
                                   + ("" if code else " and no run.json")
+                                  + _last_line(out / f"attempt-{k}.log")
                                   + f" (its log: {out}/attempt-{k}.log)")  # fmt: skip
                     continue
                 finished[k] = json.loads(run_json.read_text())
@@ -249,6 +287,12 @@ def _record(args, train_args, seeds, finished, out: Path, rounds: int, start: fl
     return record
 
 
+def _last_line(log: Path) -> str:
+    """The last line of an attempt's log (its error, as a rule), quoted for a message."""
+    lines = [line for line in log.read_text(errors="replace").splitlines() if line.strip()]
+    return f": {lines[-1].strip()}" if lines else ""
+
+
 def _reached(finished: dict[int, dict], stop_at: float | None) -> bool:
     return stop_at is not None and any(
         r["best_eval_score"] >= stop_at for r in finished.values()
@@ -271,5 +315,10 @@ def main(argv: list[str]) -> int:
     except RuntimeError as err:
         print(f"sos-baselines restarts: {err}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("sos-baselines restarts: interrupted; the same command again goes on (finished "
+              "attempts are kept, the others resume from their last evaluation)",
+              file=sys.stderr)  # fmt: skip
+        return 130
     print(json.dumps(record, indent=2))
     return 0
