@@ -820,7 +820,11 @@ if {plan[k]!r} == "fail":
                          (["--stop-at", "2"], "--stop-at is a score in (0, 1]"),
                          (["--resume", str(out)], "--resume is set by the restarts command"),
                          (["--ou", "x"], "--out is set by the restarts command"),
-                         (["--timesteps", "0"], "--timesteps must be >= 1")]:  # fmt: skip
+                         (["--timesteps", "0"], "--timesteps must be >= 1"),
+                         (["--eval-opponents", "still,nosuchbot"],
+                          "--eval-opponents 'nosuchbot': unknown policy 'nosuchbot'"),
+                         (["--opponents", f"evolved:{tmp_path / 'none.json'}"],
+                          f"genome file {tmp_path / 'none.json'} does not exist")]:  # fmt: skip
         assert restarts.main(["--out", str(tmp_path / "bad"), *bad]) == 2
         assert message in capsys.readouterr().err
     assert not (tmp_path / "bad").exists()

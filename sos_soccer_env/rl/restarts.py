@@ -122,6 +122,25 @@ def parse(argv: list[str]) -> tuple[argparse.Namespace, argparse.Namespace, list
     return args, train_args, train_argv
 
 
+def check_opponents(train_args: argparse.Namespace) -> None:
+    """Loads every opponent of the train options once, so that a bad spec or a missing
+    file is refused before any attempt starts (``ValueError`` naming it)."""
+    from sos_soccer_env.study.league import parse_participant
+    from sos_soccer_env.teams.policies import load_policy
+
+    if train_args.opponent is not None:
+        given = {"--opponent": [] if train_args.opponent == "self" else [train_args.opponent]}
+    else:
+        given = {"--opponents": train_args.opponents.split(",")}
+    given["--eval-opponents"] = train_args.eval_opponents.split(",")
+    for flag, texts in given.items():
+        for text in filter(None, texts):
+            try:
+                load_policy(parse_participant(text)[1])
+            except (ValueError, FileNotFoundError) as err:
+                raise ValueError(f"{flag} {text!r}: {err}") from None
+
+
 def attempt_command(out: Path, k: int, seed: int, train_argv: list[str],
                     can_resume: bool = True) -> list[str]:  # fmt: skip
     """Attempt K's train process: ``--resume`` where it stopped after an evaluation,
@@ -307,6 +326,7 @@ def main(argv: list[str]) -> int:
         return 2
     require_rl()
     try:
+        check_opponents(train_args)
         record = run_attempts(args, train_args, train_argv,
                               log=lambda m: print(m, file=sys.stderr, flush=True))  # fmt: skip
     except ValueError as err:
