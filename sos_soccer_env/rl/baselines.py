@@ -68,6 +68,7 @@ from sos_soccer_env.rl.rewards import reward_options
 from sos_soccer_env.rl.train_options import (
     add_train_arguments,
     check_train_args,
+    ladder_specs,
     require_rl,
 )
 
@@ -80,12 +81,7 @@ def build_schedule(args, normalize: bool = True):
     from sos_soccer_env.study.league import parse_participant
     from sos_soccer_env.teams.policies import load_policy
 
-    if args.opponent is not None:
-        specs = [] if args.opponent == "self" else [args.opponent]
-        self_play = args.opponent == "self"
-    else:
-        specs = [s for s in args.opponents.split(",") if s]
-        self_play = args.self_play
+    specs, self_play = ladder_specs(args)
     ladder = []
     for text in specs:
         name, spec = parse_participant(text)

@@ -49,7 +49,12 @@ import time
 from pathlib import Path
 
 from sos_soccer_env.rl import resume
-from sos_soccer_env.rl.train_options import add_train_arguments, check_train_args, require_rl
+from sos_soccer_env.rl.train_options import (
+    add_train_arguments,
+    check_train_args,
+    ladder_specs,
+    require_rl,
+)
 
 ARGS_FILE = "restarts-args.json"
 RECORD_FILE = "restarts.json"
@@ -128,11 +133,9 @@ def check_opponents(train_args: argparse.Namespace) -> None:
     from sos_soccer_env.study.league import parse_participant
     from sos_soccer_env.teams.policies import load_policy
 
-    if train_args.opponent is not None:
-        given = {"--opponent": [] if train_args.opponent == "self" else [train_args.opponent]}
-    else:
-        given = {"--opponents": train_args.opponents.split(",")}
-    given["--eval-opponents"] = train_args.eval_opponents.split(",")
+    flag = "--opponent" if train_args.opponent is not None else "--opponents"
+    given = {flag: ladder_specs(train_args)[0],
+             "--eval-opponents": train_args.eval_opponents.split(",")}  # fmt: skip
     for flag, texts in given.items():
         for text in filter(None, texts):
             try:

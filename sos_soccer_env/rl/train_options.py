@@ -149,6 +149,14 @@ _POSITIVE = (
 )  # fmt: skip
 
 
+def ladder_specs(args) -> tuple[list[str], bool]:
+    """The opponent ladder's specs and whether self-play follows it, from
+    ``--opponents``/``--self-play`` or the short form ``--opponent SPEC|self``."""
+    if args.opponent is not None:
+        return ([] if args.opponent == "self" else [args.opponent]), args.opponent == "self"
+    return [s for s in args.opponents.split(",") if s], args.self_play
+
+
 def check_train_args(args) -> str | None:
     """The first bad value among the train options, as a message (None: all good)."""
     for name in _POSITIVE:
