@@ -23,6 +23,8 @@ QUICK_ARMS = {"ga-paper", "ga-chase", "ippo", "mappo"}
 # The second study: the RL baselines' defaults since 2026-12-17 (scoring, MAPPO sampling).
 CURRENT_CONFIG = ROOT / "docs" / "evolved-vs-rl" / "current-baselines.toml"
 CURRENT_ARMS = {"ga-paper", "ga-chase", "ippo", "mappo", "ippo-self", "mappo-self"}
+# The second study again at 30 minutes a run (the issue's longest budget).
+THIRTY_CONFIG = ROOT / "docs" / "evolved-vs-rl" / "thirty-minutes.toml"
 
 
 def evaluation(steps, seconds, chase):
@@ -159,7 +161,10 @@ def test_the_command_line_refuses_a_bad_config_without_a_traceback(tmp_path):
     assert "budget_s must be a number > 0" in p.stderr and "Traceback" not in p.stderr
 
 
-@pytest.mark.parametrize("config, arms", [(CONFIG, ARMS), (CURRENT_CONFIG, CURRENT_ARMS)])
+@pytest.mark.parametrize(
+    "config, arms",
+    [(CONFIG, ARMS), (CURRENT_CONFIG, CURRENT_ARMS), (THIRTY_CONFIG, CURRENT_ARMS)],
+)
 def test_the_committed_config_is_valid_with_and_without_quick(config, arms):
     full = study.load_config(config)
     quick = study.load_config(config, quick=True)
@@ -167,6 +172,26 @@ def test_the_committed_config_is_valid_with_and_without_quick(config, arms):
     assert len(full["seeds"]) >= 3 and full["budget_s"] >= 300
     assert quick["budget_s"] < 10 and set(quick["arms"]) == QUICK_ARMS
     assert all(quick["arms"][a] == full["arms"][a] for a in QUICK_ARMS)
+
+
+def test_the_thirty_minute_study_is_the_second_at_30_minutes_on_fresh_games():
+    thirty = study.load_config(THIRTY_CONFIG)
+    second = study.load_config(CURRENT_CONFIG)
+    assert thirty["budget_s"] == 30 * 60 and thirty["seeds"] == second["seeds"]
+    # The same arms with the same flags, trained and measured against the same teams.
+    assert thirty["arms"] == second["arms"]
+    for key in ("ladder", "reference", "eval_seeds", "behaviour_opponent", "parallel"):
+        assert thirty[key] == second[key], key
+    # Its league and behaviour games are on seeds the second study never played.
+    for first, count in (("league_first_seed", "league_seeds"),
+                         ("behaviour_first_seed", "behaviour_seeds")):  # fmt: skip
+        mine = range(thirty[first], thirty[first] + thirty[count])
+        theirs = range(second[first], second[first] + second[count])
+        assert not set(mine) & set(theirs), first
+    # Every extra league team is a committed file that loads.
+    pytest.importorskip("stable_baselines3")
+    pytest.importorskip("torchrl")
+    study.check_teams(thirty)
 
 
 def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
