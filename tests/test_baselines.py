@@ -865,3 +865,30 @@ def test_restarts_resume_an_attempt_that_stopped_after_an_evaluation(tmp_path):
     assert command[-7:] == ["--algo", "mappo", "--seed", "11", "--out", str(run),
                             "--no-progress"]  # fmt: skip
     assert not run.exists()
+
+
+def test_train_help_shows_each_default_once_and_none_for_unset_options():
+    import contextlib
+    import io
+    import re
+
+    from sos_soccer_env.rl import baselines
+
+    text = io.StringIO()
+    with contextlib.redirect_stdout(text), pytest.raises(SystemExit):
+        baselines.main(["train", "--help"])
+    # One block an option: its flags, then its help wrapped over the next lines.
+    blocks = {}
+    for block in re.split(r"\n(?=  -)", text.getvalue().split("options:", 1)[1].strip("\n")):
+        flag = block.split()[0].rstrip(",")
+        blocks[flag] = " ".join(block.split())
+    # The defaults docs/rl-baselines.md documents (section 3), and a zero (0 == False).
+    expected = {"--algo": "ippo", "--reward": "scoring", "--num-matches": "128",
+                "--n-steps": "32", "--n-epochs": "2", "--batch-size": "11264",
+                "--eval-every": "1000000", "--seed": "0", "--ent-coef": "0.0"}  # fmt: skip
+    for flag, value in expected.items():
+        assert blocks[flag].count("(default:") == 1, blocks[flag]
+        assert f"(default: {value})" in blocks[flag], blocks[flag]
+    # Options without a default say none, and a switch does not say False.
+    for flag in ("--opponent", "--time-budget", "--target-kl", "--resume", "--no-progress"):
+        assert "(default:" not in blocks[flag], blocks[flag]

@@ -66,6 +66,7 @@ from sos_soccer_env.rl.evaluation import (
 from sos_soccer_env.rl.learning_rate import LearningRate
 from sos_soccer_env.rl.rewards import reward_options
 from sos_soccer_env.rl.train_options import (
+    DefaultsHelpFormatter,
     add_train_arguments,
     check_train_args,
     ladder_specs,
@@ -465,9 +466,13 @@ def build_parser() -> argparse.ArgumentParser:
         prog="sos-baselines", description="RL baselines (IPPO, MAPPO) for sos-soccer"
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    train_parser = sub.add_parser("train", help="train IPPO or MAPPO against opponents")
+    train_parser = sub.add_parser(
+        "train", help="train IPPO or MAPPO against opponents", formatter_class=DefaultsHelpFormatter
+    )
     add_train_arguments(train_parser)
-    ppo = sub.add_parser("ppo", help="the same as 'train --algo ippo'")
+    ppo = sub.add_parser(
+        "ppo", help="the same as 'train --algo ippo'", formatter_class=DefaultsHelpFormatter
+    )
     add_train_arguments(ppo)
     # Listed for --help; main() hands 'restarts' to rl/restarts.py's own parser.
     sub.add_parser(

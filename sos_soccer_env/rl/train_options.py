@@ -29,6 +29,19 @@ def require_rl():
         ) from None
 
 
+class DefaultsHelpFormatter(argparse.HelpFormatter):
+    """``--help`` with each option's default where it has one (argparse's
+    ArgumentDefaultsHelpFormatter also writes "default: None" and options without help)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        # Identity, not equality: 0 and 0.0 are defaults to show (0 == False).
+        unset = action.default is None or action.default is False
+        if (action.option_strings and not unset and action.default is not argparse.SUPPRESS
+                and "%(default)" not in text):  # fmt: skip
+            text += " (default: %(default)s)"
+        return text
+
 
 def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", choices=ALGOS, default="ippo", help="ippo (SB3) or mappo (TorchRL)")
@@ -56,33 +69,34 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
         "half), or the higher fitness (the paper's rule, as the evaluation and the league)",
     )  # fmt: skip
     p.add_argument("--timesteps", type=int, default=20_000_000, help="player-cycles to train")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="training seed (torch, the games)")
     p.add_argument("--out", default="runs/ippo", help="run directory")
     p.add_argument(
         "--num-matches", type=int, default=128,
         help="matches played at once (x 11 players x --n-steps: the samples of a rollout)",
     )  # fmt: skip
-    p.add_argument("--side", choices=("home", "away", "both"), default="both")
-    p.add_argument("--max-cycles", type=int, default=300)
+    p.add_argument("--side", choices=("home", "away", "both"), default="both",
+                   help="the side the learner plays (both: half its matches each)")  # fmt: skip
+    p.add_argument("--max-cycles", type=int, default=300, help="cycles a game (the paper: 300)")
     p.add_argument("--n-steps", type=int, default=32, help="rollout length per sub-env")
     p.add_argument(
         "--batch-size", type=int, default=11264,
-        help="minibatch, in player-steps (the default: 4 a rollout of 128 x 11 x 32)",
+        help="minibatch, in player-steps (a quarter of the default rollout, 128 x 11 x 32)",
     )  # fmt: skip
     p.add_argument(
         "--n-epochs", type=int, default=2,
         help="passes over a rollout (the update is most of a run's time: BENCHMARKS.md)",
     )  # fmt: skip
-    p.add_argument("--learning-rate", type=float, default=3e-4)
+    p.add_argument("--learning-rate", type=float, default=3e-4, help="Adam step size")
     p.add_argument(
         "--lr-schedule", choices=SCHEDULES, default="constant",
         help="the learning rate over the run: constant, or linear from --learning-rate "
         "towards 0 at its end (--timesteps or --time-budget, whichever comes first; a "
         "--resume with a larger budget stretches the rest of the schedule)",
     )  # fmt: skip
-    p.add_argument("--gamma", type=float, default=0.99)
-    p.add_argument("--gae-lambda", type=float, default=0.95)
-    p.add_argument("--ent-coef", type=float, default=0.0)
+    p.add_argument("--gamma", type=float, default=0.99, help="discount a cycle")
+    p.add_argument("--gae-lambda", type=float, default=0.95, help="GAE's lambda")
+    p.add_argument("--ent-coef", type=float, default=0.0, help="entropy bonus weight")
     p.add_argument(
         "--target-kl", type=float, default=None,
         help="stop an update's epochs once the approximate KL to the rollout's policy "
@@ -97,7 +111,10 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--pool-size", type=int, default=8, help="self-play snapshots kept")
     p.add_argument("--checkpoint-every", type=int, default=5_000_000, help="timesteps")
     p.add_argument("--eval-every", type=int, default=1_000_000, help="timesteps")
-    p.add_argument("--eval-opponents", default=",".join(LADDER))
+    p.add_argument(
+        "--eval-opponents", default=",".join(LADDER),
+        help="the teams every evaluation plays (the same specs as --opponents)",
+    )  # fmt: skip
     p.add_argument("--eval-seeds", type=int, default=10, help="seeds a side and opponent")
     p.add_argument(
         "--time-budget", type=float, default=None, metavar="SECONDS",
@@ -139,7 +156,7 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
         "--time-budget and --timesteps may change",
     )  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--verbose", type=int, default=0)
+    p.add_argument("--verbose", type=int, default=0, help="SB3's verbosity (IPPO; 0: quiet)")
 
 
 _POSITIVE = (
