@@ -44,6 +44,31 @@ def test_the_value_at_a_budget_is_the_last_evaluation_at_or_before_it():
     assert study.value_at(evaluations, "train_s", 8.9, "chase") == 0.5
 
 
+def test_the_tables_at_training_seconds_read_each_runs_last_evaluation_before_them():
+    def run(*points):  # (player-steps, seconds, win rate against chase) an evaluation
+        return {"evaluations": [evaluation(*p) for p in points]}
+
+    progress = {
+        "ga": [run((10, 1.0, 0.0), (50, 4.0, 0.5), (90, 10.2, 1.0)),
+               run((20, 2.0, 0.5), (60, 6.0, 0.25), (95, 10.1, 0.75))],
+        "rl": [run((0, 0.0, 0.0), (4, 10.0, 0.5)), run((0, 0.0, 0.25), (6, 10.4, 0.25))],
+    }  # fmt: skip
+    tables = study.at_training_time(progress, ["chase"], [1, 5, 10], budget_s=10)
+    assert list(tables) == ["1", "5", "10"]
+    # 1 s: the GA's second run has no evaluation yet; the RL runs' first ones, at 0 s.
+    assert math.isnan(tables["1"]["ga"]["chase"][0])
+    assert math.isnan(tables["1"]["ga"]["player_steps_millions"])
+    assert tables["1"]["rl"]["chase"][0] == pytest.approx(0.125)
+    assert tables["1"]["rl"]["player_steps_millions"] == 0.0
+    # 5 s: 4.0 s (0.5) and 2.0 s (0.5): no spread; 30 and 35 player-steps on average.
+    assert tables["5"]["ga"]["chase"] == pytest.approx((0.5, 0.5, 0.5))
+    assert tables["5"]["ga"]["player_steps_millions"] == pytest.approx(35e-6)
+    # The whole budget is each run's last evaluation, though past 10 s: (1 + 0.75) / 2.
+    assert tables["10"]["ga"]["chase"][0] == pytest.approx(0.875)
+    assert tables["10"]["rl"]["chase"][0] == pytest.approx(0.375)
+    assert tables["10"]["rl"]["player_steps_millions"] == pytest.approx(5e-6)
+
+
 def test_the_interval_over_seeds_is_student_t_cut_to_the_range():
     # mean 0.4, sd 0.2, t(2) = 4.303: half-width 4.303 * 0.2 / sqrt(3) = 0.4969
     m, lo, hi = study.t_interval([0.2, 0.4, 0.6])
@@ -87,6 +112,10 @@ def test_ga_checkpoints_are_log_spaced_hall_of_fame_generations(tmp_path):
     assert points[-1]["path"] == str(tmp_path / "champion.json")
     assert points[-1]["player_steps"] == 100_400 * study.PLAYER_STEPS_PER_GAME
     assert points[-1]["train_s"] == pytest.approx(100.3)
+    # A training-seconds budget adds the last kept generation at or before it: 33.3 s
+    # is generation 333's wall time, so 330 (33.0 s).
+    points = study.ga_checkpoints(tmp_path, 4, at_most_s=(33.3,))
+    assert [p["generation"] for p in points] == [0, 10, 100, 330, 1000, 1003]
 
 
 def test_a_curve_ends_where_its_first_run_ends():
@@ -139,6 +168,10 @@ def test_the_share_outside_the_lines_matches_the_recorded_positions(tmp_path):
         ("behaviour_opponent = 'chaser'\n[arms.a]\ntrainer = 'rl'\n", "unknown policy 'chaser'"),
         ("run_arms = ['b']\n[arms.a]\ntrainer = 'rl'\n", "run_arms names no arm ['b']; the arms"),
         ("[quick]\nrun_arms = ['b']\n[arms.a]\ntrainer = 'rl'\n", "[quick] run_arms names no arm"),
+        ("compare_at_s = [60, 0]\n[arms.a]\ntrainer = 'rl'\n",
+         "compare_at_s must be a list of numbers > 0"),
+        ("budget_s = 60\ncompare_at_s = [30, 90]\n[arms.a]\ntrainer = 'rl'\n",
+         "compare_at_s [90] beyond budget_s 60"),
     ],
 )
 def test_a_bad_config_is_one_line_naming_what_is_allowed(tmp_path, capsys, text, message):
@@ -203,7 +236,7 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
         sys.executable,
         "-m",
         "sos_soccer_env.study.evolved_vs_rl",
-        str(CONFIG),
+        str(THIRTY_CONFIG),
         "--out",
         str(out),
         "--quick",
@@ -248,9 +281,18 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
         assert f"| {arm} |" in report
         assert (out / "replays" / f"{arm}.html").stat().st_size > 10_000
     assert (out / "curves.png").exists()
+    # The tables at the [quick] table's training seconds, every arm a row with a value:
+    # at 3 s (the budget) each run's last evaluation, as in the end-of-budget table.
+    for budget in ("1.5", "3"):
+        assert f"## At {budget} training seconds" in report
+        assert set(result["equal_training_s"][budget]) == QUICK_ARMS
+    for arm in QUICK_ARMS:
+        at_end = result["equal_training_s"]["3"][arm]
+        assert at_end["chase"] == result["final"][arm]["chase"]
+        assert at_end["player_steps_millions"] == result["final"][arm]["player_steps_millions"]
     # Another budget in the same directory is refused before any training.
     other = tmp_path / "other.toml"
-    other.write_text(CONFIG.read_text().replace("budget_s = 3\n", "budget_s = 4\n"))
+    other.write_text(THIRTY_CONFIG.read_text().replace("budget_s = 3\n", "budget_s = 4\n"))
     refused = subprocess.run([*command[:3], str(other), *command[4:]], cwd=ROOT,
                              capture_output=True, text=True, timeout=120)  # fmt: skip
     assert refused.returncode == 2 and "was started with" in refused.stderr

@@ -21,8 +21,9 @@ flags), the training seeds, the budget and the measurements. The command
 4. plays every arm's best teams against one fixed opponent on fresh seeds for the
    behaviour: guideline counts, goals, the share of player time outside the field
    lines; and records one replay an arm with its web viewer;
-5. writes ``DIR/study.json`` (every figure), ``DIR/report.md`` (the tables),
-   ``DIR/curves.png`` and ``DIR/league.*``.
+5. writes ``DIR/study.json`` (every figure), ``DIR/report.md`` (the tables: at the end
+   of the budget, at equal player-steps and at each of ``compare_at_s`` training
+   seconds), ``DIR/curves.png`` and ``DIR/league.*``.
 
 Budgets are counted in player-steps, the players the simulator steps (both teams: a
 game is 300 x 22 = 6 600), and in training seconds. An RL timestep is one learner
@@ -75,6 +76,9 @@ DEFAULTS: dict[str, Any] = {
     "evolve_args": [],
     # The arms to train and measure, by name (empty: every [arms.NAME]).
     "run_arms": [],
+    # Training seconds (at most budget_s) where every arm is also compared: the budgets
+    # "from a few minutes up to" budget_s, read off the same runs.
+    "compare_at_s": [],
 }
 #: League teams beyond the runs and the reference: the whole bot ladder.
 LEAGUE_BOTS = ["still", "random", "chase", "positional", "passing"]
@@ -103,6 +107,8 @@ _KINDS = {
     "an integer >= 0": lambda v: isinstance(v, int) and not isinstance(v, bool) and v >= 0,
     "a string": lambda v: isinstance(v, str) and bool(v),
     "a list of strings": lambda v: isinstance(v, list) and all(isinstance(x, str) for x in v),
+    "a list of numbers > 0": lambda v: isinstance(v, list) and all(
+        isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0 for x in v),
     "a non-empty list of distinct integers": lambda v: isinstance(v, list) and bool(v)
     and all(isinstance(x, int) and not isinstance(x, bool) for x in v)
     and len(set(v)) == len(v),
@@ -116,7 +122,7 @@ SETTING_KINDS = {
     "league_first_seed": "an integer >= 0", "behaviour_opponent": "a string",
     "behaviour_seeds": "an integer >= 1", "behaviour_first_seed": "an integer >= 0",
     "rl_args": "a list of strings", "evolve_args": "a list of strings",
-    "run_arms": "a list of strings",
+    "run_arms": "a list of strings", "compare_at_s": "a list of numbers > 0",
 }  # fmt: skip
 
 
@@ -141,6 +147,12 @@ def load_config(path: str | Path, quick: bool = False) -> dict:
         for key, kind in SETTING_KINDS.items():
             if not _KINDS[kind](config[key]):
                 raise ValueError(f"{path}: {source}{key} must be {kind}, got {config[key]!r}")
+        beyond = [b for b in config["compare_at_s"] if b > config["budget_s"]]
+        if beyond:
+            raise ValueError(
+                f"{path}: {source}compare_at_s {beyond} beyond budget_s "
+                f"{config['budget_s']}: a run has no evaluation there"
+            )
         merged[source] = config
     config = merged["[quick] " if quick else ""]
     if not isinstance(arms, dict) or not arms:
@@ -331,11 +343,14 @@ def _score(records: list[dict]) -> float:
     return sum(r["fitness_win_rate"] + r["fitness_draw_rate"] / 2 for r in records) / len(records)
 
 
-def ga_checkpoints(run: Path, points: int, at_most: tuple[float, ...] = ()) -> list[dict]:
+def ga_checkpoints(
+    run: Path, points: int, at_most: tuple[float, ...] = (), at_most_s: tuple[float, ...] = ()
+) -> list[dict]:
     """Hall-of-fame generations at about log-spaced player-steps (the first always), the
-    last one at or below each of ``at_most`` (the budgets where arms are compared), and
-    the final champion (``champion.json``, the last generation's), each with its
-    player-steps and training seconds from ``log.jsonl``."""
+    last one at or below each of ``at_most`` player-steps and of ``at_most_s`` training
+    seconds (the budgets where arms are compared), and the final champion
+    (``champion.json``, the last generation's), each with its player-steps and training
+    seconds from ``log.jsonl``."""
     log = [json.loads(line) for line in (run / "log.jsonl").read_text().splitlines() if line]
     by_generation = {g["generation"]: g for g in log}
     kept = sorted(int(p.stem.split("-")[1]) for p in (run / "hall_of_fame").glob("gen-*.json"))
@@ -344,10 +359,12 @@ def ga_checkpoints(run: Path, points: int, at_most: tuple[float, ...] = ()) -> l
     steps = [by_generation[g]["games_total"] * PLAYER_STEPS_PER_GAME for g in kept]
     targets = np.geomspace(steps[0], steps[-1], points) if steps[-1] > steps[0] else [steps[0]]
     chosen = {kept[int(np.searchsorted(steps, t))] for t in targets} | {kept[0]}
-    for limit in at_most:
-        below = [g for g, x in zip(kept, steps) if x <= limit]
-        if below:
-            chosen.add(below[-1])
+    seconds = [by_generation[g]["wall_s"] for g in kept]
+    for values, limits in ((steps, at_most), (seconds, at_most_s)):
+        for limit in limits:
+            below = [g for g, x in zip(kept, values) if x <= limit]
+            if below:
+                chosen.add(below[-1])
 
     def point(path: Path, g: int) -> dict:
         return {"path": str(path), "generation": g,
@@ -367,7 +384,8 @@ def run_progress(
 ) -> dict:
     """One run's evaluations (player-steps, train_s, a record per opponent) and its best
     team: the evaluated checkpoint with the highest score (the first of equals).
-    ``at_most``: player-step budgets a GA run is also measured at (see ga_checkpoints)."""
+    ``at_most``: player-step budgets a GA run is also measured at (see ga_checkpoints),
+    as it is at the config's ``compare_at_s`` training seconds."""
     from sos_soccer_env.rl.evaluation import EVAL_FIRST_SEED, against_opponents, read_curves
     from sos_soccer_env.teams.policies import load_policy
 
@@ -375,7 +393,8 @@ def run_progress(
     evaluations = []
     if config["arms"][arm]["trainer"] == "evolve":
         seeds = [EVAL_FIRST_SEED + i for i in range(config["eval_seeds"])]
-        for point in ga_checkpoints(run, config["ga_eval_points"], at_most):
+        for point in ga_checkpoints(run, config["ga_eval_points"], at_most,
+                                    tuple(config["compare_at_s"])):  # fmt: skip
             team = load_policy(f"evolved:{point['path']}")
             records = against_opponents(team, opponents, seeds, 300)
             evaluations.append(
@@ -408,15 +427,45 @@ def run_progress(
     }
 
 
-def value_at(evaluations: list[dict], axis: str, x: float, opponent: str) -> float:
-    """The win rate by fitness against ``opponent`` at the last evaluation at or before
-    ``x`` on ``axis`` (nan before the first)."""
-    value = math.nan
+def evaluation_at(evaluations: list[dict], axis: str, x: float) -> dict | None:
+    """The last evaluation at or before ``x`` on ``axis`` (None before the first)."""
+    found = None
     for e in evaluations:
         if e[axis] > x:
             break
-        value = next(r["fitness_win_rate"] for r in e["records"] if r["opponent"] == opponent)
-    return value
+        found = e
+    return found
+
+
+def value_at(evaluations: list[dict], axis: str, x: float, opponent: str) -> float:
+    """The win rate by fitness against ``opponent`` at the last evaluation at or before
+    ``x`` on ``axis`` (nan before the first)."""
+    e = evaluation_at(evaluations, axis, x)
+    if e is None:
+        return math.nan
+    return next(r["fitness_win_rate"] for r in e["records"] if r["opponent"] == opponent)
+
+
+def at_training_time(progress: dict, opponents: list[str], budgets, budget_s: float) -> dict:
+    """Per budget (training seconds) and arm: the win rates at each run's last evaluation
+    at or before it (mean and interval over the seeds) and the mean player-steps there. A
+    budget of ``budget_s`` is each run's last evaluation: the trainers play it as they
+    stop, a fraction of a second past the budget."""
+    tables = {}
+    for budget in budgets:
+        x = math.inf if budget >= budget_s else budget
+        arms = {}
+        for arm, runs in progress.items():
+            found = [evaluation_at(p["evaluations"], "train_s", x) for p in runs]
+            row = {o: t_interval([value_at(p["evaluations"], "train_s", x, o) for p in runs])
+                   for o in opponents}  # fmt: skip
+            row["player_steps_millions"] = (
+                math.nan if None in found else float(np.mean([e["player_steps"] for e in found]))
+                / 1e6
+            )
+            arms[arm] = row
+        tables[f"{budget:g}"] = arms
+    return tables
 
 
 def t_interval(values, bounds: tuple[float, float] = (0.0, 1.0)) -> tuple[float, float, float]:
@@ -570,6 +619,9 @@ def plot_curves(study: dict, path: Path) -> None:
                 )
             if axis == "player_steps":
                 ax.set_xscale("log")
+            else:  # the budgets the report's tables compare at
+                for budget in study.get("equal_training_s", {}):
+                    ax.axvline(float(budget), color="grey", linestyle=":", linewidth=1)
             ax.set_ylim(-0.02, 1.02)
             ax.set_xlabel(label)
             ax.grid(alpha=0.3)
@@ -620,6 +672,20 @@ def report(study: dict) -> str:
     ]
     for arm, table in equal["arms"].items():
         lines.append(f"| {arm} | " + " | ".join(_ci(*table[o]) for o in opponents) + " |")
+    for budget, arms in study.get("equal_training_s", {}).items():
+        lines += [
+            "",
+            f"## At {budget} training seconds (each run's last evaluation at or before; "
+            "player-steps there)",
+            "",
+            "| arm | player-steps (millions) | " + " | ".join(opponents) + " |",
+            "|---|---|" + "---|" * len(opponents),
+        ]
+        for arm, table in arms.items():
+            cells = [_ci(*table[o]) for o in opponents]
+            steps = table["player_steps_millions"]
+            shown = "-" if math.isnan(steps) else f"{steps:.1f}"
+            lines.append(f"| {arm} | {shown} | " + " | ".join(cells) + " |")
     lines += [
         "",
         f"## League of the best teams ({study['league']['games_played']} games, seeds "
@@ -725,6 +791,8 @@ def run_study(config: dict, out: Path, log=print) -> dict:
         },
     }
 
+    equal_time = at_training_time(progress, names, config["compare_at_s"], config["budget_s"])
+
     # Every run's best team, copied out of the run (DIR/best/ is what to keep).
     (out / "best").mkdir(exist_ok=True)
     for arm, runs in progress.items():
@@ -788,6 +856,7 @@ def run_study(config: dict, out: Path, log=print) -> dict:
         "curves": curves,
         "final": final,
         "equal_player_steps": equal,
+        "equal_training_s": equal_time,
         "league_by_arm": league_by_arm,
         "league": {"games_played": league["games_played"], "seeds": league["seeds"]},
         "behaviour": {
