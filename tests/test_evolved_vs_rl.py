@@ -67,6 +67,14 @@ def test_the_tables_at_training_seconds_read_each_runs_last_evaluation_before_th
     assert tables["10"]["ga"]["chase"][0] == pytest.approx(0.875)
     assert tables["10"]["rl"]["chase"][0] == pytest.approx(0.375)
     assert tables["10"]["rl"]["player_steps_millions"] == pytest.approx(5e-6)
+    assert tables["10"]["rl"]["train_s"] == pytest.approx(10.2)
+    # An evaluation exactly at a budget counts (4.0 s: 0.5; the other seed's 2.0 s: 0.5);
+    # a float budget names its table as written ("4", "2.5").
+    tables = study.at_training_time(progress, ["chase"], [4.0, 2.5], budget_s=10)
+    assert list(tables) == ["4", "2.5"]
+    assert tables["4"]["ga"]["chase"] == pytest.approx((0.5, 0.5, 0.5))
+    assert tables["4"]["ga"]["train_s"] == pytest.approx(3.0)
+    assert tables["2.5"]["ga"]["chase"][0] == pytest.approx(0.25)  # 1.0 s: 0.0, 2.0 s: 0.5
 
 
 def test_the_interval_over_seeds_is_student_t_cut_to_the_range():
@@ -113,9 +121,12 @@ def test_ga_checkpoints_are_log_spaced_hall_of_fame_generations(tmp_path):
     assert points[-1]["player_steps"] == 100_400 * study.PLAYER_STEPS_PER_GAME
     assert points[-1]["train_s"] == pytest.approx(100.3)
     # A training-seconds budget adds the last kept generation at or before it: 33.3 s
-    # is generation 333's wall time, so 330 (33.0 s).
-    points = study.ga_checkpoints(tmp_path, 4, at_most_s=(33.3,))
-    assert [p["generation"] for p in points] == [0, 10, 100, 330, 1000, 1003]
+    # is generation 333's wall time, so 330 (33.0 s); 33.0 s exactly is 330 too.
+    for seconds in (33.3, 33.0):
+        points = study.ga_checkpoints(tmp_path, 4, at_most_s=(seconds,))
+        assert [p["generation"] for p in points] == [0, 10, 100, 330, 1000, 1003]
+    points = study.ga_checkpoints(tmp_path, 4, at_most_s=(32.99,))
+    assert [p["generation"] for p in points] == [0, 10, 100, 320, 1000, 1003]
 
 
 def test_a_curve_ends_where_its_first_run_ends():
@@ -172,6 +183,7 @@ def test_the_share_outside_the_lines_matches_the_recorded_positions(tmp_path):
          "compare_at_s must be a list of numbers > 0"),
         ("budget_s = 60\ncompare_at_s = [30, 90]\n[arms.a]\ntrainer = 'rl'\n",
          "compare_at_s [90] beyond budget_s 60"),
+        ("compare_at_s = [30, 30.0]\n[arms.a]\ntrainer = 'rl'\n", "names a budget twice"),
     ],
 )
 def test_a_bad_config_is_one_line_naming_what_is_allowed(tmp_path, capsys, text, message):
@@ -281,11 +293,14 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
         assert f"| {arm} |" in report
         assert (out / "replays" / f"{arm}.html").stat().st_size > 10_000
     assert (out / "curves.png").exists()
-    # The tables at the [quick] table's training seconds, every arm a row with a value:
-    # at 3 s (the budget) each run's last evaluation, as in the end-of-budget table.
+    # The tables at the [quick] table's training seconds, a row an arm; at 3 s (the
+    # budget) each run's last evaluation, as in the end-of-budget table.
     for budget in ("1.5", "3"):
         assert f"## At {budget} training seconds" in report
         assert set(result["equal_training_s"][budget]) == QUICK_ARMS
+    for arm in QUICK_ARMS:  # read at or before 1.5 s of training (nan: none by then)
+        seconds = result["equal_training_s"]["1.5"][arm]["train_s"]
+        assert math.isnan(seconds) or seconds <= 1.5
     for arm in QUICK_ARMS:
         at_end = result["equal_training_s"]["3"][arm]
         assert at_end["chase"] == result["final"][arm]["chase"]

@@ -147,7 +147,10 @@ def load_config(path: str | Path, quick: bool = False) -> dict:
         for key, kind in SETTING_KINDS.items():
             if not _KINDS[kind](config[key]):
                 raise ValueError(f"{path}: {source}{key} must be {kind}, got {config[key]!r}")
-        beyond = [b for b in config["compare_at_s"] if b > config["budget_s"]]
+        budgets = config["compare_at_s"]
+        if len({f"{b:g}" for b in budgets}) != len(budgets):  # the tables' names
+            raise ValueError(f"{path}: {source}compare_at_s {budgets} names a budget twice")
+        beyond = [b for b in budgets if b > config["budget_s"]]
         if beyond:
             raise ValueError(
                 f"{path}: {source}compare_at_s {beyond} beyond budget_s "
@@ -393,8 +396,9 @@ def run_progress(
     evaluations = []
     if config["arms"][arm]["trainer"] == "evolve":
         seeds = [EVAL_FIRST_SEED + i for i in range(config["eval_seeds"])]
-        for point in ga_checkpoints(run, config["ga_eval_points"], at_most,
-                                    tuple(config["compare_at_s"])):  # fmt: skip
+        # The whole budget is the final champion, evaluated anyway.
+        at_most_s = tuple(b for b in config["compare_at_s"] if b < config["budget_s"])
+        for point in ga_checkpoints(run, config["ga_eval_points"], at_most, at_most_s):
             team = load_policy(f"evolved:{point['path']}")
             records = against_opponents(team, opponents, seeds, 300)
             evaluations.append(
@@ -448,9 +452,10 @@ def value_at(evaluations: list[dict], axis: str, x: float, opponent: str) -> flo
 
 def at_training_time(progress: dict, opponents: list[str], budgets, budget_s: float) -> dict:
     """Per budget (training seconds) and arm: the win rates at each run's last evaluation
-    at or before it (mean and interval over the seeds) and the mean player-steps there. A
-    budget of ``budget_s`` is each run's last evaluation: the trainers play it as they
-    stop, a fraction of a second past the budget."""
+    at or before it (mean and interval over the seeds) and the mean player-steps and
+    training seconds there. A budget of ``budget_s`` is each run's last evaluation: the
+    trainers play it as they stop, just past the budget (IPPO within a step, MAPPO and
+    the GA after the update or generation under way)."""
     tables = {}
     for budget in budgets:
         x = math.inf if budget >= budget_s else budget
@@ -459,10 +464,13 @@ def at_training_time(progress: dict, opponents: list[str], budgets, budget_s: fl
             found = [evaluation_at(p["evaluations"], "train_s", x) for p in runs]
             row = {o: t_interval([value_at(p["evaluations"], "train_s", x, o) for p in runs])
                    for o in opponents}  # fmt: skip
-            row["player_steps_millions"] = (
-                math.nan if None in found else float(np.mean([e["player_steps"] for e in found]))
-                / 1e6
-            )
+            # Where the runs were read: an RL run evaluates every rl_eval_every timesteps,
+            # a GA run keeps a champion every few generations, so the arms' readings
+            # can lie some way before the budget.
+            for key, axis, scale in (("player_steps_millions", "player_steps", 1e6),
+                                     ("train_s", "train_s", 1.0)):  # fmt: skip
+                row[key] = (math.nan if None in found
+                            else float(np.mean([e[axis] for e in found])) / scale)  # fmt: skip
             arms[arm] = row
         tables[f"{budget:g}"] = arms
     return tables
@@ -673,18 +681,23 @@ def report(study: dict) -> str:
     for arm, table in equal["arms"].items():
         lines.append(f"| {arm} | " + " | ".join(_ci(*table[o]) for o in opponents) + " |")
     for budget, arms in study.get("equal_training_s", {}).items():
+        which = (
+            "each run's last evaluation, as at the end of the budget"
+            if float(budget) >= study["budget_s"]
+            else "each run's last evaluation at or before them"
+        )
         lines += [
             "",
-            f"## At {budget} training seconds (each run's last evaluation at or before; "
-            "player-steps there)",
+            f"## At {budget} training seconds ({which}; the mean player-steps and seconds "
+            "where the runs were read)",
             "",
-            "| arm | player-steps (millions) | " + " | ".join(opponents) + " |",
-            "|---|---|" + "---|" * len(opponents),
+            "| arm | player-steps (millions) | training s | " + " | ".join(opponents) + " |",
+            "|---|---|---|" + "---|" * len(opponents),
         ]
         for arm, table in arms.items():
             cells = [_ci(*table[o]) for o in opponents]
-            steps = table["player_steps_millions"]
-            shown = "-" if math.isnan(steps) else f"{steps:.1f}"
+            steps, seconds = table["player_steps_millions"], table["train_s"]
+            shown = "- | -" if math.isnan(steps) else f"{steps:.1f} | {seconds:.0f}"
             lines.append(f"| {arm} | {shown} | " + " | ".join(cells) + " |")
     lines += [
         "",
