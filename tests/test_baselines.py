@@ -882,7 +882,8 @@ def test_train_help_shows_each_default_once_and_none_for_unset_options():
     for block in re.split(r"\n(?=  -)", text.getvalue().split("options:", 1)[1].strip("\n")):
         flag = block.split()[0].rstrip(",")
         blocks[flag] = " ".join(block.split())
-    # The defaults docs/rl-baselines.md documents (section 3), and a zero (0 == False).
+    # The PPO settings docs/rl-baselines.md section 3 documents, the algorithm, reward,
+    # evaluation interval and seed, and zeros (0 == False, yet a default to show).
     expected = {"--algo": "ippo", "--reward": "scoring", "--num-matches": "128",
                 "--n-steps": "32", "--n-epochs": "2", "--batch-size": "11264",
                 "--eval-every": "1000000", "--seed": "0", "--ent-coef": "0.0"}  # fmt: skip
