@@ -90,6 +90,26 @@ def test_the_interval_over_seeds_is_student_t_cut_to_the_range():
     assert all(math.isnan(x) for x in study.t_interval([0.3, math.nan]))
 
 
+def test_the_arms_differences_have_welch_intervals():
+    # Equal variances and seeds: Welch's df is the pooled t's, 2 x (3 - 1) = 4, t(4) =
+    # 2.776; the standard error sqrt(1/3 + 1/3) = 0.8165: half-width 2.2666.
+    d, lo, hi = study.welch_interval([1, 2, 3], [2, 3, 4])
+    assert (d, lo, hi) == pytest.approx((-1.0, -3.2666, 1.2666), abs=1e-3)
+    # Unequal: variances of the means 0.04/3 and 0.01/3, df = 0.01667^2 / (0.01333^2 / 2 +
+    # 0.00333^2 / 2) = 2.94, rounded down to 2 (t 4.303); half-width 4.303 x 0.1291.
+    d, lo, hi = study.welch_interval([0.2, 0.4, 0.6], [0.1, 0.2, 0.3])
+    assert (d, lo, hi) == pytest.approx((0.2, 0.2 - 0.5555, 0.2 + 0.5555), abs=1e-3)
+    assert study.welch_interval([0.5, 0.5], [0.2, 0.2]) == pytest.approx((0.3, 0.3, 0.3))
+    assert all(math.isnan(x) for x in study.welch_interval([0.5], [0.2, 0.3]))
+    assert all(math.isnan(x) for x in study.welch_interval([0.5, math.nan], [0.2, 0.3]))
+    table = [{"name": f"{arm}-s{s}", "points_share": v}
+             for arm, values in (("ga", [1, 2, 3]), ("rl", [2, 3, 4]), ("bot", [9, 9, 9]))
+             for s, v in enumerate(values)] + [{"name": "chase", "points_share": 0.5}]  # fmt: skip
+    differences = study.league_differences(table, ["rl", "ga"], [0, 1, 2])
+    assert list(differences) == ["rl - ga"]
+    assert differences["rl - ga"] == pytest.approx((1.0, -1.2666, 3.2666), abs=1e-3)
+
+
 def test_bands_start_where_every_seed_has_an_evaluation():
     seeds = [
         {"evaluations": [evaluation(0, 0, 0.0), evaluation(10, 1, 1.0)]},
@@ -311,6 +331,25 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
     refused = subprocess.run([*command[:3], str(other), *command[4:]], cwd=ROOT,
                              capture_output=True, text=True, timeout=120)  # fmt: skip
     assert refused.returncode == 2 and "was started with" in refused.stderr
+    # The arms' differences: one seed an arm has no interval.
+    assert "| ga-paper - ga-chase | - | - |" in report
+    assert all(math.isnan(x) for x in result["league_differences"]["ga-paper - mappo"])
+    # --report-only rewrites the report from study.json and league.json, measuring nothing;
+    # another config's study is refused, the files left as they were.
+    (out / "report.md").unlink()
+    rewrite = subprocess.run([*command, "--report-only"], cwd=ROOT, capture_output=True,
+                             text=True, timeout=120)  # fmt: skip
+    assert rewrite.returncode == 0, rewrite.stderr[-3000:]
+    assert "sos-study: training" not in rewrite.stderr and "league" not in rewrite.stderr
+    assert (out / "report.md").read_text() == report
+    study_json = (out / "study.json").read_text()
+    refused = subprocess.run([*command[:3], str(other), *command[4:], "--report-only"],
+                             cwd=ROOT, capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert refused.returncode == 2 and "holds a study of" in refused.stderr
+    assert (out / "study.json").read_text() == study_json
+    empty = subprocess.run([*command[:4], "--out", str(tmp_path / "none"), "--report-only"],
+                           cwd=ROOT, capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert empty.returncode == 2 and "needs a measured study" in empty.stderr
     # A second sitting: every run is finished, so nothing trains and the report is remade.
     # A GA run whose finish was not recorded resumes from its checkpoint, budget spent.
     # So does an RL run, from its last evaluation (sos-baselines --resume).

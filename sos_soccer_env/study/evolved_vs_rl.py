@@ -50,7 +50,7 @@ from typing import Any
 
 import numpy as np
 
-from sos_soccer_env.rl.resume import write_json
+from sos_soccer_env.rl.resume import write_json, write_text_atomic
 
 PLAYER_STEPS_PER_GAME = 300 * 22
 TRAINERS = ("evolve", "rl")
@@ -512,6 +512,34 @@ def _t95(df: int) -> float:
     return table[below] if df < 30 else 1.96 + 2.4 / df
 
 
+def welch_interval(a, b) -> tuple[float, float, float]:
+    """The difference of two arms' means over their seeds, ``mean(a) - mean(b)``, with a
+    95% Welch interval (unequal variances; degrees of freedom rounded down); nan where a
+    side has fewer than 2 seeds or a seed has no value."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if min(len(a), len(b)) < 2 or np.isnan(a).any() or np.isnan(b).any():
+        return math.nan, math.nan, math.nan
+    d = float(a.mean() - b.mean())
+    va, vb = a.var(ddof=1) / len(a), b.var(ddof=1) / len(b)
+    if va + vb == 0:
+        return d, d, d
+    df = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1))
+    half = _t95(max(1, math.floor(df + 1e-9))) * math.sqrt(va + vb)
+    return d, d - half, d + half
+
+
+def league_differences(league_table: list[dict], arms: list[str], seeds: list[int]) -> dict:
+    """Every pair of arms' difference in mean league points share over their seeds' best
+    teams (``"a - b"``, in the config's order), with its Welch interval."""
+    share = {row["name"]: row["points_share"] for row in league_table}
+    by_arm = {arm: [share[f"{arm}-s{s}"] for s in seeds] for arm in arms}
+    return {
+        f"{a} - {b}": welch_interval(by_arm[a], by_arm[b])
+        for i, a in enumerate(arms)
+        for b in arms[i + 1 :]
+    }
+
+
 def curve_bands(progress: list[dict], axis: str, opponent: str, grid) -> dict:
     """Mean and interval over seeds at each grid point where every seed has a value: from
     the seeds' first evaluations to the first seed's last (no curve is carried on past
@@ -644,10 +672,11 @@ def plot_curves(study: dict, path: Path) -> None:
     _save(fig, path)
 
 
-def _ci(m: float, lo: float, hi: float, digits: int = 2) -> str:
+def _ci(m: float, lo: float, hi: float, digits: int = 2, signed: bool = False) -> str:
     if math.isnan(m):
         return "-"  # a seed without an evaluation there
-    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+    f = f"{'+' if signed else ''}.{digits}f"
+    return f"{m:{f}} [{lo:{f}}, {hi:{f}}]"
 
 
 def report(study: dict) -> str:
@@ -715,6 +744,19 @@ def report(study: dict) -> str:
             f"| {arm} | {_ci(*row['points_share'])} | {_ci(*row['rating'], digits=0)} | "
             f"{row['alpha_rank']:.3f} |"
         )
+    differences = study.get("league_differences", {})
+    if differences:
+        lines += [
+            "",
+            "Differences of the arms' mean points share (95% Welch intervals over the seeds; "
+            "resolved: the interval excludes 0):",
+            "",
+            "| arms | difference | resolved |",
+            "|---|---|---|",
+        ]
+        for pair, (d, lo, hi) in differences.items():
+            resolved = "-" if math.isnan(d) else ("yes" if lo > 0 or hi < 0 else "no")
+            lines.append(f"| {pair} | {_ci(d, lo, hi, signed=True)} | {resolved} |")
     lines += ["", "The whole league: `league.md`.", ""]
     b = study["behaviour"]
     keys = [
@@ -844,6 +886,8 @@ def run_study(config: dict, out: Path, log=print) -> dict:
             "alpha_rank": float(sum(r["alpha_rank"] for r in team_rows)),
         }
 
+    differences = league_differences(league["table"], list(progress), config["seeds"])
+
     log("sos-study: behaviour and replays")
     opponent_spec = config["behaviour_opponent"]
     behaviour_arms, replays = {}, {}
@@ -871,6 +915,7 @@ def run_study(config: dict, out: Path, log=print) -> dict:
         "equal_player_steps": equal,
         "equal_training_s": equal_time,
         "league_by_arm": league_by_arm,
+        "league_differences": differences,
         "league": {"games_played": league["games_played"], "seeds": league["seeds"]},
         "behaviour": {
             "opponent": opponent_spec,
@@ -889,6 +934,30 @@ def run_study(config: dict, out: Path, log=print) -> dict:
     return study
 
 
+def rewrite_report(config: dict, out: Path) -> dict:
+    """Rewrite a measured study's report.md (and the league differences in its
+    study.json) from DIR/study.json and DIR/league.json, training and measuring nothing:
+    the tables of this version of the report for a study measured by an earlier one."""
+    paths = {name: out / name for name in ("study.json", "league.json")}
+    for path in paths.values():
+        if not path.exists():
+            raise ValueError(
+                f"{path} not found: --report-only needs a measured study (run the study "
+                "without it first)"
+            )
+    study = json.loads(paths["study.json"].read_text())
+    league = json.loads(paths["league.json"].read_text())
+    ran = {"arms": list(study["arms"]), "seeds": study["seeds"], "budget_s": study["budget_s"]}
+    wanted = {"arms": list(config["arms"]), "seeds": config["seeds"],
+              "budget_s": config["budget_s"]}  # fmt: skip
+    if ran != wanted:
+        raise ValueError(f"{out} holds a study of {ran}, not this config's {wanted}")
+    study["league_differences"] = league_differences(league["table"], ran["arms"], ran["seeds"])
+    write_json(paths["study.json"], study)
+    write_text_atomic(out / "report.md", report(study))
+    return study
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="sos-study",
@@ -898,6 +967,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="the study directory (runs, figures, report)")
     p.add_argument("--quick", action="store_true", help="apply the config's [quick] table (CI)")
     p.add_argument("--parallel", type=int, default=None, help="runs at a time (the config's)")
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="train and measure nothing: rewrite DIR's report.md from its study.json and "
+        "league.json (a study measured by an earlier version)",
+    )
     return p
 
 
@@ -909,8 +984,11 @@ def main(argv: list[str] | None = None) -> int:
             if args.parallel < 1:
                 raise ValueError(f"--parallel must be >= 1, got {args.parallel}")
             config["parallel"] = args.parallel
-        check_teams(config)
-        study = run_study(config, Path(args.out), log=lambda m: print(m, file=sys.stderr))
+        if args.report_only:
+            study = rewrite_report(config, Path(args.out))
+        else:
+            check_teams(config)
+            study = run_study(config, Path(args.out), log=lambda m: print(m, file=sys.stderr))
     except (ValueError, RuntimeError) as err:
         print(f"sos-study: {err}", file=sys.stderr)
         return 2
