@@ -195,7 +195,7 @@ def test_the_share_outside_the_lines_matches_the_recorded_positions(tmp_path):
         ("rl_args = '--x'\n[arms.a]\ntrainer = 'rl'\n", "rl_args must be a list of strings"),
         ("[quick]\nparallel = 0\n[arms.a]\ntrainer = 'rl'\n", "[quick] parallel must be"),
         ("reference = 'r=evolved:no/such.json'\n[arms.a]\ntrainer = 'rl'\n",
-         "team 'r=evolved:no/such.json': cannot read"),
+         "reference: team 'r=evolved:"),
         ("behaviour_opponent = 'chaser'\n[arms.a]\ntrainer = 'rl'\n", "unknown policy 'chaser'"),
         ("run_arms = ['b']\n[arms.a]\ntrainer = 'rl'\n", "run_arms names no arm ['b']; the arms"),
         ("[quick]\nrun_arms = ['b']\n[arms.a]\ntrainer = 'rl'\n", "[quick] run_arms names no arm"),
@@ -214,6 +214,41 @@ def test_a_bad_config_is_one_line_naming_what_is_allowed(tmp_path, capsys, text,
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_files_in_a_config_are_relative_to_it_from_any_directory(tmp_path, monkeypatch):
+    """sos-study docs/evolved-vs-rl/X.toml run from another directory read
+    ``evolved:docs/...`` relative to that directory and failed ("cannot read None:
+    None"); now every file the config names is read relative to the config file."""
+    (tmp_path / "teams").mkdir()
+    champion = (ROOT / "docs" / "champions" / "default.json").read_text()
+    (tmp_path / "teams" / "mine.json").write_text(champion)
+    (tmp_path / "configs").mkdir()
+    config_file = tmp_path / "configs" / "study.toml"
+    config_file.write_text(
+        "reference = 'mine=evolved:../teams/mine.json'\n"
+        "league_extra = ['evolved:../teams/mine.json', 'chase']\n"
+        "[arms.a]\ntrainer = 'evolve'\nargs = ['--config', 'game.toml', '--preset', 'chase']\n"
+    )
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    config = study.load_config(Path("..") / "configs" / "study.toml")
+    assert config["reference"] == f"mine=evolved:{Path('..') / 'teams' / 'mine.json'}"
+    assert config["league_extra"] == [f"evolved:{Path('..') / 'teams' / 'mine.json'}", "chase"]
+    assert config["arms"]["a"]["args"] == ["--config", str(Path("..") / "configs" / "game.toml"),
+                                           "--preset", "chase"]  # fmt: skip
+    study.check_teams(config)  # every team loads from here
+
+
+def test_a_team_that_cannot_be_read_names_its_path_and_its_setting(tmp_path, capsys):
+    config_file = tmp_path / "study.toml"
+    config_file.write_text("league_extra = ['x=evolved:gone.json']\n[arms.a]\ntrainer = 'evolve'\n")
+    assert study.main([str(config_file), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"league_extra: team 'x=evolved:{tmp_path / 'gone.json'}': cannot read " in err
+    assert f"cannot read {tmp_path / 'gone.json'}: " in err and "None" not in err
+    assert err.count("\n") == 1
 
 
 def test_the_command_line_refuses_a_bad_config_without_a_traceback(tmp_path):
@@ -327,7 +362,9 @@ def test_quick_study_end_to_end_and_a_second_sitting_trains_nothing(tmp_path):
         assert at_end["player_steps_millions"] == result["final"][arm]["player_steps_millions"]
     # Another budget in the same directory is refused before any training.
     other = tmp_path / "other.toml"
-    other.write_text(THIRTY_CONFIG.read_text().replace("budget_s = 3\n", "budget_s = 4\n"))
+    # Beside the study's own config in effect: its files named from the docs folder.
+    text = THIRTY_CONFIG.read_text().replace("../", f"{THIRTY_CONFIG.parent.parent}/")
+    other.write_text(text.replace("budget_s = 3\n", "budget_s = 4\n"))
     refused = subprocess.run([*command[:3], str(other), *command[4:]], cwd=ROOT,
                              capture_output=True, text=True, timeout=120)  # fmt: skip
     assert refused.returncode == 2 and "was started with" in refused.stderr

@@ -49,6 +49,7 @@ import time
 from pathlib import Path
 
 from sos_soccer_env.rl import resume
+from sos_soccer_env.rl.subprocesses import python_module_command, shown
 from sos_soccer_env.rl.train_options import (
     add_train_arguments,
     check_train_args,
@@ -149,7 +150,7 @@ def attempt_command(out: Path, k: int, seed: int, train_argv: list[str],
     """Attempt K's train process: ``--resume`` where it stopped after an evaluation,
     else a fresh start (an earlier start that cannot resume is cleared first)."""
     run = out / f"attempt-{k}"
-    base = [sys.executable, "-m", "sos_soccer_env.rl.baselines", "train"]
+    base = [*python_module_command("sos_soccer_env.rl.baselines"), "train"]
     if can_resume and (run / resume.STATE_FILE).exists():
         return [*base, "--resume", str(run), "--no-progress"]
     if run.exists():
@@ -248,7 +249,7 @@ def _run_rounds(args, train_args, train_argv: list[str], out: Path, log) -> dict
                 command = attempt_command(out, k, seeds[k], train_argv,
                                           can_resume=not train_args.warm_start)  # fmt: skip
                 log_file = open(out / f"attempt-{k}.log", "a")
-                log(f"attempt {k} (seed {seeds[k]}): {' '.join(command[1:])}")
+                log(f"attempt {k} (seed {seeds[k]}): {shown(command)}")
                 process = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT,
                                            env=env)  # fmt: skip
                 processes.append((k, process, log_file))

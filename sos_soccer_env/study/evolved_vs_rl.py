@@ -51,6 +51,7 @@ from typing import Any
 import numpy as np
 
 from sos_soccer_env.rl.resume import write_json, write_text_atomic
+from sos_soccer_env.rl.subprocesses import python_module_command
 
 PLAYER_STEPS_PER_GAME = 300 * 22
 TRAINERS = ("evolve", "rl")
@@ -126,12 +127,48 @@ SETTING_KINDS = {
 }  # fmt: skip
 
 
+#: A word of a setting or an arm's flags names a file when it ends so (after an optional
+#: ``NAME=`` and a policy kind such as ``evolved:``).
+FILE_SUFFIXES = (".json", ".json.gz", ".toml", ".zip", ".pt")
+_POLICY_KINDS = ("evolved:", "ppo:", "mappo:")
+
+
+def relative_to_config(text: str, folder: Path) -> str:
+    """``text`` with each file it names (comma-separated items, each ``[NAME=][KIND:]PATH``)
+    read relative to ``folder``, the config file's: ``evolved:../champions/a.json`` in
+    ``docs/evolved-vs-rl/x.toml`` is ``evolved:docs/champions/a.json``. Absolute paths,
+    bots and flags stay as they are."""
+    items = []
+    for item in text.split(","):
+        name, eq, spec = item.partition("=") if "=" in item else ("", "", item)
+        kind = next((k for k in _POLICY_KINDS if spec.startswith(k)), "")
+        file = spec[len(kind) :]
+        if file.endswith(FILE_SUFFIXES) and not Path(file).is_absolute():
+            file = os.path.normpath(folder / file)
+        items.append(f"{name}{eq}{kind}{file}")
+    return ",".join(items)
+
+
+def _paths_relative_to_config(table: dict, folder: Path) -> None:
+    """Reads every file a table's settings name relative to the config's folder, in place."""
+    for key, value in table.items():
+        if isinstance(value, str):
+            table[key] = relative_to_config(value, folder)
+        elif isinstance(value, list):
+            table[key] = [relative_to_config(v, folder) if isinstance(v, str) else v
+                          for v in value]  # fmt: skip
+
+
 def load_config(path: str | Path, quick: bool = False) -> dict:
     """The study's settings: the defaults, the file, then (``quick``) its ``[quick]``
     table. Unknown keys, bad values and arms without a known trainer are errors that
-    name what is allowed; the ``[quick]`` table is checked either way."""
+    name what is allowed; the ``[quick]`` table is checked either way. The files the
+    config names (teams, an arm's ``--config``) are relative to the config file."""
     path = Path(path)
     raw = _toml(path)
+    for table in (raw, raw.get("quick"), *(raw.get("arms") or {}).values()):
+        if isinstance(table, dict):
+            _paths_relative_to_config(table, path.parent)
     quick_table = raw.pop("quick", {})
     arms = raw.pop("arms", None)
     merged = {}
@@ -191,14 +228,18 @@ def check_teams(config: dict) -> None:
     from sos_soccer_env.study.league import parse_participant
     from sos_soccer_env.teams.policies import load_policy
 
-    specs = [*config["ladder"], config["reference"], *config["league_extra"],
-             config["behaviour_opponent"]]  # fmt: skip
-    for text in specs:
+    specs = [*(("ladder", t) for t in config["ladder"]), ("reference", config["reference"]),
+             *(("league_extra", t) for t in config["league_extra"]),
+             ("behaviour_opponent", config["behaviour_opponent"])]  # fmt: skip
+    for key, text in specs:
         name, spec = parse_participant(text)
         try:
             load_policy(spec)
-        except OSError as err:
-            raise ValueError(f"team {text!r}: cannot read {err.filename}: {err.strerror}") from None
+        except OSError as err:  # the binding's FileNotFoundError names no filename
+            file = spec.split(":", 1)[-1]
+            raise ValueError(
+                f"{key}: team {text!r}: cannot read {file}: {err.strerror or err}"
+            ) from None
     if any(a["trainer"] == "rl" for a in config["arms"].values()):
         require_rl()
     if any("mappo" in a["args"] for a in config["arms"].values()):
@@ -225,14 +266,14 @@ def train_command(config: dict, arm: str, seed: int, out: Path) -> list[str]:
     budget = str(config["budget_s"])
     common = ["--seed", str(seed), "--out", str(run), "--time-budget", budget]
     if spec["trainer"] == "evolve":
-        evolve = [sys.executable, "-m", "sos_soccer_env.cli", "train"]
+        evolve = [*python_module_command("sos_soccer_env.cli"), "train"]
         if (run / "checkpoint.json").exists():
             return [*evolve, "--resume", str(run), "--time-budget", budget, "--threads", "1", "-q"]
         return [*evolve, *spec["args"], *config["evolve_args"], *common,
                 "--generations", "100000000", "--threads", "1", "--benchmark-interval", "0",
                 "--hall-of-fame-interval", str(config["ga_hall_of_fame_interval"]),
                 "--force", "-q"]  # fmt: skip
-    baselines = [sys.executable, "-m", "sos_soccer_env.rl.baselines", "train"]
+    baselines = [*python_module_command("sos_soccer_env.rl.baselines"), "train"]
     if (run / "resume.json").exists():  # cut short after an evaluation: go on from it
         return [*baselines, "--resume", str(run), "--time-budget", budget,
                 "--timesteps", str(10**12), "--no-progress"]  # fmt: skip
