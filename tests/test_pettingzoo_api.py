@@ -17,11 +17,6 @@ from pettingzoo.test import (
 import sos_soccer_env
 
 
-def plain(info):
-    """An info with its arrays as lists, to compare with ==."""
-    return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
-
-
 def test_parallel_api():
     parallel_api_test(sos_soccer_env.parallel_env(), num_cycles=400)
 
@@ -80,8 +75,8 @@ def test_agents_spaces_and_metadata():
     np.testing.assert_array_equal(norm.action_space("home_0").low, [-1, -1, -1, -1])
     np.testing.assert_array_equal(norm.observation_space("home_0").high[[0, 1, 8]], [1, 1, 1])
     obs, infos = env.reset(seed=3)
-    assert plain(infos["home_4"]) == {"team": 0, "score": [0, 0], "fitness": [0, 0], "cycles": 0}
-    assert plain(infos["away_0"])["team"] == 1
+    assert infos["home_4"] == {"team": 0, "score": (0, 0), "fitness": (0.0, 0.0), "cycles": 0}
+    assert infos["away_0"]["team"] == 1
     for agent, o in obs.items():
         assert env.observation_space(agent).contains(o)
     state = env.state()
@@ -145,7 +140,7 @@ def test_team_sizes(n):
     assert env.agents == names and list(obs) == names and list(infos) == names
     for agent in names:
         assert obs[agent].shape == (13,) and obs[agent].dtype == np.float32
-        assert plain(infos[agent])["team"] == ("home", "away").index(agent.split("_")[0])
+        assert infos[agent]["team"] == ("home", "away").index(agent.split("_")[0])
 
     # state(): (x, y, vx, vy, dir) per player, ball (x, y, vx, vy), cycle, home and away score.
     state = env.state()
@@ -249,6 +244,75 @@ def test_infos_are_numbers_and_arrays_that_stack_every_step():
                 assert array.dtype.kind in "biuf", (agent, key, value)
         stacked = {k: np.stack([np.asarray(s[agent][k]) for s in steps]) for k in keys[agent]}
         assert stacked["score"].shape == (6, 2) and stacked["cycles"].tolist() == list(range(6))
+
+
+def _plain_numbers(info: dict) -> bool:
+    """Every value an int, a float or a tuple of them: what compares with ==."""
+    kinds = (int, float)
+    return all(isinstance(v, kinds)
+               or (isinstance(v, tuple) and all(isinstance(x, kinds) for x in v))
+               for v in info.values())  # fmt: skip
+
+
+def test_infos_compare_with_equality_in_every_view():
+    """Determinism checks compare infos with == (older PettingZoo seed tests, RLlib,
+    users' own): numpy arrays in them made that raise "the truth value of an array ...
+    is ambiguous". Two games on one seed with the same actions give equal infos."""
+    import gymnasium as gym
+
+    def parallel_infos():
+        env = sos_soccer_env.parallel_env(players_per_team=2, max_cycles=4, noise=True)
+        _, infos = env.reset(seed=5)
+        steps = [infos]
+        while env.agents:
+            *_, infos = env.step({a: np.full(4, 50.0, np.float32) for a in env.agents})
+            steps.append(infos)
+        return steps
+
+    first, second = parallel_infos(), parallel_infos()
+    assert first == second
+    assert all(_plain_numbers(info) for step in first for info in step.values())
+    aec = sos_soccer_env.env(players_per_team=2, max_cycles=2)
+    aec.reset(seed=1)
+    for agent in aec.agent_iter():
+        *_, termination, truncation, info = aec.last()
+        assert _plain_numbers(info) and info == dict(info)
+        aec.step(None if termination or truncation else aec.action_space(agent).sample())
+    team = gym.make("sos_soccer_env/Team-v0", opponent="chase", max_cycles=2)
+    _, info = team.reset(seed=2)
+    _, _, _, _, last = team.step(team.action_space.sample())
+    assert _plain_numbers(info) and _plain_numbers(last) and set(info) == set(last)
+
+
+def test_render_accepts_and_ignores_an_old_style_mode():
+    """RLlib's ParallelPettingZooEnv.render() calls render(mode); the env's own
+    render_mode decides what is drawn."""
+    import gymnasium as gym
+
+    env = sos_soccer_env.parallel_env(render_mode="rgb_array")
+    env.reset(seed=0)
+    assert np.array_equal(env.render("human"), env.render())
+    team = gym.make("sos_soccer_env/Team-v0", render_mode="rgb_array").unwrapped
+    team.reset(seed=0)
+    assert team.render("rgb_array").shape == env.render().shape
+    assert sos_soccer_env.parallel_env().render("rgb_array") is None  # no render mode
+
+
+def test_gymnasium_check_env_passes_with_its_determinism_checks():
+    import warnings
+
+    import gymnasium as gym
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("sos_soccer_env/Team-v0", opponent="chase", max_cycles=20).unwrapped
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        # Reset and step determinism, the spaces. Its render check would open a pygame
+        # window for render_mode="human" (tests/test_render.py draws both modes), after
+        # which importing torch in the same process crashes; render(mode) is checked above.
+        check_env(env, skip_render_check=True)
+    # The checker reports a problem it does not raise on as a UserWarning of gymnasium.
+    assert not [str(w.message) for w in caught if issubclass(w.category, UserWarning)]
 
 
 def test_torchrl_pettingzoo_wrapper_rolls_out():

@@ -66,7 +66,7 @@ def test_the_wrapper_writes_a_replay_at_the_final_whistle(game):
     assert r.seed == env.unwrapped.seed_used
     final = env.unwrapped.result()
     assert r.result["score"] == [final["score"]["home"], final["score"]["away"]]
-    assert r.result["score"] == infos["home_0"]["score"].tolist()
+    assert r.result["score"] == list(infos["home_0"]["score"])
     assert list(r.score[-1]) == r.result["score"]
     assert r.result["counts"][0] == final["guidelines"]["home"]
     assert any(e["kind"] == "kick" for e in r.events)

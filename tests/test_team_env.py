@@ -56,7 +56,7 @@ def test_policy_object_as_opponent_and_final_info():
     assert steps == 20 and policy.calls == 20 and policy.resets == 2
     assert set(info) == {"team", "score", "fitness", "cycles"} and info["cycles"] == 20
     final = env.result()
-    assert list(final["score"].values()) == info["score"].tolist() and "guidelines" in final
+    assert tuple(final["score"].values()) == info["score"] and "guidelines" in final
     with pytest.raises(ValueError, match="game is over"):
         env.step(np.zeros((11, 4)))
     # A new game after the final whistle plays normally.

@@ -126,14 +126,12 @@ def build_env_config(**options: Any) -> dict[str, Any]:
     return build_config(**{**ENV_DEFAULTS, **options})
 
 
-def scoreboard(batch, index: int = 0) -> tuple[np.ndarray, np.ndarray, int]:
-    """Match ``index``'s score (int64, home and away), fitness (float64) and cycles so
-    far, as fresh arrays (one pair a step, which the agents' infos of that step share:
-    a copy per agent cost more than the step itself)."""
+def scoreboard(batch, index: int = 0) -> tuple[tuple[int, int], tuple[float, float], int]:
+    """Match ``index``'s score (home, away), fitness (home, away) and cycles so far, as
+    plain Python numbers: infos made of them compare with ``==`` (PettingZoo's and
+    Gymnasium's determinism checks), and the agents of a step can share the tuples."""
     home, away, home_fitness, away_fitness, cycles = batch.scoreboard(index)
-    score = np.array([home, away], dtype=np.int64)
-    fitness = np.array([home_fitness, away_fitness], dtype=np.float64)
-    return score, fitness, cycles
+    return (int(home), int(away)), (float(home_fitness), float(away_fitness)), int(cycles)
 
 
 def result_by_team(result_json: str) -> dict[str, Any]:

@@ -239,8 +239,8 @@ class SoccerParallelEnv(ParallelEnv):
         return dict(zip(self.possible_agents, obs))
 
     def _infos(self, agents: list[str]) -> dict[str, dict[str, Any]]:
-        """The infos of a step: numbers and arrays only, the same keys every step. The
-        agents of one step share its score and fitness arrays (no copy per agent)."""
+        """The infos of a step: plain numbers and tuples, the same keys every step, the
+        last included. The agents of one step share its score and fitness tuples."""
         score, fitness, cycles = scoreboard(self._batch)
         return {
             a: {"team": self._team[a], "score": score, "fitness": fitness, "cycles": cycles}
@@ -265,9 +265,11 @@ class SoccerParallelEnv(ParallelEnv):
         """The match state as plain data: players (pos, vel, dir), ball, cycle, score."""
         return json.loads(self._batch.state_json(0))
 
-    def render(self):
+    def render(self, mode: str | None = None):
         """``rgb_array``: the current frame, uint8 (height, width, 3) of ``render_size``.
-        ``human``: shows it in a pygame window and returns None. No render mode: None."""
+        ``human``: shows it in a pygame window and returns None. No render mode: None.
+        ``mode`` is ignored (the env's ``render_mode`` decides): RLlib's
+        ``ParallelPettingZooEnv`` passes one, as the old Gym API did."""
         return soccer_render.render_env(self)
 
     def __getstate__(self) -> dict[str, Any]:

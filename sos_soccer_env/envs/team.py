@@ -158,7 +158,7 @@ class SoccerTeamEnv(gym.Env):
         return obs[0, self._mine].copy(), reward, terminated, False, info
 
     def _info(self) -> dict[str, Any]:
-        """Numbers and arrays only, the same keys every step."""
+        """Plain numbers and tuples, the same keys every step, the last included."""
         score, fitness, cycles = scoreboard(self._batch)
         return {"team": TEAMS.index(self.team), "score": score, "fitness": fitness,
                 "cycles": cycles}  # fmt: skip
@@ -168,9 +168,10 @@ class SoccerTeamEnv(gym.Env):
         final whistle: of the finished game, until the next reset)."""
         return result_by_team(self._batch.result_json(0))
 
-    def render(self):
+    def render(self, mode: str | None = None):
         """``rgb_array``: the whole field as uint8 (height, width, 3) of ``render_size``.
-        ``human``: shows it in a pygame window and returns None. No render mode: None."""
+        ``human``: shows it in a pygame window and returns None. No render mode: None.
+        ``mode`` is ignored (the env's ``render_mode`` decides), as in the ParallelEnv."""
         return soccer_render.render_env(self)
 
     def __getstate__(self) -> dict[str, Any]:
