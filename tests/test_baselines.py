@@ -893,3 +893,35 @@ def test_train_help_shows_each_default_once_and_none_for_unset_options():
     # Options without a default say none, and a switch does not say False.
     for flag in ("--opponent", "--time-budget", "--target-kl", "--resume", "--no-progress"):
         assert "(default:" not in blocks[flag], blocks[flag]
+
+
+@pytest.mark.parametrize("algo", ["ippo", "mappo"])
+def test_train_ends_with_a_short_summary_and_no_warning_a_user_cannot_act_on(
+    tmp_path, capsys, algo
+):
+    """train printed run.json whole (some 160 lines of JSON) after its progress bar, and
+    MAPPO a TorchRL UserWarning about its advantage normalization."""
+    import warnings
+
+    need("stable_baselines3")
+    need("torch")
+    if algo == "mappo":
+        need("torchrl")
+    from sos_soccer_env.rl import baselines
+
+    out = tmp_path / "run"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        code = baselines.main(
+            ["train", "--algo", algo, "--opponent", "still", "--timesteps", "300",
+             "--num-matches", "2", "--n-steps", "16", "--batch-size", "88", "--n-epochs", "1",
+             "--max-cycles", "20", "--eval-every", "200", "--eval-seeds", "1",
+             "--eval-opponents", "still", "--out", str(out), "--no-progress"]
+        )  # fmt: skip
+    assert code == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 3 and not any(line.lstrip().startswith(("{", '"')) for line in lines)
+    assert lines[0].startswith(f"sos-baselines: {algo} trained ")
+    assert "win rate by fitness: still " in lines[1]
+    assert lines[2].endswith(f"every figure: {out / 'run.json'}")
+    assert not [w for w in caught if "advantage normalization" in str(w.message)]

@@ -196,6 +196,22 @@ def test_league_with_alpha_rank_writes_the_payoff_matrix_and_masses(tmp_path, ca
     assert masses["chase"] > 0.99  # chase beats both bots
     md = (tmp_path / "league.md").read_text()
     assert "alpha-rank |" in md and "Points share of the row against the column" in md
-    assert league.main(["chase", "still", "--alpha-rank", "--alpha", "-1",
+    assert league.main(["chase", "still", "--alpha-rank", "--alpha", "-1", "--force",
                         "--out", str(tmp_path)]) == 2  # fmt: skip
     assert "alpha must be > 0, got -1" in capsys.readouterr().err
+
+
+def test_a_league_is_not_written_over_without_force(tmp_path, capsys):
+    """sos-league replaced an earlier league in --out (default runs/league) silently."""
+    tiny = ["chase", "still", "--seeds", "1", "--max-cycles", "20", "--bootstrap", "10",
+            "--no-plot", "--out", str(tmp_path)]  # fmt: skip
+    assert league.main(tiny) == 0
+    first = (tmp_path / "league.json").read_text()
+    capsys.readouterr()
+    assert league.main(["random", *tiny]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"sos-league: {tmp_path} holds a league already: give another --out, "
+                   "or --force to replace it\n")
+    assert (tmp_path / "league.json").read_text() == first
+    assert league.main(["random", *tiny, "--force"]) == 0
+    assert "random" in (tmp_path / "league.json").read_text()

@@ -514,8 +514,23 @@ def main(argv: list[str] | None = None) -> int:
         print(f"sos-baselines: interrupted; `sos-baselines train --resume {args.out}` goes on "
               "from its last evaluation", file=sys.stderr)  # fmt: skip
         return 130
-    print(json.dumps(summary, indent=2))
+    print(summary_text(summary))
     return 0
+
+
+def summary_text(summary: dict) -> str:
+    """The three lines a train command ends with; ``run.json`` holds every figure."""
+    out = Path(summary["model"]).parent
+    stopped = ", stopped by the time budget" if summary["stopped_by_time_budget"] else ""
+    last = ", ".join(f"{r['opponent']} {r['fitness_win_rate']:.2f}" for r in summary["last_eval"])
+    return (
+        f"sos-baselines: {summary['algo']} trained {summary['timesteps']:,} timesteps "
+        f"({summary['games']:,} games) in {summary['wall_s']:.0f} s{stopped}\n"
+        f"last evaluation, win rate by fitness: {last or 'none'}; "
+        f"best evaluation score {summary['best_eval_score']}\n"
+        f"models: {summary['model']}, {summary['best_model']}; curves: {out / 'curves.png'}; "
+        f"every figure: {out / 'run.json'}"
+    )
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import copy
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,11 @@ from sos_soccer_env._core import ACTION_SIZE
 from sos_soccer_env.rl import resume
 from sos_soccer_env.rl.learning_rate import LearningRate
 from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
+
+#: TorchRL warns that the advantage has more dimensions than the batch (the players):
+#: normalizing it over all of them, players included, is this MAPPO's choice (its
+#: results in docs/rl-baselines.md), so the warning leaves a user nothing to do.
+ADVANTAGE_WARNING = "You requested advantage normalization"
 
 try:
     import torch
@@ -305,7 +311,9 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
             # one's rows, with a tenth of the TensorDict indexing.
             shuffled = flat[torch.randperm(flat.shape[0])]
             for batch in shuffled.split(minibatch):
-                losses = loss_module(batch)
+                with warnings.catch_warnings():
+                    warnings.filterwarnings("ignore", ADVANTAGE_WARNING, UserWarning)
+                    losses = loss_module(batch)
                 for key, values in diagnostics.items():
                     values.append(float(losses[key]))
                 if args.target_kl is not None and float(losses["kl_approx"]) > 1.5 * args.target_kl:

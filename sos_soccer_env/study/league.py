@@ -464,12 +464,25 @@ def build_parser() -> argparse.ArgumentParser:
         "--alpha", type=float, default=100.0, help="alpha-rank's selection intensity (> 0)"
     )
     parser.add_argument("--no-plot", action="store_true")
+    parser.add_argument(
+        "--force", action="store_true", help="replace an earlier league in --out"
+    )  # fmt: skip
     return parser
+
+
+def refuse_to_overwrite(out: Path, force: bool) -> None:
+    """A ``ValueError`` when ``out`` holds a league already and ``force`` is not given,
+    before any game is played."""
+    if not force and (out / "league.json").exists():
+        raise ValueError(
+            f"{out} holds a league already: give another --out, or --force to replace it"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        refuse_to_overwrite(Path(args.out), args.force)
         participants = [parse_participant(p) for p in args.participants]
         if any(spec.startswith(("ppo:", "mappo:")) for _, spec in participants):
             # Small networks: one thread avoids oversubscribing a shared machine.

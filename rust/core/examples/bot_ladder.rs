@@ -20,6 +20,11 @@ fn main() {
         "row team against column team: W-D-L goals for:against over {} games",
         2 * seeds
     );
+    let mut header = format!("{:>10}", "team");
+    for b in BotKind::ALL {
+        header += &format!(" | {:<16}", b.name());
+    }
+    println!("{}", header.trim_end());
     for a in BotKind::ALL {
         let mut line = format!("{:>10}", a.name());
         for b in BotKind::ALL {
@@ -43,8 +48,8 @@ fn main() {
                     }
                 }
             }
-            line += &format!(" | {w:>2}-{d}-{l:<2} {gf:>3}:{ga:<3}");
+            line += &format!(" | {w:>2}-{d:>2}-{l:<2} {gf:>3}:{ga:<3}");
         }
-        println!("{line}");
+        println!("{}", line.trim_end());
     }
 }
