@@ -5,12 +5,18 @@
 # the champion meets the bot ladder every 10 generations (log.jsonl), which
 # benchmarks/plot_strategies.py plots.
 #   bash benchmarks/strategies.sh [OUT_DIR] [GENERATIONS] [SEED...]
+# Runs the installed sos-evolve: $SOS_EVOLVE, else the one on PATH, else the
+# checkout's .venv/bin/sos-evolve (the README's first command installs it).
 set -euo pipefail
 out=${1:-runs/strategies}
 generations=${2:-300}
 shift $(( $# < 2 ? $# : 2 ))
 seeds=("${@:-1 2 3}")
-bin=${SOS_EVOLVE:-target/release/sos-evolve}
+bin=${SOS_EVOLVE:-$(command -v sos-evolve || echo "$(dirname "$0")/../.venv/bin/sos-evolve")}
+if [ ! -x "$bin" ]; then
+  echo "benchmarks/strategies.sh: no sos-evolve at $bin: run the README's first command, or set SOS_EVOLVE" >&2
+  exit 2
+fi
 for seed in ${seeds[*]}; do
   for strategy in ga cmaes openai-es; do
     "$bin" train --preset chase --strategy "$strategy" --seed "$seed" \

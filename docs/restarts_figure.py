@@ -1,15 +1,17 @@
 """Restarts: every attempt's evaluation win rate against chase over the player-steps
 it trained, MAPPO's and IPPO's (docs/rl-baselines.md, "Restarts").
 
-    .venv/bin/python docs/restarts_figure.py
+    .venv/bin/python docs/restarts_figure.py [--out DIR]
 
 Reads the committed curves of docs/models/ALGO-restarts/ (curves-sS-attemptK.jsonl,
 restarts-sS.json for the attempt each seed kept) and writes
-docs/images/ALGO-restarts-chase.png.
+DIR/ALGO-restarts-chase.png (DIR: default runs/figures; the committed copies are in
+docs/images/).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
@@ -25,9 +27,9 @@ TITLES = {
 }
 
 
-def draw(algo: str) -> Path:
+def draw(algo: str, out: Path) -> Path:
     runs = DOCS / "models" / f"{algo}-restarts"
-    figure = DOCS / "images" / f"{algo}-restarts-chase.png"
+    figure = out / f"{algo}-restarts-chase.png"
     fig, ax = plt.subplots(figsize=(8, 4.2))
     for record_path in sorted(runs.glob("restarts-s*.json")):
         record = json.loads(record_path.read_text())
@@ -57,8 +59,13 @@ def draw(algo: str) -> Path:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("runs/figures"),
+                        help="where the figures go")  # fmt: skip
+    out = parser.parse_args().out
+    out.mkdir(parents=True, exist_ok=True)
     for algo in TITLES:
-        print(draw(algo))
+        print(draw(algo, out))
 
 
 if __name__ == "__main__":

@@ -1,17 +1,20 @@
 """The GA, CMA-ES and OpenAI-ES at equal games: the champion's win rate against
-the bot ladder over the selection games played (README, "Beyond the GA").
+the bot ladder over the selection games played (docs/sos-evolve.md, "Beyond the GA").
 
-    .venv/bin/python docs/strategies_figures.py [RUN_ROOT]
+    .venv/bin/python docs/strategies_figures.py [RUN_ROOT] [--out DIR]
 
 RUN_ROOT holds the runs of `bash benchmarks/strategies.sh RUN_ROOT`
 (STRATEGY-seedN/log.jsonl); their benchmark records are compacted into
-docs/strategies/curves.json. Without RUN_ROOT the figure is redrawn from that
-file. Writes docs/images/strategies-ladder.png and prints the table of the
-README as Markdown.
+DIR/curves.json. Without RUN_ROOT the figure is redrawn from the committed
+docs/strategies/curves.json. Writes DIR/strategies-ladder.png (DIR: default
+runs/strategies-figures; the committed copies are docs/images/strategies-ladder.png
+and docs/strategies/curves.json) and prints the table of docs/sos-evolve.md as
+Markdown.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import statistics
 import sys
@@ -24,7 +27,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 DOCS = Path(__file__).resolve().parent
 CURVES = DOCS / "strategies" / "curves.json"
-FIGURE = DOCS / "images" / "strategies-ladder.png"
 STRATEGIES = ["ga", "cmaes", "openai-es"]
 LABEL = {"ga": "GA (paper)", "cmaes": "CMA-ES", "openai-es": "OpenAI-ES"}
 COLOR = {"ga": "tab:blue", "cmaes": "tab:orange", "openai-es": "tab:green"}
@@ -44,11 +46,12 @@ def compact(root: Path) -> dict:
             rates = {bot: round(r["win_rate"], 4) for bot, r in sorted(bench.items())}
             ladder = round(sum(rates.values()) / len(rates), 4)
             points.append([row["games_total"], ladder, rates])
-        curves.setdefault(strategy, {})[seed] = points
+        if points:  # a run benchmarks its champion every 10 generations
+            curves.setdefault(strategy, {})[seed] = points
     return curves
 
 
-def figure(curves: dict) -> None:
+def figure(curves: dict, path: Path) -> None:
     fig, (ax, chase) = plt.subplots(1, 2, figsize=(11, 4), sharex=True)
     for strategy in STRATEGIES:
         runs = curves.get(strategy, {})
@@ -77,9 +80,9 @@ def figure(curves: dict) -> None:
         axis.grid(alpha=0.3)
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
-    FIGURE.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(FIGURE, dpi=110)
-    print(f"wrote {FIGURE}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    print(f"wrote {path}")
 
 
 def table(curves: dict) -> None:
@@ -102,14 +105,21 @@ def table(curves: dict) -> None:
 
 
 def main(argv: list[str]) -> int:
-    if argv:
-        curves = compact(Path(argv[0]))
-        CURVES.parent.mkdir(parents=True, exist_ok=True)
-        CURVES.write_text(json.dumps(curves, separators=(",", ":")) + "\n")
-        print(f"wrote {CURVES}")
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run_root", nargs="?", type=Path, help="the runs of strategies.sh")
+    parser.add_argument("--out", type=Path, default=Path("runs/strategies-figures"),
+                        help="where curves.json and strategies-ladder.png go")  # fmt: skip
+    args = parser.parse_args(argv)
+    if args.run_root is not None:
+        curves = compact(args.run_root)
+        if not curves:
+            parser.error(f"no benchmark records in {args.run_root}/*-seed*/log.jsonl")
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "curves.json").write_text(json.dumps(curves, separators=(",", ":")) + "\n")
+        print(f"wrote {args.out / 'curves.json'}")
     else:
         curves = json.loads(CURVES.read_text())
-    figure(curves)
+    figure(curves, args.out / "strategies-ladder.png")
     table(curves)
     return 0
 

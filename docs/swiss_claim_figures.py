@@ -6,7 +6,8 @@
 Each RESULTS_DIR (default: docs/swiss-claim/pop{20,50}-{noisy,noiseless}) holds
 the experiment.toml, summary.json, accuracy.json and outcome.json that
 `sos-evolve experiment CONFIG` writes into its out_dir. Writes
-swiss-claim-*.png (default into docs/images) and prints the report's tables
+swiss-claim-*.png (default into runs/figures; the committed copies are in
+docs/images) and prints the report's tables
 as Markdown. `--import` copies those files from an experiment's out_dir,
 compacted (no indentation, floats to 4 decimals, without the per-generation
 champion log of each curve, which stays in the runs' log.jsonl), into RESULTS_DIR.
@@ -559,7 +560,7 @@ def main(argv: list[str]) -> None:
     if argv[:1] == ["--import"] and len(argv) == 3:
         import_results(Path(argv[1]), Path(argv[2]))
         return
-    images = DOCS / "images"
+    images = Path("runs/figures")
     if argv[:1] == ["--images"] and len(argv) >= 2:
         images, argv = Path(argv[1]), argv[2:]
     dirs = [Path(a) for a in argv] or [

@@ -9,7 +9,7 @@ the driver gathers them and prints throughput and episode results.
     python examples/ray_rollouts.py --actors 2 --envs 4 --steps 300
     python examples/ray_rollouts.py --address HEAD:6379 --actors 32
 
-Needs Ray (``pip install 'sos-soccer[ray]'``) and this package on every node.
+Needs Ray (``pip install '.[ray]' in the sos-soccer checkout``) and this package on every node.
 """
 
 from __future__ import annotations
@@ -77,7 +77,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         import ray
     except ImportError:
-        print("error: this example needs Ray: pip install 'sos-soccer[ray]'", file=sys.stderr)
+        print("error: this example needs Ray: pip install '.[ray]' in the sos-soccer checkout",
+              file=sys.stderr)
         return 1
     if not ray.is_initialized():
         ray.init(address=args.address, log_to_driver=False)

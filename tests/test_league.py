@@ -145,7 +145,7 @@ def test_league_without_matplotlib_writes_the_table_and_says_how_to_get_the_png(
     assert not (tmp_path / "league.png").exists()
     assert "| # | team |" in out.out and "Traceback" not in out.err
     last = out.out.strip().splitlines()[-1]
-    assert "league.png" in last and "pip install 'sos-soccer[plots]'" in last
+    assert "league.png" in last and "pip install '.[plots]' in the sos-soccer checkout" in last
 
 
 def test_alpha_rank_shares_a_cycle_equally_and_ignores_what_it_beats():

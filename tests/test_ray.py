@@ -38,7 +38,7 @@ except ImportError:
 
 needs_ray = pytest.mark.skipif(
     not HAVE_RAY,
-    reason="Ray is not installed: pip install 'sos-soccer[ray]' (CI installs it and runs these)",
+    reason="Ray is not installed: pip install '.[ray]' in the checkout (CI installs it)",
 )
 
 DEFAULT_MATCH = json.dumps(json.loads(_core.default_config_json()))
@@ -259,7 +259,7 @@ def test_ray_cluster_in_a_loopback_only_namespace():
     if IN_NETNS:
         pytest.skip("already inside the namespace")
     if not HAVE_RAY:
-        pytest.skip("Ray is not installed: pip install 'sos-soccer[ray]'")
+        pytest.skip("Ray is not installed: pip install '.[ray]' in the checkout")
     unshare = shutil.which("unshare")
     if unshare is None or os.geteuid() != 0:
         if os.environ.get("CI"):
@@ -284,7 +284,7 @@ def test_ray_cluster_in_a_loopback_only_namespace():
 @pytest.fixture(scope="module")
 def cluster():
     if not HAVE_RAY:
-        pytest.skip("Ray is not installed: pip install 'sos-soccer[ray]'")
+        pytest.skip("Ray is not installed: pip install '.[ray]' in the checkout")
     if not IN_NETNS:
         pytest.skip("runs inside test_ray_cluster_in_a_loopback_only_namespace")
     c = LocalCluster()

@@ -159,7 +159,8 @@ def test_human_mode_without_pygame_says_what_to_install(monkeypatch):
     # As Gymnasium's own envs: the env is made, render() (here called by reset) raises.
     env = sos_soccer_env.parallel_env(render_mode="human")
     assert env.metadata["render_modes"] == ["rgb_array"], "only what works is listed"
-    with pytest.raises(DependencyNotInstalled, match=r"sos-soccer\[human\]"):
+    hint = r"pip install '\.\[human\]' in the sos-soccer checkout"
+    with pytest.raises(DependencyNotInstalled, match=hint):
         env.reset(seed=0)
     team = SoccerTeamEnv(render_mode="human")
     with pytest.raises(DependencyNotInstalled, match="rgb_array"):

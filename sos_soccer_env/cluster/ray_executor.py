@@ -55,7 +55,7 @@ COUNT_NAMES = (
 
 RAY_MISSING = (
     "the Ray executor needs Ray, which is not installed here: "
-    "pip install 'sos-soccer[ray]' (or pip install 'ray[default]>=2.9')"
+    "pip install '.[ray]' in the sos-soccer checkout (or pip install 'ray[default]>=2.9')"
 )
 
 

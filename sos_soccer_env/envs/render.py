@@ -4,7 +4,7 @@
 the field, both teams (home red, away blue) with a heading tick and a number
 per player, the ball, the score and the clock. It runs in Rust in well under
 a millisecond at the default 640 x 440. The window needs the optional extra
-``pip install 'sos-soccer[human]'`` (pygame).
+``pip install '.[human]' in the sos-soccer checkout`` (pygame).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ RENDER_MODES = ("human", "rgb_array")
 #: What to do when "human" is asked for without pygame.
 PYGAME_HINT = (
     "render_mode='human' opens a window with pygame, which is not installed: "
-    "pip install 'sos-soccer[human]' (or pip install pygame), or use "
+    "pip install '.[human]' in the sos-soccer checkout (or pip install pygame), or use "
     "render_mode='rgb_array' for frames as arrays"
 )
 

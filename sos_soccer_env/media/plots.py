@@ -19,7 +19,7 @@ From a run directory (``sos-evolve train --out RUN_DIR``):
   equivalent.
 
 Command line: ``python -m sos_soccer_env.media.plots RUN_DIR --out DIR``.
-Needs the optional extra ``pip install 'sos-soccer[plots]'``.
+Needs the optional extra ``pip install '.[plots]' in the sos-soccer checkout``.
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ def _pyplot():
         import matplotlib
     except ImportError as e:
         raise ImportError(
-            "training plots need matplotlib: pip install 'sos-soccer[plots]' "
+            "training plots need matplotlib: pip install '.[plots]' in the sos-soccer checkout "
             "(or pip install matplotlib)"
         ) from e
     matplotlib.use("Agg")

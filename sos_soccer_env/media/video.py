@@ -10,7 +10,7 @@
 
 A replay file straight to a video: ``sos_soccer_env.media.replay.save_video(path, out)``
 (this module knows frames, not files of games). Needs the optional extra
-``pip install 'sos-soccer[video]'``.
+``pip install '.[video]' in the sos-soccer checkout``.
 """
 
 from __future__ import annotations
@@ -106,7 +106,8 @@ def _write_gif(frames: Iterable[np.ndarray], path: Path, fps: float) -> int:
         from PIL import Image
     except ImportError as e:
         raise ImportError(
-            "GIF export needs Pillow: pip install 'sos-soccer[video]' (or pip install pillow)"
+            "GIF export needs Pillow: pip install '.[video]' in the sos-soccer checkout "
+            "(or pip install pillow)"
         ) from e
     images = []
     palette = None
@@ -138,7 +139,7 @@ def _write_ffmpeg(frames: Iterable[np.ndarray], path: Path, fps: float) -> int:
     except ImportError as e:
         raise ImportError(
             f"{path.suffix} export needs imageio and imageio-ffmpeg: "
-            "pip install 'sos-soccer[video]'; or write a .gif (Pillow only)"
+            "pip install '.[video]' in the sos-soccer checkout; or write a .gif (Pillow only)"
         ) from e
     count = 0
     writer = imageio.get_writer(

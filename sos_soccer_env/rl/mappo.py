@@ -45,7 +45,7 @@ try:
 except ImportError as err:  # pragma: no cover - exercised without the extra
     raise ImportError(
         "sos_soccer_env.rl.mappo needs the 'rl' extra (torch, torchrl): "
-        "pip install 'sos-soccer[rl]'"
+        "pip install '.[rl]' in the sos-soccer checkout"
     ) from err
 
 

@@ -39,7 +39,7 @@ try:
 except ImportError as err:  # pragma: no cover - exercised without the extra
     raise ImportError(
         "sos_soccer_env.sb3 needs the 'rl' extra (stable-baselines3, torch): "
-        "pip install 'sos-soccer[rl]'"
+        "pip install '.[rl]' in the sos-soccer checkout"
     ) from err
 
 from sos_soccer_env import _core

@@ -247,7 +247,8 @@ def check_teams(config: dict) -> None:
             import torchrl  # noqa: F401
         except ImportError:
             raise ValueError(
-                "a MAPPO arm needs TorchRL (the 'rl' extra): pip install 'sos-soccer[rl]'"
+                "a MAPPO arm needs TorchRL (the 'rl' extra): "
+                "pip install '.[rl]' in the sos-soccer checkout"
             ) from None
 
 

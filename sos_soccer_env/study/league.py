@@ -524,7 +524,7 @@ def main(argv: list[str] | None = None) -> int:
             # The table is the result; the picture is an extra (plain installs lack matplotlib).
             note = (
                 f"no {out / 'league.png'}: drawing it needs matplotlib "
-                "(pip install 'sos-soccer[plots]')"
+                "(pip install '.[plots]' in the sos-soccer checkout)"
             )
     print(markdown(league), end="")
     print(f"wrote {out / 'league.md'}, {out / 'league.json'}"

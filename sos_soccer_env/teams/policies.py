@@ -144,7 +144,8 @@ class PPOTeam:
             from stable_baselines3 import PPO
         except ImportError as err:
             raise ImportError(
-                "loading a PPO model needs the 'rl' extra: pip install 'sos-soccer[rl]'"
+                "loading a PPO model needs the 'rl' extra: "
+                "pip install '.[rl]' in the sos-soccer checkout"
             ) from err
         try:
             model = PPO.load(str(path), device=device)
@@ -179,7 +180,8 @@ def _torch():
         import torch
     except ImportError as err:
         raise ImportError(
-            f"a MAPPO model needs the 'rl' extra: pip install 'sos-soccer[rl]' ({err})"
+            "a MAPPO model needs the 'rl' extra: "
+            f"pip install '.[rl]' in the sos-soccer checkout ({err})"
         ) from None
     return torch
 
