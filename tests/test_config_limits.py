@@ -1,6 +1,6 @@
 """Every config inside the documented ranges plays whole games (issue 15, item 1).
 
-Hypothesis draws every option of the README's table "Accepted ranges" inside
+Hypothesis draws every option of the table "Accepted ranges" of docs/configuration.md inside
 its range (its ends, and uniform and log-uniform draws), the booleans and the
 reward mode, builds ``sos_soccer_env.parallel_env(...)`` with them (the public
 API only) and plays one whole game with random actions: uniform in the action
@@ -28,7 +28,7 @@ import sos_soccer_env
 
 CASES = int(os.environ.get("SOS_CAMPAIGN_CASES", "40"))
 
-#: The README's table: option -> (low, high, low excluded, integer).
+#: docs/configuration.md's table: option -> (low, high, low excluded, integer).
 RANGES: dict[str, tuple[float, float, bool, bool]] = {
     "players_per_team": (1, 30, False, True),
     "cycle_ms": (1, 60000, False, True),

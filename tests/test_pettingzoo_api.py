@@ -83,7 +83,7 @@ def test_agents_spaces_and_metadata():
     assert state.shape == env.state_space.shape == (22 * 5 + 7,)
 
 
-# Start formations by hand from the README: player 0 keeps goal at (-50, 0) from two
+# Start formations by hand from docs/envs.md ("Formation"): player 0 keeps goal at (-50, 0) from two
 # players up; the others stand in lines of at most four from the back, between x = -40
 # and x = -8 (a single line at x = -20), each line spread over y in [-28, 28] at the
 # centres of equal slots (a line of k: y = -28 + 56 (j + 0.5) / k).
@@ -98,7 +98,7 @@ HOME_FORMATIONS = {
 
 
 def readme_formation(n):
-    """The README's formation rule written out again, for sizes without a hand table."""
+    """The formation rule of docs/envs.md written out again, for sizes without a hand table."""
     spots = [(-50.0, 0.0)] if n >= 2 else []
     outfield = n - len(spots)
     lines = [min(4, outfield - 4 * k) for k in range(-(-outfield // 4))]

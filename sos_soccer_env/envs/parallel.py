@@ -64,7 +64,7 @@ class SoccerParallelEnv(ParallelEnv):
     (attacking -x) each observe the 13 egocentric inputs of the paper's
     Table 1 and act with ``[dash, turn, kick_power, kick_direction]``.
     The game ends after ``max_cycles`` cycles (a termination: the match is
-    over). Rewards follow ``reward_mode`` (see the README).
+    over). Rewards follow ``reward_mode`` (docs/envs.md, "Rewards, termination, infos").
 
     Options other than ``render_mode`` go to the simulator's MatchConfig:
     ``max_cycles, players_per_team, normalize, reward_mode, noise,

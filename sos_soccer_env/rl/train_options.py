@@ -11,7 +11,7 @@ import argparse
 from sos_soccer_env.rl.learning_rate import SCHEDULES
 from sos_soccer_env.rl.rewards import REWARD_PRESETS
 
-#: The bot ladder, easiest first (calibrated by sos-league: README "The bot ladder").
+#: The bot ladder, easiest first (calibrated by sos-league: docs/bot-ladder.md).
 LADDER = ("still", "random", "chase", "positional", "passing")
 
 ALGOS = ("ippo", "mappo")

@@ -2,7 +2,7 @@
 
 The bots are the simulator's own (``rust/core/src/bots.rs``), the very code
 ``sos-evolve train --opponents`` and the league play against; this module
-only converts units. Weakest first, as measured in the README's league:
+only converts units. Weakest first, as measured in docs/bot-ladder.md's league:
 
 - ``still``: stands still and never kicks.
 - ``random``: uniform random actions over the raw bounds (its own seeded stream).
