@@ -925,3 +925,37 @@ def test_train_ends_with_a_short_summary_and_no_warning_a_user_cannot_act_on(
     assert "win rate by fitness: still " in lines[1]
     assert lines[2].endswith(f"every figure: {out / 'run.json'}")
     assert not [w for w in caught if "advantage normalization" in str(w.message)]
+
+
+def test_restarts_ends_with_a_line_an_attempt_not_the_record_as_json(tmp_path, monkeypatch,
+                                                                     capsys):  # fmt: skip
+    """restarts printed restarts.json whole (some 150 lines of JSON for two attempts)."""
+    need("torch")
+    import sys
+
+    from sos_soccer_env.rl import restarts
+
+    def stand_in(out, k, seed, train_argv, can_resume=True):
+        script = f"""
+import json, pathlib
+run = pathlib.Path({str(out / f"attempt-{k}")!r})
+run.mkdir(parents=True, exist_ok=True)
+(run / "best_model.pt").write_bytes(b"model")
+(run / "run.json").write_text(json.dumps({{"seed": {seed}, "best_eval_score": {(2 + k) / 10},
+    "last_eval": [], "timesteps": 1, "wall_s": 0.1}}))
+"""
+        return [sys.executable, "-c", script]
+
+    monkeypatch.setattr(restarts, "attempt_command", stand_in)
+    out = tmp_path / "r"
+    assert restarts.main(["--attempts", "2", "--seed", "2", "--out", str(out),
+                          "--algo", "mappo"]) == 0  # fmt: skip
+    lines = capsys.readouterr().out.splitlines()
+    seeds = restarts.attempt_seeds(2, 2)
+    assert lines == [
+        lines[0],
+        f"attempt 0 (seed {seeds[0]}): best evaluation score 0.2",
+        f"attempt 1 (seed {seeds[1]}): best evaluation score 0.3",
+        f"kept attempt 1: {out / 'best_model.pt'}; every figure: {out / 'restarts.json'}",
+    ]
+    assert lines[0].startswith("sos-baselines restarts: 2 of 2 attempts trained, 1 round in ")

@@ -344,5 +344,21 @@ def main(argv: list[str]) -> int:
               "attempts are kept, the others resume from their last evaluation)",
               file=sys.stderr)  # fmt: skip
         return 130
-    print(json.dumps(record, indent=2))
+    print(record_text(record, Path(args.out)))
     return 0
+
+
+def record_text(record: dict, out: Path) -> str:
+    """The lines the command ends with: each attempt's best score and the one kept
+    (``restarts.json`` holds every figure)."""
+    rounds = record["rounds_this_sitting"]
+    lines = [f"sos-baselines restarts: {sum(a['ran'] for a in record['attempts'])} of "
+             f"{len(record['attempts'])} attempts trained, {rounds} round"
+             f"{'' if rounds == 1 else 's'} in this sitting "
+             f"({record['wall_s_this_sitting']:.0f} s)"]  # fmt: skip
+    for a in record["attempts"]:
+        score = "not run" if not a["ran"] else f"best evaluation score {a['best_eval_score']}"
+        lines.append(f"attempt {a['attempt']} (seed {a['seed']}): {score}")
+    lines.append(f"kept attempt {record['chosen']}: {record['best_model']}; "
+                 f"every figure: {out / RECORD_FILE}")  # fmt: skip
+    return "\n".join(lines)
