@@ -7,20 +7,28 @@ as a single Gymnasium agent against a built-in or given opponent.
 
 from __future__ import annotations
 
-import gymnasium
-import pettingzoo
+from sos_soccer_env import console
 
-from sos_soccer_env import _core
-from sos_soccer_env.envs.parallel import SoccerParallelEnv, env, parallel_env, raw_env
-from sos_soccer_env.envs.spaces import ACTION_NAMES, OBS_NAMES
-from sos_soccer_env.envs.team import SoccerTeamEnv
-from sos_soccer_env.envs.vector import (
-    SoccerAgentVectorEnv,
-    SoccerVectorEnv,
-    agent_vector_env,
-    vector_env,
-)
-from sos_soccer_env.teams.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
+# First: a command's Ctrl-C or missing dependency while these import is one line.
+console.guard_startup()
+try:
+    import gymnasium
+    import pettingzoo
+
+    from sos_soccer_env import _core
+    from sos_soccer_env.envs.parallel import SoccerParallelEnv, env, parallel_env, raw_env
+    from sos_soccer_env.envs.spaces import ACTION_NAMES, OBS_NAMES
+    from sos_soccer_env.envs.team import SoccerTeamEnv
+    from sos_soccer_env.envs.vector import (
+        SoccerAgentVectorEnv,
+        SoccerVectorEnv,
+        agent_vector_env,
+        vector_env,
+    )
+    from sos_soccer_env.teams.bots import BOTS, ChaseBot, RandomBot, StillBot, make_bot
+except ImportError as err:
+    console.import_failed(err)
+    raise
 
 __version__ = _core.__version__
 

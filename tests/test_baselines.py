@@ -754,10 +754,9 @@ def test_restarts_rounds_stop_rule_failures_and_refusals(tmp_path, monkeypatch, 
     tie), more rounds when --stop-at is raised, a failed attempt reported and run
     again, and refused calls that change nothing."""
     need("torch")
-    import fcntl
     import sys
 
-    from sos_soccer_env.rl import restarts
+    from sos_soccer_env.rl import files, restarts
 
     plan: dict[int, object] = {}
 
@@ -828,10 +827,11 @@ if {plan[k]!r} == "fail":
         assert restarts.main(["--out", str(tmp_path / "bad"), *bad]) == 2
         assert message in capsys.readouterr().err
     assert not (tmp_path / "bad").exists()
-    with open(out / ".lock", "w") as held:
-        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    with files.lock_directory(out, "test"):  # the lock of a command running on out
         assert restarts.main(["--attempts", "4", *base]) == 2
-        assert "another restarts command is running" in capsys.readouterr().err
+        assert f"{out} is in use by another sos-baselines restarts command" in (
+            capsys.readouterr().err
+        )
     # A failing attempt: exit code 1 naming it; the finished one is kept and recorded.
     fail_out = tmp_path / "f"
     plan.update({0: 0.4, 1: "fail"})

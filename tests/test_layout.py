@@ -23,6 +23,7 @@ PACKAGE_DIR = Path(__file__).resolve().parents[1] / PACKAGE
 #: the module's name inside the package ("" is the package's own __init__).
 FLOORS = {
     "_core": 0,
+    "console": 0,
     "teams": 1,
     "envs": 2,
     "media": 3,

@@ -38,6 +38,10 @@ DIR gets ``model.zip`` (the last), ``best_model.zip``, ``curves.jsonl``,
 ``curves.png`` (with matplotlib), ``checkpoints/``, ``pool/`` (self-play
 snapshots), ``tb/`` (``tensorboard --logdir DIR/tb``) and ``run.json``
 (arguments, env options, timesteps, games, wall time, the schedule's record).
+Every one of these files is written atomically, and a kill at any instant leaves a
+``best_model`` that loads and is the best so far (``rl/resume.py``); a train command
+holds an OS lock on DIR while it runs, so a second one on DIR is refused
+(``rl/files.py``).
 ``sos-baselines restarts`` (``rl/restarts.py``) runs several independent attempts of
 one train command within a budget and keeps the best.
 
@@ -55,7 +59,8 @@ import time
 from collections import deque
 from pathlib import Path
 
-from sos_soccer_env.rl import resume
+from sos_soccer_env import console
+from sos_soccer_env.rl import files, resume
 from sos_soccer_env.rl.evaluation import (
     TRAIN_OPTIONS,
     Evaluator,
@@ -101,7 +106,7 @@ def build_schedule(args, normalize: bool = True):
 
 
 def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, restored=None):
-    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+    from stable_baselines3.common.callbacks import BaseCallback
 
     from sos_soccer_env.teams.policies import PPOTeam
 
@@ -150,7 +155,8 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
                 frozen.set_training_mode(False)
                 name = f"self@{self.num_timesteps}"
                 schedule.add_snapshot(name, PPOTeam(frozen, normalize=True, name=name))
-                self.model.save(out / "pool" / f"snapshot-{self.num_timesteps:09d}.zip")
+                files.write_atomic(out / "pool" / f"snapshot-{self.num_timesteps:09d}.zip",
+                                   self.model.save)  # fmt: skip
             return True
 
     class Evaluation(BaseCallback):
@@ -160,8 +166,10 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
             super().__init__()
             self.every = every
             self.next_at = 0
+            self.last_at: int | None = None  # the timesteps of the last evaluation
 
         def evaluate(self) -> None:
+            self.last_at = self.num_timesteps
             learner = PPOTeam(self.model.policy, normalize=False)
             records = evaluator.evaluate(
                 learner, self.num_timesteps, time.perf_counter() - start
@@ -173,11 +181,13 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
                 self.logger.record(f"eval/{name}/goals_against", r["goals_against"])
             score = evaluator.score(records)
             self.logger.record("eval/score", score)
-            if score > evaluator.best:
+            better = score > evaluator.best
+            if better:
                 evaluator.best = score
-                self.model.save(out / "best_model.zip")
+            # This evaluation's records are in curves.jsonl; its models, then the commit.
             resume.save_state(
                 out, self.num_timesteps, self.model.save, ".zip",
+                best_model=self.model.save if better else None,
                 train_s=evaluator.training_seconds(time.perf_counter() - start),
                 evaluation_s=evaluator.seconds, best=evaluator.best,
                 schedule=resume.schedule_state(schedule), next_eval=self.next_at,
@@ -208,6 +218,21 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
         def _on_step(self) -> bool:
             return True
 
+    class Checkpoints(BaseCallback):
+        """``checkpoints/ppo_<timesteps>_steps.zip`` every ``every`` calls (SB3's
+        CheckpointCallback's files and times), each written atomically."""
+
+        def __init__(self, every: int):
+            super().__init__()
+            self.every = every
+            (out / "checkpoints").mkdir(parents=True, exist_ok=True)
+
+        def _on_step(self) -> bool:
+            if self.n_calls % self.every == 0:
+                name = f"ppo_{self.num_timesteps}_steps.zip"
+                files.write_atomic(out / "checkpoints" / name, self.model.save)
+            return True
+
     class TimeBudget(BaseCallback):
         """Stops learning once ``seconds`` of training time (wall time less the
         evaluations) have passed (the model is kept)."""
@@ -225,17 +250,14 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
     snapshots = Snapshots(args.snapshot_every)
     if restored is not None:  # a resumed run: its counters go on
         evaluation.next_at = restored["next_eval"]
+        evaluation.last_at = restored["timesteps"]
         snapshots.next_at = restored["next_snapshot"]
         timings.rollout_s = restored["rollout_s"]
     callbacks = [
         timings,
         stats,
         evaluation,
-        CheckpointCallback(
-            save_freq=max(1, args.checkpoint_every // env.num_envs),
-            save_path=str(out / "checkpoints"),
-            name_prefix="ppo",
-        ),
+        Checkpoints(max(1, args.checkpoint_every // env.num_envs)),
         snapshots,
     ]
     if args.time_budget:
@@ -324,7 +346,7 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
         warm_start = imitation.record(args, demos)
         warm_start |= imitation.clone_into_sb3(model.policy, demos, args.warm_start_epochs,
                                               args.seed)  # fmt: skip
-        model.save(out / "warm_start.zip")  # where RL starts from: the clone itself
+        files.write_atomic(out / "warm_start.zip", model.save)  # where RL starts: the clone
         anchor = imitation.Anchor(
             imitation.sb3_actor_loss(model.policy, demos),
             imitation.sb3_actor_parameters(model.policy), len(demos.observations),
@@ -339,7 +361,7 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
         frozen.set_training_mode(False)
         schedule.add_snapshot("self@0", PPOTeam(frozen, normalize=True, name="self@0"))
         (out / "pool").mkdir(parents=True, exist_ok=True)
-        model.save(resume.snapshot_file(out, "self@0", ".zip"))
+        files.write_atomic(resume.snapshot_file(out, "self@0", ".zip"), model.save)
     callbacks, evaluation, timings = make_callbacks(
         out, raw_env, schedule, evaluator, args, start, restored
     )
@@ -362,9 +384,10 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
     if warm_start is not None:
         warm_start |= {"anchor_until": args.warm_start_anchor, "anchor_steps": anchor.steps_done}
     in_training = evaluator.seconds  # the evaluations so far ran inside rollouts
-    evaluation.evaluate()  # the final model's evaluation
+    if evaluation.last_at != model.num_timesteps:  # not evaluated at its last step already
+        evaluation.evaluate()  # the final model's evaluation
     wall = time.perf_counter() - start
-    model.save(out / "model.zip")
+    files.write_atomic(out / "model.zip", model.save)
     return {
         "algorithm": "IPPO: PPO (stable-baselines3), one network shared by the players",
         "timesteps": int(model.num_timesteps),
@@ -396,12 +419,14 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
 
 
 def train(args) -> dict:
-    require_rl()
+    """One sitting of a run in ``args.out``: refused (``ValueError``) before anything is
+    written when a dependency or an opponent is missing or another command holds the
+    directory; the whole sitting holds the directory's lock."""
+    require_rl(args)
     import torch
 
     torch.set_num_threads(args.threads)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     rewards = reward_options(args.reward)
     for section in ("fitness", "shaping"):
         for item in getattr(args, section) or []:
@@ -414,6 +439,12 @@ def train(args) -> dict:
                 raise ValueError(f"--{section} takes KEY=NUMBER, got {item!r}")
     options = {**TRAIN_OPTIONS, "normalize": True, "max_cycles": args.max_cycles, **rewards}
     schedule = build_schedule(args)
+    out.mkdir(parents=True, exist_ok=True)
+    with files.lock_directory(out, "sos-baselines"):
+        return _train_locked(args, out, options, schedule)
+
+
+def _train_locked(args, out: Path, options: dict, schedule) -> dict:
     if not args.resume:
         resume.save_args(out, args)
     restored = resume.load_state(out) if args.resume else None
@@ -422,6 +453,8 @@ def train(args) -> dict:
 
         # Refused before anything is written; train_mappo starts from what was read.
         restored["mappo_state"] = load_resumable(restored["model_path"])
+    if restored is not None:
+        resume.recover(out)  # a commit a kill cut short is finished first
     resume.remember_budget(out, args)
     evaluator = Evaluator(
         out, [s for s in args.eval_opponents.split(",") if s], args.eval_seeds, args.max_cycles,
@@ -453,7 +486,7 @@ def train(args) -> dict:
         "torch_threads": args.threads,
         "command": "sos-baselines " + " ".join(sys.argv[1:]) if args.record_argv else None,
     }
-    (out / "run.json").write_text(json.dumps(summary, indent=2) + "\n")
+    files.write_text(out / "run.json", json.dumps(summary, indent=2) + "\n")
     try:
         plot_curves(curves, out / "curves.png", title=f"{args.algo}, seed {args.seed}")
     except ImportError as err:
@@ -483,6 +516,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@console.command("sos-baselines")
 def main(argv: list[str] | None = None) -> int:
     raw = sys.argv[1:] if argv is None else argv
     if raw[:1] == ["restarts"]:  # its own parser: the options it does not know are train's

@@ -8,6 +8,7 @@ draw rates by goals, and by the paper's rule, the higher fitness, as
 ``fitness_win_rate``; ``wall_s`` the run's wall time, ``train_s`` that less the
 evaluations);
 ``plot_curves`` draws them; ``timings_summary`` says where a run's time went.
+``curves.jsonl`` is rewritten atomically after each evaluation (``rl/files.py``).
 """
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ import json
 import time
 from pathlib import Path
 from typing import Any
+
+from sos_soccer_env.rl.files import write_text
 
 #: Match options of training and of the evaluation (the league's): seeds matter
 #: through noise and jitter.
@@ -44,11 +47,12 @@ class Evaluator:
         self.seconds = 0.0  # wall time of all evaluations
         self.path = out / "curves.jsonl"
         if keep_until is None:
-            self.path.write_text("")
+            self.lines: list[str] = []
+            write_text(self.path, "")
         else:  # a resumed run: its curves so far stay, those after the saved state go
             from sos_soccer_env.rl.resume import trim_curves
 
-            trim_curves(self.path, keep_until)
+            self.lines = trim_curves(self.path, keep_until)
 
     def evaluate(self, learner, timesteps: int, wall_s: float) -> dict[str, dict]:
         """One evaluation: a record per opponent (also appended to ``curves.jsonl``)."""
@@ -65,9 +69,9 @@ class Evaluator:
                 learner, self.opponents, self.seeds, self.max_cycles
             ).items()
         }
-        with self.path.open("a") as f:
-            for r in records.values():
-                f.write(json.dumps(r) + "\n")
+        # The whole file again, atomically: a kill leaves the curves before or after.
+        self.lines += [json.dumps(r) for r in records.values()]
+        write_text(self.path, "".join(line + "\n" for line in self.lines))
         self.seconds += time.perf_counter() - started
         return records
 

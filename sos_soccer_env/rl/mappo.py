@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from sos_soccer_env._core import ACTION_SIZE
-from sos_soccer_env.rl import resume
+from sos_soccer_env.rl import files, resume
 from sos_soccer_env.rl.learning_rate import LearningRate
 from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
 
@@ -61,9 +61,13 @@ def critic_network(state_size: int, hidden: int) -> nn.Module:
 
 
 def save_model(actor: nn.Module, hidden: int, path: Path) -> None:
-    tmp = path.with_suffix(".tmp")
-    torch.save({"hidden": hidden, "actor": actor.state_dict()}, tmp)
-    tmp.replace(path)
+    """The actor as ``MAPPOTeam.load`` reads it, written atomically (``rl/files.py``)."""
+    files.write_atomic(path, model_writer(actor, hidden))
+
+
+def model_writer(actor: nn.Module, hidden: int):
+    """A ``write(file)`` of the actor (its state when the write runs)."""
+    return lambda f: torch.save({"hidden": hidden, "actor": actor.state_dict()}, f)
 
 
 def action_scale(log_std_init: float) -> nn.Module:
@@ -238,17 +242,19 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
             writer.add_scalar(f"eval/{name}/goals_for", r["goals_for"], steps)
         score = evaluator.score(records)
         writer.add_scalar("eval/score", score, steps)
-        if score > evaluator.best:
+        better = score > evaluator.best
+        if better:
             evaluator.best = score
-            save_model(actor_net, args.hidden, out / "best_model.pt")
 
-        def write(path: Path) -> None:
+        def write(f) -> None:
             state = {"actor": actor_net.state_dict(), "critic": team_value.state_dict(),
                      "scale": scale.state_dict(), "optim": optim.state_dict()}  # fmt: skip
-            torch.save(state, path)
+            torch.save(state, f)
 
+        # This evaluation's records are in curves.jsonl; its models, then the commit.
         resume.save_state(
             out, steps, write, ".pt",
+            best_model=model_writer(actor_net, args.hidden) if better else None,
             train_s=evaluator.training_seconds(time.perf_counter() - start),
             evaluation_s=evaluator.seconds, best=evaluator.best,
             schedule=resume.schedule_state(schedule), next_eval=next_eval,

@@ -33,13 +33,15 @@ more often than one long run: random restarts.
   most an evaluation interval of each running attempt. ``--attempts``, ``--parallel``
   and ``--stop-at`` may change between sittings; the seed and the train options may
   not once an attempt has started (another ``--out`` for those). A second command on
-  the same DIR at once is refused (a lock).
+  the same DIR at once is refused: the command holds an OS lock (``flock``) on DIR
+  while it runs, which the OS releases when it ends however it ends (``rl/files.py``).
+- The kept files are copied atomically (``rl/files.py``): a kill at any instant leaves
+  ``DIR/best_model`` the previous choice's or the new one's, whole.
 """
 
 from __future__ import annotations
 
 import argparse
-import fcntl
 import json
 import os
 import shutil
@@ -48,7 +50,7 @@ import sys
 import time
 from pathlib import Path
 
-from sos_soccer_env.rl import resume
+from sos_soccer_env.rl import files, resume
 from sos_soccer_env.rl.subprocesses import python_module_command, shown
 from sos_soccer_env.rl.train_options import (
     add_train_arguments,
@@ -197,8 +199,21 @@ def _started_attempts(out: Path) -> list[int]:
 
 def run_attempts(args, train_args, train_argv: list[str], log=print) -> dict:
     """Runs the pending attempts in rounds, keeps the best; ``ValueError``: refused
-    (nothing written), ``RuntimeError``: an attempt failed (the others are kept)."""
+    (nothing written), ``RuntimeError``: an attempt failed (the others are kept). The
+    whole command holds the lock on ``--out``."""
     out = Path(args.out)
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        with files.lock_directory(out, "sos-baselines restarts"):
+            return _run_locked(args, train_args, train_argv, out, log)
+    except ValueError:
+        if created and not any(out.iterdir()):
+            out.rmdir()  # a refused command leaves nothing behind
+        raise
+
+
+def _run_locked(args, train_args, train_argv: list[str], out: Path, log) -> dict:
     fixed = {"seed": args.seed, "train": _comparable(train_args)}
     stored_path = out / ARGS_FILE
     started = _started_attempts(out) if out.is_dir() else []
@@ -216,16 +231,10 @@ def run_attempts(args, train_args, train_argv: list[str], log=print) -> dict:
             f"{out} holds attempt {started[-1]} already, so --attempts must be at least "
             f"{started[-1] + 1} (given {args.attempts}): the best is chosen over all of them"
         )
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / ".lock", "w") as lock:
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise ValueError(f"another restarts command is running on {out}") from None
-        settings = {"fixed": fixed, "attempts": args.attempts, "parallel": args.parallel,
-                    "stop_at": args.stop_at, "train_argv": train_argv}  # fmt: skip
-        resume.write_json(stored_path, settings)
-        return _run_rounds(args, train_args, train_argv, out, log)
+    settings = {"fixed": fixed, "attempts": args.attempts, "parallel": args.parallel,
+                "stop_at": args.stop_at, "train_argv": train_argv}  # fmt: skip
+    resume.write_json(stored_path, settings)
+    return _run_rounds(args, train_args, train_argv, out, log)
 
 
 def _run_rounds(args, train_args, train_argv: list[str], out: Path, log) -> dict:
@@ -281,10 +290,10 @@ def _record(args, train_args, seeds, finished, out: Path, rounds: int, start: fl
     chosen = max(finished, key=lambda k: (finished[k]["best_eval_score"], -k))
     suffix = ".pt" if train_args.algo == "mappo" else ".zip"
     chosen_dir = out / f"attempt-{chosen}"
-    shutil.copyfile(chosen_dir / f"best_model{suffix}", out / f"best_model{suffix}")
+    files.copy(chosen_dir / f"best_model{suffix}", out / f"best_model{suffix}")
     for name in ("curves.jsonl", "curves.png"):
         if (chosen_dir / name).exists():
-            shutil.copyfile(chosen_dir / name, out / name)
+            files.copy(chosen_dir / name, out / name)
         elif (out / name).exists():
             (out / name).unlink()  # another attempt's, no longer the kept one
     record = {
@@ -328,8 +337,10 @@ def main(argv: list[str]) -> int:
     except ValueError as err:
         print(f"sos-baselines restarts: {err}", file=sys.stderr)
         return 2
-    require_rl()
     try:
+        # What the attempts need (they run with --no-progress), before anything starts.
+        require_rl(argparse.Namespace(**{**vars(train_args), "no_progress": True}),
+                   command="restarts")  # fmt: skip
         check_opponents(train_args)
         record = run_attempts(args, train_args, train_argv,
                               log=lambda m: print(m, file=sys.stderr, flush=True))  # fmt: skip

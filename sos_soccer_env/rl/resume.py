@@ -10,15 +10,25 @@ snapshot are due. ``--resume DIR`` rebuilds the run from them and trains on to
 Ctrl-C loses at most the training since the last evaluation. The games after a resume
 are drawn afresh (new match seeds), so a resumed run is not bit-identical to an
 uninterrupted one; the curves and counts go on where they were.
+
+Every file is written atomically (``rl/files.py``), in an order where a kill at
+any instant leaves a best model that loads and is the best so far: after an
+evaluation its records go into ``curves.jsonl``; if it is the best so far, its
+model into ``best-<timesteps>`` (beside the kept ``best_model``); the learner into
+``resume-<timesteps>``; then ``resume.json`` names both (the commit: a kill before
+it resumes from the evaluation before, whose records, best score and best model are
+all still there); only then ``best_model`` becomes the new best (``finish_commit``,
+which ``--resume`` repeats, so a kill between the commit and it loses nothing).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 from pathlib import Path
-from typing import Any, Callable
+from typing import IO, Any, Callable
+
+from sos_soccer_env.rl import files
 
 ARGS_FILE = "args.json"
 STATE_FILE = "resume.json"
@@ -27,14 +37,12 @@ MAY_CHANGE = ("time_budget", "timesteps", "no_progress", "verbose", "resume", "r
 
 
 def write_text_atomic(path: Path, text: str) -> None:
-    """Writes through a temporary file: a crash leaves the old file or the new one."""
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    """Writes through a synced temporary file: a crash leaves the old file or the new one."""
+    files.write_text(path, text)
 
 
 def write_json(path: Path, data: Any) -> None:
-    write_text_atomic(path, json.dumps(data, indent=1) + "\n")
+    files.write_json(path, data)
 
 
 def save_args(out: Path, args: argparse.Namespace) -> None:
@@ -123,16 +131,49 @@ def snapshot_file(out: Path, name: str, suffix: str) -> Path:
     return out / "pool" / f"snapshot-{int(name.split('@')[1]):09d}{suffix}"
 
 
-def save_state(out: Path, timesteps: int, write_model: Callable[[Path], None], suffix: str,
+def save_state(out: Path, timesteps: int, write_model: Callable[[IO[bytes]], Any], suffix: str,
+               best_model: Callable[[IO[bytes]], Any] | None = None,
                **state: Any) -> None:  # fmt: skip
-    """The learner's file first, then ``resume.json`` naming it (a crash between the two
-    leaves the previous pair), then the older learner files go."""
-    model = out / f"resume-{int(timesteps):012d}{suffix}"
-    write_model(model)
-    write_json(out / STATE_FILE, {"timesteps": int(timesteps), "model": model.name, **state})
-    for old in out.glob(f"resume-*{suffix}"):
-        if old != model:
-            old.unlink()
+    """Commits an evaluation (its records already in ``curves.jsonl``): ``best_model``
+    (a ``write(file)`` of the model, when it is the best so far) into
+    ``best-<timesteps>``, ``write_model`` (the learner) into ``resume-<timesteps>``,
+    then ``resume.json`` naming both, then ``finish_commit``. A kill before
+    ``resume.json`` leaves the previous commit whole (the new files are not named)."""
+    ts = int(timesteps)
+    best_file = None
+    if (out / STATE_FILE).exists():
+        best_file = json.loads((out / STATE_FILE).read_text()).get("best_file")
+    if best_model is not None:
+        best_file = f"best-{ts:012d}{suffix}"
+        files.write_atomic(out / best_file, best_model)
+    model = out / f"resume-{ts:012d}{suffix}"
+    files.write_atomic(model, write_model)
+    write_json(out / STATE_FILE,
+               {"timesteps": ts, "model": model.name, "best_file": best_file, **state})  # fmt: skip
+    finish_commit(out)
+
+
+def finish_commit(out: Path) -> None:
+    """After ``resume.json``: ``best_model`` is the best file it names, and the learner
+    and best files it does not name go (idempotent: ``--resume`` runs it again)."""
+    state = json.loads((out / STATE_FILE).read_text())
+    suffix = Path(state["model"]).suffix
+    best_file = state.get("best_file")  # None: a run written before it was kept
+    if best_file is not None:
+        best, kept = out / best_file, out / f"best_model{suffix}"
+        if not (kept.exists() and kept.samefile(best)):
+            files.publish(best, kept)
+    for pattern, keep in ((f"resume-*{suffix}", state["model"]), (f"best-*{suffix}", best_file)):
+        for old in out.glob(pattern):
+            if old.name != keep:
+                old.unlink()
+
+
+def recover(out: Path) -> None:
+    """Before a resumed run goes on (under its lock, its checks passed): a commit that a
+    kill interrupted is finished, and temporary files a killed writer left go."""
+    files.remove_stale_temporaries(out)
+    finish_commit(out)
 
 
 def load_state(out: Path) -> dict[str, Any]:
@@ -141,8 +182,17 @@ def load_state(out: Path) -> dict[str, Any]:
     return state
 
 
-def trim_curves(path: Path, timesteps: int) -> None:
-    """Drops the evaluations recorded after the saved state (they are redone)."""
-    lines = [x for x in path.read_text().splitlines() if x.strip()]
-    kept = [x for x in lines if json.loads(x)["timesteps"] <= timesteps]
+def trim_curves(path: Path, timesteps: int) -> list[str]:
+    """Drops the evaluations recorded after the saved state (they are redone), and a
+    line a kill cut short (runs written before curves were written atomically); returns
+    the lines kept."""
+    kept = []
+    for line in path.read_text().splitlines() if path.exists() else []:
+        try:
+            record = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(record, dict) and record.get("timesteps", timesteps + 1) <= timesteps:
+            kept.append(line)
     write_text_atomic(path, "".join(x + "\n" for x in kept))
+    return kept

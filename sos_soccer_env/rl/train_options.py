@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 
+from sos_soccer_env.console import install_hint, missing_modules
 from sos_soccer_env.rl.learning_rate import SCHEDULES
 from sos_soccer_env.rl.rewards import REWARD_PRESETS
 
@@ -17,16 +18,36 @@ LADDER = ("still", "random", "chase", "positional", "passing")
 ALGOS = ("ippo", "mappo")
 
 
-def require_rl():
-    """Exit with the install command when the 'rl' extra is missing."""
-    try:
-        import stable_baselines3  # noqa: F401
-        import torch  # noqa: F401
-    except ImportError as err:
-        raise SystemExit(
-            f"sos-baselines needs the 'rl' extra ({err.name} is missing): "
-            "pip install 'sos-soccer[rl]'"
-        ) from None
+#: What every train command imports (import name: the 'rl' extra's package).
+RL_MODULES = {"stable_baselines3": "stable-baselines3", "torch": "torch",
+              "tensorboard": "tensorboard"}  # fmt: skip
+#: IPPO's progress bar (Stable-Baselines3's, unless --no-progress).
+PROGRESS_MODULES = {"tqdm": "tqdm", "rich": "rich"}
+#: MAPPO's PPO pieces.
+MAPPO_MODULES = {"torchrl": "torchrl", "tensordict": "tensordict"}
+
+
+def rl_modules(args: argparse.Namespace | None = None) -> dict[str, str]:
+    """The modules a train command with ``args`` needs (None: those every one needs)."""
+    needed = dict(RL_MODULES)
+    algo = getattr(args, "algo", None)
+    if algo == "mappo":
+        needed |= MAPPO_MODULES
+    if algo == "ippo" and not getattr(args, "no_progress", False):
+        needed |= PROGRESS_MODULES
+    return needed
+
+
+def require_rl(args: argparse.Namespace | None = None, command: str = "train") -> None:
+    """A ``ValueError`` naming every missing package of the 'rl' extra that ``command``
+    with ``args`` needs, and the install command (checked before anything is written)."""
+    missing = missing_modules(rl_modules(args))
+    if missing:
+        what = command + (f" --algo {args.algo}" if getattr(args, "algo", None) else "")
+        raise ValueError(
+            f"{what} needs {', '.join(missing)} of the 'rl' extra, not installed here: "
+            f"{install_hint('rl')}"
+        )
 
 
 class DefaultsHelpFormatter(argparse.HelpFormatter):

@@ -50,6 +50,7 @@ from typing import Any
 
 import numpy as np
 
+from sos_soccer_env import console
 from sos_soccer_env.rl.resume import write_json, write_text_atomic
 from sos_soccer_env.rl.subprocesses import python_module_command
 
@@ -1018,6 +1019,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+@console.command("sos-study")
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:

@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from sos_soccer_env import _core
+from sos_soccer_env import _core, console
 from sos_soccer_env.envs import spaces as soccer_spaces
 from sos_soccer_env.envs.config import build_config
 from sos_soccer_env.teams.policies import PolicyBatch, load_policy
@@ -68,6 +68,30 @@ def parse_participant(text: str) -> tuple[str, str]:
             path = Path(text[len(prefix) :])
             return f"{prefix[:-1]}:{path.parent.name}/{path.stem}", text
     return text, text
+
+
+def load_team(spec: str, **options) -> Any:
+    """``load_policy(spec)``; a file that cannot be read is a ``ValueError`` naming the
+    team's spec and the file."""
+    try:
+        return load_policy(spec, **options)
+    except OSError as err:
+        where = f"cannot read {err.filename}: {err.strerror}" if err.filename else str(err)
+        raise ValueError(f"team {spec!r}: {where}") from None
+
+
+def require_models(specs) -> None:
+    """A ``ValueError`` with the install command when a ``ppo:`` or ``mappo:`` team's
+    packages (the 'rl' extra) are missing."""
+    kinds = {spec.split(":", 1)[0] for spec in specs if spec.startswith(("ppo:", "mappo:"))}
+    needed = {"torch": "torch"} if kinds else {}
+    if "ppo" in kinds:
+        needed["stable_baselines3"] = "stable-baselines3"
+    missing = console.missing_modules(needed)
+    if missing:
+        teams = " and ".join(f"{kind}:" for kind in sorted(kinds))
+        raise ValueError(f"{teams} teams need {', '.join(missing)} of the 'rl' extra, not "
+                         f"installed here: {console.install_hint('rl')}")  # fmt: skip
 
 
 def play_games(
@@ -267,7 +291,7 @@ def run_league(
     options = {**LEAGUE_OPTIONS, **options}
     config = build_config(**options)
     n = config["players_per_team"]
-    policies = [load_policy(spec, players=n, normalize=config["normalize"])
+    policies = [load_team(spec, players=n, normalize=config["normalize"])
                 for _, spec in participants]  # fmt: skip
     schedule = []
     for i, j in combinations(range(len(participants)), 2):
@@ -479,11 +503,13 @@ def refuse_to_overwrite(out: Path, force: bool) -> None:
         )
 
 
+@console.command("sos-league")
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         refuse_to_overwrite(Path(args.out), args.force)
         participants = [parse_participant(p) for p in args.participants]
+        require_models(spec for _, spec in participants)
         if any(spec.startswith(("ppo:", "mappo:")) for _, spec in participants):
             # Small networks: one thread avoids oversubscribing a shared machine.
             import torch
