@@ -112,12 +112,19 @@ def test_ctrl_c_at_any_early_instant_of_sos_evolve_train_is_never_a_traceback(tm
     command = [script("sos-evolve"), "train", "--population", "4", "--hidden", "0",
                "--generations", "100000", "-q"]  # fmt: skip
     lines = []
-    for k, delay in enumerate((0.0, 0.03, 0.08, 0.15, 0.25, 0.35, 0.5, 0.7, 1.0, 2.5)):
-        process = subprocess.Popen([*command, "--out", str(tmp_path / f"run{k}")],
-                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                   text=True)  # fmt: skip
+    # The last instant (None): once the trainer has logged a generation, so that it
+    # runs with its own handler however loaded the machine is.
+    for k, delay in enumerate((0.0, 0.03, 0.08, 0.15, 0.25, 0.35, 0.5, 0.7, 1.0, None)):
+        out = tmp_path / f"run{k}"
+        process = subprocess.Popen([*command, "--out", str(out)], stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, text=True)  # fmt: skip
         _wait_for_numpy(process.pid)
-        time.sleep(delay)
+        if delay is None:
+            deadline = time.monotonic() + 60
+            while not (out / "log.jsonl").exists() and time.monotonic() < deadline:
+                time.sleep(0.01)
+        else:
+            time.sleep(delay)
         process.send_signal(signal.SIGINT)
         try:
             stdout, stderr = process.communicate(timeout=60)
