@@ -224,7 +224,7 @@ sys.exit(importlib.import_module(module).main(argv))
 
 def run_blocked(blocked: str, module: str, argv: list[str]) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", BLOCKED, blocked, module, *argv],
-                          capture_output=True, text=True, timeout=300)  # fmt: skip
+                          capture_output=True, text=True, timeout=180)  # fmt: skip
 
 
 @pytest.mark.parametrize(
@@ -296,3 +296,16 @@ def test_a_missing_base_dependency_is_one_line_with_the_fix(tmp_path, command):
     assert done.returncode == 2, done.stderr
     line = one_line(done.stderr)
     assert line.startswith(f"{command}: cannot import pettingzoo") and "pip install ." in line
+
+
+def test_a_study_with_rl_arms_names_a_missing_package_before_training(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    out = tmp_path / "study"
+    config = Path(__file__).resolve().parents[1] / "docs" / "evolved-vs-rl" / "study.toml"
+    done = run_blocked("tensorboard", "sos_soccer_env.study.evolved_vs_rl",
+                       [str(config), "--quick", "--out", str(out)])  # fmt: skip
+    assert done.returncode == 2, done.stderr[-3000:]
+    line = one_line(done.stderr)
+    assert line == ("sos-study: an RL arm (sos-baselines train) needs tensorboard of the 'rl' "
+                    "extra, not installed here: pip install '.[rl]' in the sos-soccer checkout")
+    assert not out.exists()

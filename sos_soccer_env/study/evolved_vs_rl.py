@@ -242,7 +242,7 @@ def check_teams(config: dict) -> None:
                 f"{key}: team {text!r}: cannot read {file}: {err.strerror or err}"
             ) from None
     if any(a["trainer"] == "rl" for a in config["arms"].values()):
-        require_rl()
+        require_rl(command="an RL arm (sos-baselines train)")
     if any("mappo" in a["args"] for a in config["arms"].values()):
         try:
             import torchrl  # noqa: F401
