@@ -121,8 +121,33 @@ def test_without_ray_the_cli_names_the_extra(tmp_path, monkeypatch, capfd):
     monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` now fails
     code = sos_evolve(["train", "--executor", "ray", "--out", str(tmp_path / "r")])
     assert code == 1
-    assert "pip install 'sos-soccer[ray]'" in capfd.readouterr().err  # Rust writes to fd 2
+    assert "pip install '.[ray]' in the sos-soccer checkout" in capfd.readouterr().err  # fd 2
     assert not (tmp_path / "r").exists()
+
+
+def test_ray_starts_in_the_installed_package_folder_not_the_working_directory(
+    tmp_path, monkeypatch
+):
+    """ray.init puts the driver's working directory first on the workers' sys.path: run
+    from a checkout after a plain install, every worker imported the source folder
+    (no _core) and every task failed. Ray now starts in the folder that holds the
+    package the driver imported; the driver's working directory is kept."""
+    import types
+
+    seen = {}
+
+    def init(address=None, **options):
+        seen["cwd"] = os.getcwd()
+
+    fake = types.SimpleNamespace(is_initialized=lambda: False, init=init,
+                                 remote=lambda **options: lambda f: f)  # fmt: skip
+    monkeypatch.setitem(sys.modules, "ray", fake)
+    monkeypatch.chdir(tmp_path)
+    ray_executor.RayExecutor()
+    import sos_soccer_env
+
+    assert Path(seen["cwd"]) == Path(sos_soccer_env.__file__).resolve().parents[1]
+    assert Path.cwd() == tmp_path
 
 
 def test_executor_flags_are_checked(capfd):

@@ -27,8 +27,10 @@ that runs its Ray workers.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import os
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -57,6 +59,21 @@ RAY_MISSING = (
     "the Ray executor needs Ray, which is not installed here: "
     "pip install '.[ray]' in the sos-soccer checkout (or pip install 'ray[default]>=2.9')"
 )
+
+
+@contextlib.contextmanager
+def _in_the_installed_package_folder():
+    """``ray.init`` puts the driver's working directory first on every worker's
+    ``sys.path``: started in a checkout after a plain install, the workers then import
+    its source folder ``sos_soccer_env/`` (no compiled ``_core``) and every task fails.
+    While Ray starts, the working directory is the folder that holds the package the
+    driver imported, so that is what the workers find first."""
+    here = os.getcwd()
+    os.chdir(Path(__file__).resolve().parents[2])
+    try:
+        yield
+    finally:
+        os.chdir(here)
 
 
 def require_ray():
@@ -176,7 +193,8 @@ class RayExecutor:
         self._ray = ray
         if not ray.is_initialized():
             opts = {"log_to_driver": True, **dict(init_options or {})}
-            ray.init(address=address, **opts)
+            with _in_the_installed_package_folder():
+                ray.init(address=address, **opts)
         self.games_per_task = games_per_task
         self.min_games_per_task = min_games_per_task
         self.tasks_per_cpu = tasks_per_cpu
