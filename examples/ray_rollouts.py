@@ -81,7 +81,10 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return 1
     if not ray.is_initialized():
-        ray.init(address=args.address, log_to_driver=False)
+        # Not ray.init: from a checkout, Ray's workers would import its source folder.
+        from sos_soccer_env.cluster.ray_executor import init_ray
+
+        init_ray(args.address, log_to_driver=False)
     Worker = ray.remote(num_cpus=0.5)(RolloutWorker)
     actors = [
         Worker.remote(i, args.envs, args.seed, players_per_team=args.players)

@@ -61,6 +61,14 @@ RAY_MISSING = (
 )
 
 
+def init_ray(address: str | None = None, **options: Any) -> None:
+    """``ray.init(address, **options)``, started in the installed package's folder (see
+    ``_in_the_installed_package_folder``): what every driver of this package calls."""
+    ray = require_ray()
+    with _in_the_installed_package_folder():
+        ray.init(address=address, **options)
+
+
 @contextlib.contextmanager
 def _in_the_installed_package_folder():
     """``ray.init`` puts the driver's working directory first on every worker's
@@ -192,9 +200,7 @@ class RayExecutor:
         ray = require_ray()
         self._ray = ray
         if not ray.is_initialized():
-            opts = {"log_to_driver": True, **dict(init_options or {})}
-            with _in_the_installed_package_folder():
-                ray.init(address=address, **opts)
+            init_ray(address, **{"log_to_driver": True, **dict(init_options or {})})
         self.games_per_task = games_per_task
         self.min_games_per_task = min_games_per_task
         self.tasks_per_cpu = tasks_per_cpu
