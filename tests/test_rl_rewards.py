@@ -154,7 +154,10 @@ def test_schedule_walks_the_ladder_then_draws_by_pfsp():
     assert s.stage_name() == "still"  # 3 games: the window is not full
     s.record(still, 2, 1)  # 3 wins of 4 = 0.75: passed
     assert s.stage_name() == "chase"
-    assert s.promotions == [{"passed": "still", "games": 4, "steps": 0}]
+    # Its record by both rules (games recorded without their fitness count in goals only).
+    assert s.promotions == [{"passed": "still", "games": 4, "steps": 0,
+                             "by_goals": {"won": 3, "drawn": 0, "lost": 1},
+                             "by_fitness": {"won": 0, "drawn": 0, "lost": 0}}]  # fmt: skip
     chase = s.draw(rng)
     for _ in range(3):
         s.record(chase, 1, 0)

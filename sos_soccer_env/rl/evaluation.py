@@ -5,7 +5,8 @@ action) against each evaluation opponent on fixed seeds from both sides, with
 the league's options (noise on, 1 m start jitter). These games are not trained
 on. ``curves.jsonl`` gets one record per opponent and evaluation (win and
 draw rates by goals, and by the paper's rule, the higher fitness, as
-``fitness_win_rate``; ``wall_s`` the run's wall time, ``train_s`` that less the
+``fitness_win_rate``; the games won, drawn and lost by each rule, ``by_goals``
+and ``by_fitness``; ``wall_s`` the run's wall time, ``train_s`` that less the
 evaluations);
 ``plot_curves`` draws them; ``timings_summary`` says where a run's time went.
 """
@@ -122,7 +123,10 @@ def against_opponents(
             "fitness_draw_rate": fitness_draws / n,
             "goals_for": goals_for / n,
             "goals_against": goals_against / n,
-        }
+            "by_goals": {"won": wins, "drawn": draws, "lost": n - wins - draws},
+            "by_fitness": {"won": fitness_wins, "drawn": fitness_draws,
+                           "lost": n - fitness_wins - fitness_draws},
+        }  # fmt: skip
     return records
 
 

@@ -13,8 +13,11 @@ plus a floor, so the games go where the learner still loses, and nothing it
 has beaten is forgotten.
 
 Win rates count a draw as half a win (running counts with one prior game at
-0.5, so an opponent never met has ``p = 0.5``). The schedule is plain data
-apart from the policies: ``state()`` gives its counts and stage for logs.
+0.5, so an opponent never met has ``p = 0.5``), by ``promote_by``: more goals, or
+the paper's rule (the higher fitness). Each opponent's games won, drawn and lost
+are kept by both rules whichever decides, so ``state()`` (run.json) and each
+promotion report them side by side. The schedule is plain data apart from the
+policies: ``state()`` gives its counts and stage for logs.
 """
 
 from __future__ import annotations
@@ -39,9 +42,18 @@ class Opponent:
     games: int = 0
     points: float = 0.0  # wins + draws / 2
     recent: list[float] = field(default_factory=list)
+    #: Games won, drawn, lost by goals, and by fitness (the paper's rule; games
+    #: recorded without their fitness are not in it).
+    by_goals: list[int] = field(default_factory=lambda: [0, 0, 0])
+    by_fitness: list[int] = field(default_factory=lambda: [0, 0, 0])
 
     def win_rate(self) -> float:
         return (self.points + 0.5) / (self.games + 1)
+
+    def results(self) -> dict[str, dict[str, int]]:
+        """W/D/L by goals and by fitness, for logs."""
+        return {rule: dict(zip(("won", "drawn", "lost"), wdl))
+                for rule, wdl in (("by_goals", self.by_goals), ("by_fitness", self.by_fitness))}
 
 
 class OpponentSchedule:
@@ -129,6 +141,9 @@ class OpponentSchedule:
                 raise ValueError("a schedule that promotes by fitness needs each game's fitness")
             ours, theirs = fitness
         points = 1.0 if ours > theirs else 0.5 if ours == theirs else 0.0
+        opponent.by_goals[_outcome(goals_for, goals_against)] += 1
+        if fitness is not None:
+            opponent.by_fitness[_outcome(*fitness)] += 1
         opponent.games += 1
         opponent.points += points
         opponent.recent.append(points)
@@ -140,8 +155,9 @@ class OpponentSchedule:
         recent = opponent.recent
         if len(recent) >= self.window and sum(recent) / len(recent) >= self.promote_at:
             self.promotions.append(
-                {"passed": opponent.name, "games": opponent.games, "steps": int(steps)}
-            )
+                {"passed": opponent.name, "games": opponent.games, "steps": int(steps),
+                 **opponent.results()}
+            )  # fmt: skip
             self.stage += 1
 
     def add_snapshot(self, name: str, policy) -> None:
@@ -154,11 +170,17 @@ class OpponentSchedule:
         return {
             "stage": self.stage_name(),
             "promotions": list(self.promotions),
+            "promote_by": self.promote_by,
             "opponents": {
-                o.name: {"games": o.games, "win_rate": round(o.win_rate(), 4)}
+                o.name: {"games": o.games, "win_rate": round(o.win_rate(), 4), **o.results()}
                 for o in self.pool()
             },
         }
+
+
+def _outcome(ours: float, theirs: float) -> int:
+    """0 won, 1 drawn, 2 lost: the index into a W/D/L record."""
+    return 0 if ours > theirs else 1 if ours == theirs else 2
 
 
 def pfsp_weight(win_rate: float) -> float:

@@ -94,7 +94,8 @@ def schedule_state(schedule) -> dict[str, Any]:
     return {
         "stage": schedule.stage,
         "promotions": list(schedule.promotions),
-        "record": {o.name: {"games": o.games, "points": o.points, "recent": list(o.recent)}
+        "record": {o.name: {"games": o.games, "points": o.points, "recent": list(o.recent),
+                            "by_goals": list(o.by_goals), "by_fitness": list(o.by_fitness)}
                    for o in schedule.pool()},  # fmt: skip
         "snapshots": [o.name for o in schedule.snapshots],
     }
@@ -116,6 +117,9 @@ def restore_schedule(schedule, state: dict[str, Any], out: Path, team_class, suf
             opponent.games = record["games"]
             opponent.points = record["points"]
             opponent.recent = list(record["recent"])
+            # Saved before the W/D/L records were kept: they start from nothing.
+            opponent.by_goals = list(record.get("by_goals", [0, 0, 0]))
+            opponent.by_fitness = list(record.get("by_fitness", [0, 0, 0]))
 
 
 def snapshot_file(out: Path, name: str, suffix: str) -> Path:
