@@ -18,6 +18,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from sos_soccer_env.teams.threads import INFERENCE_THREADS
+
 #: Match options of training and of the evaluation (the league's): seeds matter
 #: through noise and jitter.
 TRAIN_OPTIONS: dict[str, Any] = {"noise": True, "start_jitter": 1.0}
@@ -62,8 +64,9 @@ class Evaluator:
                 "train_s": round(wall_s - self.seconds, 1),
                 **record,
             }
+            # The run's own torch threads (--threads), set for its whole process.
             for name, record in against_opponents(
-                learner, self.opponents, self.seeds, self.max_cycles
+                learner, self.opponents, self.seeds, self.max_cycles, threads=None
             ).items()
         }
         with self.path.open("a") as f:
@@ -88,19 +91,21 @@ class Evaluator:
 
 
 def against_opponents(
-    team, opponents: list[tuple[str, Any]], seeds: list[int], max_cycles: int
-) -> dict[str, dict]:
+    team, opponents: list[tuple[str, Any]], seeds: list[int], max_cycles: int,
+    threads: int | None = INFERENCE_THREADS,
+) -> dict[str, dict]:  # fmt: skip
     """``team`` against each (name, policy) of ``opponents`` on ``seeds`` from both sides
     with the evaluation's options: per opponent the games, win and draw rates by goals
-    and by fitness (the paper's rule), goals for and against per game. The baselines'
-    evaluations and ``sos-study``'s of evolved checkpoints are these games."""
+    and by fitness (the paper's rule), goals for and against per game, W/D/L by each.
+    The baselines' evaluations and ``sos-study``'s of evolved checkpoints are these
+    games. ``threads``: torch's threads for them (``teams.threads``; None: the caller's)."""
     from sos_soccer_env.study.league import play_games
 
     records = {}
     for name, opponent in opponents:
         games = [(team, opponent, s) for s in seeds]
         games += [(opponent, team, s) for s in seeds]
-        results = play_games(games, max_cycles=max_cycles, **TRAIN_OPTIONS)
+        results = play_games(games, max_cycles=max_cycles, threads=threads, **TRAIN_OPTIONS)
         half = len(seeds)
         wins = draws = fitness_wins = fitness_draws = goals_for = goals_against = 0
         for k, r in enumerate(results):

@@ -321,6 +321,18 @@ def _reached(finished: dict[int, dict], stop_at: float | None) -> bool:
     )
 
 
+def oversubscription(parallel: int, threads: int) -> str | None:
+    """A warning when ``parallel`` attempts of ``threads`` torch threads each ask for more
+    threads than this process has cores (None when they fit)."""
+    from sos_soccer_env.teams.threads import threads_per_worker, usable_cores
+
+    if threads <= threads_per_worker(parallel):
+        return None
+    return (f"{parallel} attempts at once x --threads {threads} ask for {parallel * threads} "
+            f"threads on {usable_cores()} usable cores; --threads "
+            f"{threads_per_worker(parallel)} fits (on busy cores more threads are slower)")
+
+
 def main(argv: list[str]) -> int:
     try:
         args, train_args, train_argv = parse(argv)
@@ -328,6 +340,9 @@ def main(argv: list[str]) -> int:
         print(f"sos-baselines restarts: {err}", file=sys.stderr)
         return 2
     require_rl()
+    warning = oversubscription(args.parallel, train_args.threads)
+    if warning:
+        print(f"sos-baselines restarts: {warning}", file=sys.stderr)
     try:
         check_opponents(train_args)
         record = run_attempts(args, train_args, train_argv,

@@ -50,6 +50,7 @@ from sos_soccer_env import _core
 from sos_soccer_env.envs import spaces as soccer_spaces
 from sos_soccer_env.envs.config import build_config
 from sos_soccer_env.teams.policies import PolicyBatch, load_policy
+from sos_soccer_env.teams.threads import INFERENCE_THREADS, check_threads, torch_threads
 
 #: Match options of the league: noise and jitter make the seeds matter.
 LEAGUE_OPTIONS: dict[str, Any] = {"noise": True, "start_jitter": 1.0}
@@ -71,14 +72,21 @@ def parse_participant(text: str) -> tuple[str, str]:
 
 
 def play_games(
-    games: list[tuple[Any, Any, int]], batch_size: int = 256, details: bool = False, **options
-) -> list[dict]:
+    games: list[tuple[Any, Any, int]], batch_size: int = 256, details: bool = False,
+    threads: int | None = INFERENCE_THREADS, **options,
+) -> list[dict]:  # fmt: skip
     """Plays (home policy, away policy, seed) games, ``batch_size`` at a time in one Rust
     batch; returns one result per game (score, fitness, cycles) in order. The same games
     as ``play_game(home, away, seed, **options)``. ``details``: each result also has the
     guideline ``counts`` of both teams and ``outside_share``, each team's share of
     player-cycles spent outside the field lines (the players may go ``player_margin``
-    beyond them)."""
+    beyond them). ``threads``: torch's threads while the games play (``teams.threads``:
+    one by default; None leaves the caller's count), the caller's count again after."""
+    with torch_threads(threads):
+        return _play_games(games, batch_size, details, **options)
+
+
+def _play_games(games, batch_size: int, details: bool, **options) -> list[dict]:
     config = build_config(**options)
     n = config["players_per_team"]
     half_length, half_width = config["field"]["length"] / 2, config["field"]["width"] / 2
@@ -249,10 +257,12 @@ def run_league(
     bootstrap: int = 1000,
     win_by: str = "fitness",
     alpha: float | None = None,
+    threads: int | None = INFERENCE_THREADS,
     **options,
 ) -> dict:
     """Plays the round robin; returns the league as plain data (see the module docstring).
-    ``alpha``: also the payoff matrix and each team's alpha-rank mass at that intensity."""
+    ``alpha``: also the payoff matrix and each team's alpha-rank mass at that intensity.
+    ``threads``: torch's threads for the games (``play_games``)."""
     if win_by not in WIN_BY:
         raise ValueError(f"win_by must be one of {WIN_BY}, got {win_by!r}")
     if alpha is not None and not alpha > 0:
@@ -276,8 +286,9 @@ def run_league(
                 schedule.append((home, away, first_seed + s))
     start = time.perf_counter()
     results = play_games(
-        [(policies[h], policies[a], seed) for h, a, seed in schedule], batch_size, **options
-    )
+        [(policies[h], policies[a], seed) for h, a, seed in schedule], batch_size,
+        threads=threads, **options,
+    )  # fmt: skip
     wall = time.perf_counter() - start
     k = len(participants)
     rows = [
@@ -453,8 +464,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="who wins a game: the higher fitness (the paper's rule, default) or more goals",
     )
     parser.add_argument(
-        "--threads", type=int, default=1, help="torch threads for ppo: and mappo: participants"
-    )
+        "--threads", type=int, default=INFERENCE_THREADS,
+        help="torch threads for ppo: and mappo: participants (more helps only on idle "
+        "cores: teams/threads.py)",
+    )  # fmt: skip
     parser.add_argument(
         "--alpha-rank",
         action="store_true",
@@ -471,11 +484,6 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         participants = [parse_participant(p) for p in args.participants]
-        if any(spec.startswith(("ppo:", "mappo:")) for _, spec in participants):
-            # Small networks: one thread avoids oversubscribing a shared machine.
-            import torch
-
-            torch.set_num_threads(args.threads)
         league = run_league(
             participants,
             seeds=args.seeds,
@@ -487,6 +495,7 @@ def main(argv: list[str] | None = None) -> int:
             noise=not args.no_noise,
             start_jitter=args.start_jitter,
             max_cycles=args.max_cycles,
+            threads=check_threads(args.threads),
         )
     except (ValueError, ImportError) as err:
         print(f"sos-league: {err}", file=sys.stderr)
