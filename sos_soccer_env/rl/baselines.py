@@ -285,8 +285,9 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
     # A resumed run draws its games afresh: new match seeds from where it stopped.
     env_seed = args.seed if restored is None else args.seed + restored["timesteps"]
     raw_env = SharedTeamVecEnv(
-        args.num_matches, opponent=schedule, learner_side=args.side, seed=env_seed, **options
-    )
+        args.num_matches, opponent=schedule, learner_side=args.side, seed=env_seed,
+        whistle=args.whistle, **options,
+    )  # fmt: skip
     model_kwargs = dict(
         n_steps=args.n_steps,
         batch_size=args.batch_size,
@@ -380,6 +381,7 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
         "ppo": {k: v for k, v in model_kwargs.items() if k not in ("tensorboard_log", "verbose")}
         | {
             "lr_schedule": args.lr_schedule,
+            "whistle": args.whistle,
             "policy_kwargs": {
                 "net_arch": [args.hidden, args.hidden],
                 "activation_fn": "tanh",

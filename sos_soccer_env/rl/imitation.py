@@ -146,24 +146,35 @@ def clone_into_sb3(policy, demos: Demonstrations, epochs: int, seed: int) -> dic
             "fit_s": round(time.perf_counter() - started, 1)}  # fmt: skip
 
 
-def clone_into_mappo(actor_net, critic_net, demos: Demonstrations, epochs: int,
+def clone_into_mappo(actor_net, critic, demos: Demonstrations, epochs: int,
                      seed: int) -> dict:  # fmt: skip
     """Fits the MAPPO actor (its tanh-squashed mean, the first 4 outputs of
-    ``actor_net``) to the teacher's actions and the state critic to the team's returns."""
+    ``actor_net``) to the teacher's actions and the critic (``mappo.critic_module``:
+    ``critic(states, observations)``, a value per player) to the returns: each
+    player's (``PlayerValue``), or the team's mean (``TeamValue``, one value)."""
     import torch
 
     started = time.perf_counter()
     obs = demos.observations
     states = torch.from_numpy(demos.states)
-    team_returns = torch.from_numpy(demos.team_returns)
+    players = len(obs) // len(states)
+    if not critic.per_player:
+        team_returns = torch.from_numpy(demos.team_returns)
 
-    def critic_loss(idx):
-        return ((critic_net(states[idx]).squeeze(-1) - team_returns[idx]) ** 2).mean()
+        def critic_loss(idx):
+            return ((critic(states[idx], None)[:, 0, 0] - team_returns[idx]) ** 2).mean()
+    else:
+        # Rows of (match-cycle, player), in the order of the states.
+        observations = torch.from_numpy(obs).reshape(len(states), players, -1)
+        returns = torch.from_numpy(demos.returns).reshape(len(states), players)
+
+        def critic_loss(idx):
+            values = critic(states[idx], observations[idx]).squeeze(-1)
+            return ((values - returns[idx]) ** 2).mean()
 
     a = fit(actor_net.parameters(), mappo_actor_loss(actor_net, demos), len(obs), epochs, 4096,
             seed)  # fmt: skip
-    players = len(obs) // len(states)
-    c = fit(critic_net.parameters(), critic_loss, len(states), epochs, max(1, 4096 // players),
+    c = fit(critic.parameters(), critic_loss, len(states), epochs, max(1, 4096 // players),
             seed + 1)  # fmt: skip
     return {"actor_mse": round(a[-1], 6), "critic_mse": round(c[-1], 6),
             "fit_s": round(time.perf_counter() - started, 1)}  # fmt: skip

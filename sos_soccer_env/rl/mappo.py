@@ -2,14 +2,20 @@
 
 The learner's players share one actor (each player's 13 inputs to the means
 of its 4 outputs, a tanh-squashed Gaussian with one learned spread per output,
-sampled in the rollout), as in IPPO; the critic is centralized:
-one value of the team from the whole game state (``SharedTeamVecEnv.states``:
-every player's and the ball's position and velocity, seen from the learner's
-side), the same for all its players: the goals and the ball's progress are the
-team's (each player's own approach shaping stays in its reward, so its
-advantage), as in Yu et al. 2022, "The Surprising Effectiveness of PPO in
-Cooperative Multi-Agent Games". The PPO pieces are TorchRL's (``ClipPPOLoss``, ``GAE``,
-``ProbabilisticActor``, ``TanhNormal``), used as in TorchRL's
+sampled in the rollout), as in IPPO; the critic is centralized: each player's
+value from the whole game state (``SharedTeamVecEnv.states``: every player's
+and the ball's position and velocity, seen from the learner's side), the
+player's own 13 inputs and its index (``--critic player``, the agent-specific
+global state Yu et al. 2022, "The Surprising Effectiveness of PPO in
+Cooperative Multi-Agent Games", advise), since each player's reward has its own
+approach shaping; ``--critic team`` is the earlier critic, one value of the team
+for all its players, which can fit only their mean return. With ``--whistle
+truncation`` (the default) the final whistle is a time limit: GAE bootstraps the
+value of the whistle's state and observations (``final_states``,
+``final_observations``), and the critic does not see the clock, like the
+clock-blind actor it serves; ``--whistle termination`` is the earlier target (no
+value after the whistle, the clock in the state). The PPO pieces are TorchRL's
+(``ClipPPOLoss``, ``GAE``, ``ProbabilisticActor``, ``TanhNormal``), used as in TorchRL's
 ``examples/multiagent/mappo_ippo.py``; the rollout is a plain loop over
 ``SharedTeamVecEnv`` (one Rust batch, the opponents in one call a step), so
 both baselines play exactly the same games.
@@ -28,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from sos_soccer_env._core import ACTION_SIZE
+from sos_soccer_env._core import ACTION_SIZE, OBS_SIZE
 from sos_soccer_env.rl import resume
 from sos_soccer_env.rl.learning_rate import LearningRate
 from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
@@ -43,8 +49,12 @@ except ImportError as err:  # pragma: no cover - exercised without the extra
     ) from err
 
 
+#: The critics of ``--critic``: a value per player, or one for the whole team.
+CRITICS = ("player", "team")
+
+
 def critic_network(state_size: int, hidden: int) -> nn.Module:
-    """The team's value from the game state."""
+    """A value from ``state_size`` inputs."""
     return nn.Sequential(
         nn.Linear(state_size, hidden),
         nn.Tanh(),
@@ -52,6 +62,118 @@ def critic_network(state_size: int, hidden: int) -> nn.Module:
         nn.Tanh(),
         nn.Linear(hidden, 1),
     )
+
+
+class TeamValue(nn.Module):
+    """V(state), one value for the team, the same for each of its ``players``
+    (``--critic team``): it can fit only their mean return. ``state_in``: the leading
+    entries of a state row it reads (all, or all but the clock)."""
+
+    per_player = False
+
+    def __init__(self, state_in: int, players: int, hidden: int):
+        super().__init__()
+        self.state_in, self.players = state_in, players
+        self.net = critic_network(state_in, hidden)
+
+    def forward(self, state, observation):
+        value = self.net(state[..., : self.state_in])
+        return value.unsqueeze(-2).expand(*value.shape[:-1], self.players, 1)
+
+
+class PlayerValue(nn.Module):
+    """V(state, player): each player's value from the game state, its own 13 inputs
+    and its index one-hot (``--critic player``): an agent-specific global state, as
+    Yu et al. 2022 advise, so players whose rewards differ get their own values."""
+
+    per_player = True
+
+    def __init__(self, state_in: int, players: int, hidden: int):
+        super().__init__()
+        self.state_in, self.players = state_in, players
+        self.net = critic_network(state_in + OBS_SIZE + players, hidden)
+        self.register_buffer("ids", torch.eye(players), persistent=False)
+
+    def forward(self, state, observation):
+        rows = observation.shape[:-1]
+        shared = state[..., : self.state_in].unsqueeze(-2).expand(*rows, self.state_in)
+        return self.net(torch.cat([shared, observation, self.ids.expand(*rows, self.players)],
+                                  dim=-1))  # fmt: skip
+
+
+def critic_module(kind: str, state_size: int, players: int, hidden: int,
+                  whistle: str) -> nn.Module:  # fmt: skip
+    """The critic of ``--critic`` (``CRITICS``) for ``--whistle``: with ``truncation``
+    it does not read the clock (the state's last entry): the target then treats every
+    state alike wherever the game's clock stands, as the actor does."""
+    if kind not in CRITICS:
+        raise ValueError(f"critic must be one of {CRITICS}, got {kind!r}")
+    state_in = state_size - 1 if whistle == "truncation" else state_size
+    return (PlayerValue if kind == "player" else TeamValue)(state_in, players, hidden)
+
+
+def make_loss(policy, value: nn.Module, entropy_coeff: float, gamma: float, lmbda: float):
+    """TorchRL's clipped PPO loss with GAE over the rollout's keys: ``value``
+    (``critic_module``) reads ``state`` and each player's observation. GAE stops at a
+    ``done`` and bootstraps the next value unless ``terminated``: a whistle that is a
+    truncation (``transition``) is bootstrapped from the whistle's state."""
+    from torchrl.modules import ValueOperator
+    from torchrl.objectives import ClipPPOLoss, ValueEstimators
+
+    critic = ValueOperator(
+        value, in_keys=["state", ("players", "observation")],
+        out_keys=[("players", "state_value")],
+    )  # fmt: skip
+    loss_module = ClipPPOLoss(
+        actor_network=policy,
+        critic_network=critic,
+        clip_epsilon=0.2,
+        entropy_coeff=entropy_coeff,
+        normalize_advantage=True,
+    )
+    loss_module.set_keys(
+        reward=("players", "reward"),
+        action=("players", "action"),
+        sample_log_prob=("players", "action_log_prob"),
+        value=("players", "state_value"),
+        done=("players", "done"),
+        terminated=("players", "terminated"),
+        advantage=("players", "advantage"),
+        value_target=("players", "value_target"),
+    )
+    loss_module.make_value_estimator(ValueEstimators.GAE, gamma=gamma, lmbda=lmbda)
+    return loss_module
+
+
+def advantages(loss_module, data) -> None:
+    """GAE over a rollout ``data`` ([matches, time]): writes each player's
+    ``advantage`` and ``value_target`` into it, with the loss's current critic."""
+    with torch.no_grad():
+        loss_module.value_estimator(
+            data,
+            params=loss_module.critic_network_params,
+            target_params=loss_module.target_critic_network_params,
+        )
+
+
+def transition(observations: np.ndarray, rewards: np.ndarray, dones: np.ndarray,
+               states: np.ndarray, whistle: str):  # fmt: skip
+    """A rollout step's ``next``: the observations (M, n, 13) and states (M, S) at the
+    step's end (a finished game's at its whistle: ``final_observations``,
+    ``final_states``), rewards and dones (M, n). A whistle is ``done``; ``terminated``
+    too only with ``whistle="termination"``, else it is ``truncated``."""
+    from tensordict import TensorDict
+
+    m, n = dones.shape
+    done = torch.from_numpy(np.ascontiguousarray(dones).reshape(m, n, 1))
+    terminated = done.clone() if whistle == "termination" else torch.zeros_like(done)
+    return TensorDict(
+        {"players": {"observation": torch.from_numpy(observations),
+                     "reward": torch.from_numpy(rewards.reshape(m, n, 1)),
+                     "done": done, "terminated": terminated, "truncated": done & ~terminated},
+         "state": torch.from_numpy(states)},
+        batch_size=[m],
+    )  # fmt: skip
 
 
 def save_model(actor: nn.Module, hidden: int, path: Path) -> None:
@@ -122,8 +244,6 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     ``load_resumable`` as ``"mappo_state"`` (or None)."""
     from tensordict import TensorDict
     from torch.utils.tensorboard import SummaryWriter
-    from torchrl.modules import ValueOperator
-    from torchrl.objectives import ClipPPOLoss, ValueEstimators
 
     from sos_soccer_env.rl.evaluation import timings_summary
     from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
@@ -133,33 +253,24 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     seed = args.seed if restored is None else args.seed + restored["timesteps"]
     torch.manual_seed(seed)
     env = SharedTeamVecEnv(
-        args.num_matches, opponent=schedule, learner_side=args.side, seed=seed, **options
-    )
+        args.num_matches, opponent=schedule, learner_side=args.side, seed=seed,
+        whistle=args.whistle, **options,
+    )  # fmt: skip
     m, n = env.num_matches, env.players_per_team
     state_size = env.state_size
     actor_net = mappo_actor_network(args.hidden)
     scale = action_scale(args.log_std_init)
     policy = sampling_policy(actor_net, scale)
 
-    class TeamValue(nn.Module):
-        """V(state), one per player of the team (they share the reward)."""
-
-        def __init__(self):
-            super().__init__()
-            self.net = critic_network(state_size, args.hidden)
-
-        def forward(self, state):
-            return self.net(state).unsqueeze(-2).expand(*state.shape[:-1], n, 1)
-
     start = time.perf_counter()  # the warm start counts against the time budget
-    team_value = TeamValue()
+    team_value = critic_module(args.critic, state_size, n, args.hidden, args.whistle)
     warm_start = None
     if args.warm_start:
         from sos_soccer_env.rl import imitation
 
         demos = imitation.demonstrations(args, options, schedule)
         warm_start = imitation.record(args, demos)
-        warm_start |= imitation.clone_into_mappo(actor_net, team_value.net, demos,
+        warm_start |= imitation.clone_into_mappo(actor_net, team_value, demos,
                                                  args.warm_start_epochs, args.seed)  # fmt: skip
         save_model(actor_net, args.hidden, out / "warm_start.pt")  # the clone itself
         anchor = imitation.Anchor(
@@ -167,27 +278,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
             len(demos.observations), until=args.warm_start_anchor,
             steps_per_update=args.warm_start_anchor_steps, seed=args.seed,
         )  # fmt: skip
-    critic = ValueOperator(
-        team_value, in_keys=["state"], out_keys=[("players", "state_value")]
-    )
-    loss_module = ClipPPOLoss(
-        actor_network=policy,
-        critic_network=critic,
-        clip_epsilon=0.2,
-        entropy_coeff=args.ent_coef,
-        normalize_advantage=True,
-    )
-    loss_module.set_keys(
-        reward=("players", "reward"),
-        action=("players", "action"),
-        sample_log_prob=("players", "action_log_prob"),
-        value=("players", "state_value"),
-        done=("players", "done"),
-        terminated=("players", "terminated"),
-        advantage=("players", "advantage"),
-        value_target=("players", "value_target"),
-    )
-    loss_module.make_value_estimator(ValueEstimators.GAE, gamma=args.gamma, lmbda=args.gae_lambda)
+    loss_module = make_loss(policy, team_value, args.ent_coef, args.gamma, args.gae_lambda)
     optim = torch.optim.Adam(loss_module.parameters(), args.learning_rate)
     learning_rate = LearningRate(args.learning_rate, args.lr_schedule, args.timesteps,
                                  args.time_budget)  # fmt: skip
@@ -275,14 +366,14 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
                 next_obs, rewards, dones, _ = env.step(actions)
                 next_obs = next_obs.reshape(m, n, -1)
                 next_state = env.states()
-                done = torch.from_numpy(dones.reshape(m, n, 1))
-                td["next"] = TensorDict(
-                    {"players": {"observation": torch.from_numpy(next_obs),
-                                 "reward": torch.from_numpy(rewards.reshape(m, n, 1)),
-                                 "done": done, "terminated": done.clone()},
-                     "state": torch.from_numpy(next_state)},
-                    batch_size=[m],
-                )  # fmt: skip
+                # The step's end: at a whistle the game's last state, not the kick-off
+                # after the autoreset (GAE bootstraps it when the whistle is a truncation).
+                end_obs, end_state = next_obs, next_state
+                if dones.any():
+                    end_obs = env.final_observations().reshape(m, n, -1)
+                    end_state = env.final_states()
+                td["next"] = transition(end_obs, rewards, dones.reshape(m, n), end_state,
+                                        args.whistle)  # fmt: skip
                 frames.append(td)
                 obs, state = next_obs, next_state
         data = torch.stack(frames, dim=1)  # [matches, time]
@@ -290,12 +381,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         timings["rollout_s"] += time.perf_counter() - t
         # -- update: GAE, then epochs of minibatches ------------------------------------
         t = time.perf_counter()
-        with torch.no_grad():
-            loss_module.value_estimator(
-                data,
-                params=loss_module.critic_network_params,
-                target_params=loss_module.target_critic_network_params,
-            )
+        advantages(loss_module, data)
         flat = data.reshape(-1)
         minibatch = max(1, args.batch_size // n)  # batch_size counts player-steps
         stop = False
@@ -353,7 +439,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     save_model(actor_net, args.hidden, out / "model.pt")
     writer.close()
     return {
-        "algorithm": "MAPPO: PPO (TorchRL ClipPPOLoss, GAE), shared actor, critic on the state",
+        "algorithm": "MAPPO: PPO (TorchRL ClipPPOLoss, GAE), shared actor, critic on the state"
+        + (" and each player's inputs" if args.critic == "player" else " (the team's)"),
         "timesteps": int(steps),
         "games": env.games_played,
         "wall_s": round(wall, 1),
@@ -371,6 +458,8 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
             "gae_lambda": args.gae_lambda, "ent_coef": args.ent_coef, "hidden": args.hidden,
             "clip_epsilon": 0.2, "max_grad_norm": 0.5, "state_size": state_size,
             "log_std_init": args.log_std_init, "target_kl": args.target_kl,
+            "critic": args.critic, "whistle": args.whistle,
+            "critic_inputs": sum(layer.in_features for layer in team_value.net[:1]),
             "skipped_minibatches": timings["skipped_minibatches"],
         },  # fmt: skip
         "model": str(out / "model.pt"),

@@ -174,7 +174,10 @@ def _differences(stored: dict, given: dict) -> list[str]:
     found = []
     if stored.get("seed") != given["seed"]:
         found.append(f"--seed: stored {stored.get('seed')}, given {given['seed']}")
-    old, new = stored.get("train", {}), given["train"]
+    # An option added since the attempts were stored had the value they ran with.
+    old = stored.get("train", {})
+    old = {**resume.added_later(old), **old} if old else old
+    new = given["train"]
     for key in sorted(set(old) | set(new)):
         if old.get(key) != new.get(key):
             flag = "--" + key.replace("_", "-")

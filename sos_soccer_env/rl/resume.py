@@ -26,6 +26,14 @@ STATE_FILE = "resume.json"
 MAY_CHANGE = ("time_budget", "timesteps", "no_progress", "verbose", "resume", "record_argv")
 
 
+def added_later(stored: dict[str, Any]) -> dict[str, Any]:
+    """The options added after ``stored`` (a run's arguments) may have been written
+    without them, at the values such a run had: the whistle a termination, MAPPO's
+    critic the team's."""
+    return {"whistle": "termination",
+            "critic": "team" if stored.get("algo") == "mappo" else "player"}  # fmt: skip
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     """Writes through a temporary file: a crash leaves the old file or the new one."""
     tmp = path.with_name(path.name + ".tmp")
@@ -57,6 +65,7 @@ def resumed_args(args: argparse.Namespace, defaults: dict[str, Any]) -> argparse
             "teacher's games); start it again"
         )
     given = vars(args)
+    stored = {**added_later(stored), **stored}
     changed = sorted(
         k for k, v in given.items()
         if k not in MAY_CHANGE and k not in ("out", "command")

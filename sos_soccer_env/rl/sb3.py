@@ -27,6 +27,7 @@ is all SuperSuit needs.
 
 from __future__ import annotations
 
+import copy
 import json
 import time
 from types import MappingProxyType
@@ -49,6 +50,11 @@ from sos_soccer_env.envs.parallel import SoccerParallelEnv
 from sos_soccer_env.teams.policies import PolicyBatch, load_policy
 
 SIDES = ("home", "away", "both")
+#: What the final whistle is to a learner: the end of the task (``termination``, as the
+#: game's SPEC 4 says), or a time limit (``truncation``): the learners' clock-blind
+#: policies play as if the game went on, so their value targets bootstrap the final
+#: observation's value (Pardo et al. 2018, "Time Limits in Reinforcement Learning").
+WHISTLES = ("termination", "truncation")
 
 
 class OpponentPool:
@@ -95,6 +101,10 @@ class SharedTeamVecEnv(VecEnv):
     the match is reset at once and ``infos[k]["terminal_observation"]`` holds the
     player's last observation; the info of a match's player 0 also has ``game``:
     ``goals_for, goals_against, fitness_for, fitness_against, cycles``.
+    ``whistle``: ``termination`` (the game's own semantics, SPEC 4:
+    ``infos[k]["TimeLimit.truncated"]`` is False) or ``truncation`` (True, so SB3's
+    PPO bootstraps the value of the terminal observation); ``final_observations()``
+    and ``final_states()`` give the last step's end before the autoreset either way.
 
     ``opponent``: a bot name, ``evolved:PATH``, ``ppo:PATH``, a policy object (in this
     env's units), an ``OpponentPool`` (a new draw for every game) or an
@@ -111,12 +121,16 @@ class SharedTeamVecEnv(VecEnv):
         opponent: Any = "chase",
         learner_side: str = "home",
         seed: int | None = None,
+        whistle: str = "termination",
         **options: Any,
     ):
         if not isinstance(num_matches, int) or isinstance(num_matches, bool) or num_matches < 1:
             raise ValueError(f"num_matches must be an int >= 1, got {num_matches!r}")
         if learner_side not in SIDES:
             raise ValueError(f"learner_side must be one of {SIDES}, got {learner_side!r}")
+        if whistle not in WHISTLES:
+            raise ValueError(f"whistle must be one of {WHISTLES}, got {whistle!r}")
+        self.whistle = whistle
         options.setdefault("normalize", True)
         self.config = build_config(**options)
         n = self.config["players_per_team"]
@@ -149,7 +163,10 @@ class SharedTeamVecEnv(VecEnv):
         self._opponents = PolicyBatch(num_matches)
         self._drawn: list = [None] * num_matches  # each match's OpponentSchedule draw
         self._raw_state = np.zeros((num_matches, 2 * n * 5 + 4), np.float32)
+        # The raw state at the last step's end, before the autoreset (final_states).
+        self._raw_final_state = np.zeros_like(self._raw_state)
         self._cycles = np.zeros(num_matches, np.int64)
+        self._final_cycles = np.zeros(num_matches, np.int64)
         #: Learner player-steps so far (num_envs a step).
         self.steps = 0
         #: Wall time spent in step() (the simulator and the opponents), for benchmarks.
@@ -241,6 +258,15 @@ class SharedTeamVecEnv(VecEnv):
         full = self._full_actions.reshape(m, 2, n, 4)
         full[self._matches, self._learner_team] = a.reshape(m, n, 4)
         full[self._matches, 1 - self._learner_team] = theirs
+        ending = self._cycles + 1 >= self.config["max_cycles"]
+        if ending.any():
+            # The whistle's state is gone after the autoreset: a copy of the batch plays
+            # the same cycle (a game is a pure function of its state and the actions)
+            # without one. Once a game, so about 1/300 of the steps.
+            whistle = copy.copy(self._batch)
+            whistle.step(self._full_actions, np.empty_like(self._obs),
+                         np.empty_like(self._rewards), np.empty_like(self._terminated))  # fmt: skip
+            whistle.states_into(self._raw_final_state)
         self._batch.step_autoreset(
             self._full_actions,
             "same_step",
@@ -251,6 +277,7 @@ class SharedTeamVecEnv(VecEnv):
             self._final_obs,
         )
         self.steps += self.num_envs
+        self._final_cycles = self._cycles + 1
         self._cycles = np.where(self._terminated, 0, self._cycles + 1)
         obs = self._learner(self._obs)
         rewards = self._teams(self._rewards).reshape(-1)
@@ -265,7 +292,7 @@ class SharedTeamVecEnv(VecEnv):
             for j in range(n):
                 infos[i * n + j] = {
                     "terminal_observation": final[j].copy(),
-                    "TimeLimit.truncated": False,
+                    "TimeLimit.truncated": self.whistle == "truncation",
                 }
             game = self._game_info(i)
             if self._drawn[i] is not None:
@@ -303,10 +330,30 @@ class SharedTeamVecEnv(VecEnv):
         [-1, 1]: per player x / half length, y / half width, velocity / player top
         speed, cos and sin of the heading; the ball's x, y and velocity / ball top
         speed; the fraction of the game played."""
-        m, n = self.num_matches, self.players_per_team
         self._batch.states_into(self._raw_state)
-        players = self._raw_state[:, : 2 * n * 5].reshape(m, 2 * n, 5).astype(np.float64)
-        ball = self._raw_state[:, 2 * n * 5 :].astype(np.float64)
+        return self._state_rows(self._raw_state, self._cycles)
+
+    def final_states(self) -> np.ndarray:
+        """``states()`` at the end of the last step, before the autoreset: where a game
+        ended, its state at the whistle (clock 1), elsewhere the current state. What a
+        critic bootstraps from when the whistle is a time limit, as SB3 does from
+        ``terminal_observation``."""
+        self._batch.states_into(self._raw_state)
+        ended = self._terminated[:, None]
+        raw = np.where(ended, self._raw_final_state, self._raw_state)
+        return self._state_rows(raw, np.where(self._terminated, self._final_cycles, self._cycles))
+
+    def final_observations(self) -> np.ndarray:
+        """The learner's observations at the end of the last step, ``(num_envs, 13)``: a
+        finished game's last observation (``infos[k]["terminal_observation"]``), the
+        current one elsewhere."""
+        raw = np.where(self._terminated[:, None, None], self._final_obs, self._obs)
+        return self._learner(raw)
+
+    def _state_rows(self, raw: np.ndarray, cycles: np.ndarray) -> np.ndarray:
+        m, n = self.num_matches, self.players_per_team
+        players = raw[:, : 2 * n * 5].reshape(m, 2 * n, 5).astype(np.float64)
+        ball = raw[:, 2 * n * 5 :].astype(np.float64)
         away = ~self.learner_is_home
         # Mirror the away learner's matches through the centre spot: it attacks +x too.
         players[away, :, :4] *= -1.0
@@ -329,7 +376,7 @@ class SharedTeamVecEnv(VecEnv):
              ball[:, 2] / physics["ball_speed_max"], ball[:, 3] / physics["ball_speed_max"]],
             axis=-1,
         )  # fmt: skip
-        clock = (self._cycles / self.config["max_cycles"])[:, None]
+        clock = (cycles / self.config["max_cycles"])[:, None]
         return np.concatenate([per_player.reshape(m, -1), ball_row, clock], axis=1).astype(
             np.float32
         )

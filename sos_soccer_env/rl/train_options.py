@@ -95,6 +95,17 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
         "--resume with a larger budget stretches the rest of the schedule)",
     )  # fmt: skip
     p.add_argument("--gamma", type=float, default=0.99, help="discount a cycle")
+    p.add_argument(
+        "--whistle", choices=("truncation", "termination"), default="truncation",
+        help="the final whistle in the value targets: a time limit, bootstrapped from the "
+        "last observation (and MAPPO's critic without the clock), or the end of the task "
+        "(no value after it: the targets before 2026-12-24)",
+    )  # fmt: skip
+    p.add_argument(
+        "--critic", choices=("player", "team"), default="player",
+        help="MAPPO's critic: a value per player (the state, the player's inputs and "
+        "index), or one for the team (before 2026-12-24); IPPO's is each player's own",
+    )  # fmt: skip
     p.add_argument("--gae-lambda", type=float, default=0.95, help="GAE's lambda")
     p.add_argument("--ent-coef", type=float, default=0.0, help="entropy bonus weight")
     p.add_argument(
@@ -183,4 +194,6 @@ def check_train_args(args) -> str | None:
         return f"--warm-start-anchor must be >= 0 (0: none), got {args.warm_start_anchor}"
     if not 0.0 <= args.gamma <= 1.0:
         return f"--gamma must be in [0, 1], got {args.gamma}"
+    if args.algo == "ippo" and args.critic != "player":
+        return "--critic team is MAPPO's (IPPO's critic is each player's own, from its inputs)"
     return None
