@@ -169,8 +169,8 @@ def test_mappo_gae_bootstraps_the_whistle_only_when_it_is_a_truncation(whistle, 
 
 
 def test_a_value_per_player_fits_returns_that_differ_by_player_and_a_team_value_cannot():
-    """In one state player j's return is j / 10. A value per player (the state, its
-    inputs, its index) fits each; one team value's best is their mean, 0.5, with an RMS
+    """In one state player j's return is j / 10. A value per player (from the state, an
+    output for each player) fits each; one team value's best is their mean, 0.5, with an RMS
     error of sqrt(mean((j - 5)^2)) / 10 = sqrt(10) / 10 = 0.316."""
     need_torchrl()
     import torch
@@ -196,7 +196,12 @@ def test_a_value_per_player_fits_returns_that_differ_by_player_and_a_team_value_
     team = critic_module("team", 137, 11, 16, "termination")
     assert isinstance(player, PlayerValue) and isinstance(team, TeamValue)
     # With the whistle a truncation the critic does not read the clock (the last entry).
-    assert player.net[0].in_features == 136 + 13 + 11 and team.net[0].in_features == 137
+    assert player.inputs == 136 and team.inputs == 137
+    # Player j's value is the network's output j; the state is all it reads.
+    values = player(state, obs)
+    assert values.shape == (1, 11, 1)
+    assert torch.equal(values[0, :, 0], player.net(state[:, :136])[0])
+    assert torch.equal(player(state, torch.zeros_like(obs)), values)
     _, player_rms = fit(player)
     team_values, team_rms = fit(team)
     assert player_rms < 0.02
@@ -214,7 +219,7 @@ def test_a_value_per_player_fits_returns_that_differ_by_player_and_a_team_value_
 
 @pytest.mark.parametrize(
     "extra, critic, whistle, inputs",
-    [([], "player", "truncation", 136 + 13 + 11),
+    [([], "player", "truncation", 136),
      (["--critic", "team", "--whistle", "termination"], "team", "termination", 137)],
 )  # fmt: skip
 def test_mappo_trains_with_each_critic_and_whistle(tmp_path, extra, critic, whistle, inputs):
@@ -232,6 +237,7 @@ def test_mappo_trains_with_each_critic_and_whistle(tmp_path, extra, critic, whis
     run = json.loads((tmp_path / "run.json").read_text())
     assert run["mappo"]["critic"] == critic and run["mappo"]["whistle"] == whistle
     assert run["mappo"]["critic_inputs"] == inputs
+    assert run["mappo"]["critic_outputs"] == (11 if critic == "player" else 1)
     assert run["games"] >= 4  # 2 matches x 40 cycles: whistles inside the rollouts
 
 

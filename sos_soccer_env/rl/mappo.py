@@ -4,12 +4,12 @@ The learner's players share one actor (each player's 13 inputs to the means
 of its 4 outputs, a tanh-squashed Gaussian with one learned spread per output,
 sampled in the rollout), as in IPPO; the critic is centralized: each player's
 value from the whole game state (``SharedTeamVecEnv.states``: every player's
-and the ball's position and velocity, seen from the learner's side), the
-player's own 13 inputs and its index (``--critic player``, the agent-specific
-global state Yu et al. 2022, "The Surprising Effectiveness of PPO in
-Cooperative Multi-Agent Games", advise), since each player's reward has its own
-approach shaping; ``--critic team`` is the earlier critic, one value of the team
-for all its players, which can fit only their mean return. With ``--whistle
+and the ball's position and velocity, seen from the learner's side) and its
+index (``--critic player``, an agent-specific critic as Yu et al. 2022, "The
+Surprising Effectiveness of PPO in Cooperative Multi-Agent Games", advise),
+since each player's reward has its own approach shaping; ``--critic team`` is the
+earlier critic, one value of the team for all its players, which can fit only their
+mean return. With ``--whistle
 truncation`` (the default) the final whistle is a time limit: GAE bootstraps the
 value of the whistle's state and observations (``final_states``,
 ``final_observations``), and the critic does not see the clock, like the
@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from sos_soccer_env._core import ACTION_SIZE, OBS_SIZE
+from sos_soccer_env._core import ACTION_SIZE
 from sos_soccer_env.rl import resume
 from sos_soccer_env.rl.learning_rate import LearningRate
 from sos_soccer_env.teams.policies import MAPPOTeam, mappo_actor_network
@@ -53,14 +53,14 @@ except ImportError as err:  # pragma: no cover - exercised without the extra
 CRITICS = ("player", "team")
 
 
-def critic_network(state_size: int, hidden: int) -> nn.Module:
-    """A value from ``state_size`` inputs."""
+def critic_network(state_size: int, hidden: int, outputs: int = 1) -> nn.Module:
+    """``outputs`` values from ``state_size`` inputs."""
     return nn.Sequential(
         nn.Linear(state_size, hidden),
         nn.Tanh(),
         nn.Linear(hidden, hidden),
         nn.Tanh(),
-        nn.Linear(hidden, 1),
+        nn.Linear(hidden, outputs),
     )
 
 
@@ -74,6 +74,7 @@ class TeamValue(nn.Module):
     def __init__(self, state_in: int, players: int, hidden: int):
         super().__init__()
         self.state_in, self.players = state_in, players
+        self.inputs = state_in
         self.net = critic_network(state_in, hidden)
 
     def forward(self, state, observation):
@@ -82,23 +83,27 @@ class TeamValue(nn.Module):
 
 
 class PlayerValue(nn.Module):
-    """V(state, player): each player's value from the game state, its own 13 inputs
-    and its index one-hot (``--critic player``): an agent-specific global state, as
-    Yu et al. 2022 advise, so players whose rewards differ get their own values."""
+    """V(state, player): each player's value from the game state and its index
+    (``--critic player``): an agent-specific critic, as Yu et al. 2022 advise, so
+    players whose rewards differ get their own values. The state (seen from the
+    learner's side, its players in their order) holds every player's position and
+    heading, so each player's inputs are in it; the index picks one of ``players``
+    outputs of the network, which is the one-hot index read by the last layer. So it
+    costs what the team's value costs; computed from the player's 13 inputs and one-hot
+    index beside the state, once for each of the 11 players, the critic's part of an
+    update (GAE's forward and 8 minibatch steps over 128 matches x 32 cycles, one
+    thread) measured 0.45 s against 0.06 s, about half again a MAPPO update."""
 
     per_player = True
 
     def __init__(self, state_in: int, players: int, hidden: int):
         super().__init__()
         self.state_in, self.players = state_in, players
-        self.net = critic_network(state_in + OBS_SIZE + players, hidden)
-        self.register_buffer("ids", torch.eye(players), persistent=False)
+        self.inputs = state_in
+        self.net = critic_network(state_in, hidden, outputs=players)
 
     def forward(self, state, observation):
-        rows = observation.shape[:-1]
-        shared = state[..., : self.state_in].unsqueeze(-2).expand(*rows, self.state_in)
-        return self.net(torch.cat([shared, observation, self.ids.expand(*rows, self.players)],
-                                  dim=-1))  # fmt: skip
+        return self.net(state[..., : self.state_in]).unsqueeze(-1)
 
 
 def critic_module(kind: str, state_size: int, players: int, hidden: int,
@@ -440,7 +445,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     writer.close()
     return {
         "algorithm": "MAPPO: PPO (TorchRL ClipPPOLoss, GAE), shared actor, critic on the state"
-        + (" and each player's inputs" if args.critic == "player" else " (the team's)"),
+        + (", a value per player" if args.critic == "player" else ", the team's value"),
         "timesteps": int(steps),
         "games": env.games_played,
         "wall_s": round(wall, 1),
@@ -459,7 +464,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
             "clip_epsilon": 0.2, "max_grad_norm": 0.5, "state_size": state_size,
             "log_std_init": args.log_std_init, "target_kl": args.target_kl,
             "critic": args.critic, "whistle": args.whistle,
-            "critic_inputs": sum(layer.in_features for layer in team_value.net[:1]),
+            "critic_inputs": team_value.inputs, "critic_outputs": team_value.net[-1].out_features,
             "skipped_minibatches": timings["skipped_minibatches"],
         },  # fmt: skip
         "model": str(out / "model.pt"),

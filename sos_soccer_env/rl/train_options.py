@@ -103,8 +103,8 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     p.add_argument(
         "--critic", choices=("player", "team"), default="player",
-        help="MAPPO's critic: a value per player (the state, the player's inputs and "
-        "index), or one for the team (before 2026-12-24); IPPO's is each player's own",
+        help="MAPPO's critic: a value per player (from the state, one output a player), "
+        "or one for the team (before 2026-12-24); IPPO's is each player's own",
     )  # fmt: skip
     p.add_argument("--gae-lambda", type=float, default=0.95, help="GAE's lambda")
     p.add_argument("--ent-coef", type=float, default=0.0, help="entropy bonus weight")
