@@ -92,7 +92,7 @@ class PlayerValue(nn.Module):
     costs what the team's value costs; computed from the player's 13 inputs and one-hot
     index beside the state, once for each of the 11 players, the critic's part of an
     update (GAE's forward and 8 minibatch steps over 128 matches x 32 cycles, one
-    thread) measured 0.45 s against 0.06 s, about half again a MAPPO update."""
+    thread) took 0.45-0.77 s against 0.06-0.08 s (``benchmarks/bench_critic.py``)."""
 
     per_player = True
 
