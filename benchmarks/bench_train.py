@@ -28,18 +28,25 @@ from pathlib import Path
 #: written out (so a change of the defaults does not change a recipe).
 _OLD = ["--num-matches", "32", "--n-steps", "128", "--n-epochs", "4"]
 _NEW = ["--num-matches", "128", "--n-steps", "32", "--n-epochs", "2", "--batch-size", "11264"]
+# The value targets (2026-12-24): before, the whistle ended the task and MAPPO's critic
+# gave the team one value; since, the whistle is bootstrapped (IPPO: SB3's value of each
+# terminal observation) and MAPPO's critic has an output a player.
+_OLD_TARGETS = ["--whistle", "termination"]
+_NEW_TARGETS = ["--whistle", "truncation"]
 RECIPES = {
     # The defaults until 2026-12-17: 32 matches x 128 steps, 4 epochs of 4 096.
-    "ippo-before": ["--algo", "ippo", *_OLD, "--batch-size", "4096"],
+    "ippo-before": ["--algo", "ippo", *_OLD, "--batch-size", "4096", *_OLD_TARGETS],
     # The defaults since: 128 matches x 32 steps (the same 45 056 samples a rollout),
     # 2 epochs of 4 minibatches of 11 264.
-    "ippo": ["--algo", "ippo", *_NEW, "--threads", "1"],
-    "ippo-2-threads": ["--algo", "ippo", *_NEW, "--threads", "2"],
+    "ippo": ["--algo", "ippo", *_NEW, "--threads", "1", *_NEW_TARGETS],
+    "ippo-2-threads": ["--algo", "ippo", *_NEW, "--threads", "2", *_NEW_TARGETS],
     # MAPPO as the study ran it (minibatches of 16 384) and with the new defaults.
-    "mappo-before": ["--algo", "mappo", *_OLD, "--batch-size", "16384"],
-    "mappo": ["--algo", "mappo", *_NEW, "--threads", "1"],
-    "mappo-2-threads": ["--algo", "mappo", *_NEW, "--threads", "2"],
-}
+    "mappo-before": ["--algo", "mappo", *_OLD, "--batch-size", "16384", *_OLD_TARGETS,
+                     "--critic", "team"],
+    "mappo": ["--algo", "mappo", *_NEW, "--threads", "1", *_NEW_TARGETS, "--critic", "player"],
+    "mappo-2-threads": ["--algo", "mappo", *_NEW, "--threads", "2", *_NEW_TARGETS,
+                        "--critic", "player"],
+}  # fmt: skip
 
 
 #: ``--quick`` (the test suite's check of this script): 4 matches, one small rollout.
