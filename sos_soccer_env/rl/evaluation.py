@@ -5,7 +5,8 @@ action) against each evaluation opponent on fixed seeds from both sides, with
 the league's options (noise on, 1 m start jitter). These games are not trained
 on. ``curves.jsonl`` gets one record per opponent and evaluation (win and
 draw rates by goals, and by the paper's rule, the higher fitness, as
-``fitness_win_rate``; ``wall_s`` the run's wall time, ``train_s`` that less the
+``fitness_win_rate``; the games won, drawn and lost by each rule, ``by_goals``
+and ``by_fitness``; ``wall_s`` the run's wall time, ``train_s`` that less the
 evaluations);
 ``plot_curves`` draws them; ``timings_summary`` says where a run's time went.
 ``curves.jsonl`` is rewritten atomically after each evaluation (``rl/files.py``).
@@ -19,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from sos_soccer_env.rl.files import write_text
+from sos_soccer_env.teams.threads import INFERENCE_THREADS
 
 #: Match options of training and of the evaluation (the league's): seeds matter
 #: through noise and jitter.
@@ -65,8 +67,9 @@ class Evaluator:
                 "train_s": round(wall_s - self.seconds, 1),
                 **record,
             }
+            # The run's own torch threads (--threads), set for its whole process.
             for name, record in against_opponents(
-                learner, self.opponents, self.seeds, self.max_cycles
+                learner, self.opponents, self.seeds, self.max_cycles, threads=None
             ).items()
         }
         # The whole file again, atomically: a kill leaves the curves before or after.
@@ -91,19 +94,21 @@ class Evaluator:
 
 
 def against_opponents(
-    team, opponents: list[tuple[str, Any]], seeds: list[int], max_cycles: int
-) -> dict[str, dict]:
+    team, opponents: list[tuple[str, Any]], seeds: list[int], max_cycles: int,
+    threads: int | None = INFERENCE_THREADS,
+) -> dict[str, dict]:  # fmt: skip
     """``team`` against each (name, policy) of ``opponents`` on ``seeds`` from both sides
     with the evaluation's options: per opponent the games, win and draw rates by goals
-    and by fitness (the paper's rule), goals for and against per game. The baselines'
-    evaluations and ``sos-study``'s of evolved checkpoints are these games."""
+    and by fitness (the paper's rule), goals for and against per game, W/D/L by each.
+    The baselines' evaluations and ``sos-study``'s of evolved checkpoints are these
+    games. ``threads``: torch's threads for them (``teams.threads``; None: the caller's)."""
     from sos_soccer_env.study.league import play_games
 
     records = {}
     for name, opponent in opponents:
         games = [(team, opponent, s) for s in seeds]
         games += [(opponent, team, s) for s in seeds]
-        results = play_games(games, max_cycles=max_cycles, **TRAIN_OPTIONS)
+        results = play_games(games, max_cycles=max_cycles, threads=threads, **TRAIN_OPTIONS)
         half = len(seeds)
         wins = draws = fitness_wins = fitness_draws = goals_for = goals_against = 0
         for k, r in enumerate(results):
@@ -126,7 +131,10 @@ def against_opponents(
             "fitness_draw_rate": fitness_draws / n,
             "goals_for": goals_for / n,
             "goals_against": goals_against / n,
-        }
+            "by_goals": {"won": wins, "drawn": draws, "lost": n - wins - draws},
+            "by_fitness": {"won": fitness_wins, "drawn": fitness_draws,
+                           "lost": n - fitness_wins - fitness_draws},
+        }  # fmt: skip
     return records
 
 

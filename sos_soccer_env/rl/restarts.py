@@ -177,7 +177,10 @@ def _differences(stored: dict, given: dict) -> list[str]:
     found = []
     if stored.get("seed") != given["seed"]:
         found.append(f"--seed: stored {stored.get('seed')}, given {given['seed']}")
-    old, new = stored.get("train", {}), given["train"]
+    # An option added since the attempts were stored had the value they ran with.
+    old = stored.get("train", {})
+    old = {**resume.added_later(old), **old} if old else old
+    new = given["train"]
     for key in sorted(set(old) | set(new)):
         if old.get(key) != new.get(key):
             flag = "--" + key.replace("_", "-")
@@ -331,12 +334,27 @@ def _reached(finished: dict[int, dict], stop_at: float | None) -> bool:
     )
 
 
+def oversubscription(parallel: int, threads: int) -> str | None:
+    """A warning when ``parallel`` attempts of ``threads`` torch threads each ask for more
+    threads than this process has cores (None when they fit)."""
+    from sos_soccer_env.teams.threads import threads_per_worker, usable_cores
+
+    if threads <= threads_per_worker(parallel):
+        return None
+    return (f"{parallel} attempts at once x --threads {threads} ask for {parallel * threads} "
+            f"threads on {usable_cores()} usable cores; --threads "
+            f"{threads_per_worker(parallel)} fits (on busy cores more threads are slower)")
+
+
 def main(argv: list[str]) -> int:
     try:
         args, train_args, train_argv = parse(argv)
     except ValueError as err:
         print(f"sos-baselines restarts: {err}", file=sys.stderr)
         return 2
+    warning = oversubscription(args.parallel, train_args.threads)
+    if warning:
+        print(f"sos-baselines restarts: {warning}", file=sys.stderr)
     try:
         # What the attempts need (they run with --no-progress), before anything starts.
         require_rl(argparse.Namespace(**{**vars(train_args), "no_progress": True}),

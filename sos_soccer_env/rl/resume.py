@@ -36,6 +36,14 @@ STATE_FILE = "resume.json"
 MAY_CHANGE = ("time_budget", "timesteps", "no_progress", "verbose", "resume", "record_argv")
 
 
+def added_later(stored: dict[str, Any]) -> dict[str, Any]:
+    """The options added after ``stored`` (a run's arguments) may have been written
+    without them, at the values such a run had: the whistle a termination, MAPPO's
+    critic the team's."""
+    return {"whistle": "termination",
+            "critic": "team" if stored.get("algo") == "mappo" else "player"}  # fmt: skip
+
+
 def write_text_atomic(path: Path, text: str) -> None:
     """Writes through a synced temporary file: a crash leaves the old file or the new one."""
     files.write_text(path, text)
@@ -65,6 +73,7 @@ def resumed_args(args: argparse.Namespace, defaults: dict[str, Any]) -> argparse
             "teacher's games); start it again"
         )
     given = vars(args)
+    stored = {**added_later(stored), **stored}
     changed = sorted(
         k for k, v in given.items()
         if k not in MAY_CHANGE and k not in ("out", "command")
@@ -102,7 +111,8 @@ def schedule_state(schedule) -> dict[str, Any]:
     return {
         "stage": schedule.stage,
         "promotions": list(schedule.promotions),
-        "record": {o.name: {"games": o.games, "points": o.points, "recent": list(o.recent)}
+        "record": {o.name: {"games": o.games, "points": o.points, "recent": list(o.recent),
+                            "by_goals": list(o.by_goals), "by_fitness": list(o.by_fitness)}
                    for o in schedule.pool()},  # fmt: skip
         "snapshots": [o.name for o in schedule.snapshots],
     }
@@ -124,6 +134,9 @@ def restore_schedule(schedule, state: dict[str, Any], out: Path, team_class, suf
             opponent.games = record["games"]
             opponent.points = record["points"]
             opponent.recent = list(record["recent"])
+            # Saved before the W/D/L records were kept: they start from nothing.
+            opponent.by_goals = list(record.get("by_goals", [0, 0, 0]))
+            opponent.by_fitness = list(record.get("by_fitness", [0, 0, 0]))
 
 
 def snapshot_file(out: Path, name: str, suffix: str) -> Path:
