@@ -219,8 +219,9 @@ def test_a_value_per_player_fits_returns_that_differ_by_player_and_a_team_value_
 
 @pytest.mark.parametrize(
     "extra, critic, whistle, inputs",
-    [([], "player", "truncation", 136),
-     (["--critic", "team", "--whistle", "termination"], "team", "termination", 137)],
+    # The defaults are the documented runs' targets; the corrected ones are options.
+    [([], "team", "termination", 137),
+     (["--critic", "player", "--whistle", "truncation"], "player", "truncation", 136)],
 )  # fmt: skip
 def test_mappo_trains_with_each_critic_and_whistle(tmp_path, extra, critic, whistle, inputs):
     need_torchrl()

@@ -117,15 +117,18 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     p.add_argument("--gamma", type=float, default=0.99, help="discount a cycle")
     p.add_argument(
-        "--whistle", choices=("truncation", "termination"), default="truncation",
-        help="the final whistle in the value targets: a time limit, bootstrapped from the "
-        "last observation (and MAPPO's critic without the clock), or the end of the task "
-        "(no value after it: the targets before 2026-12-24)",
+        "--whistle", choices=("truncation", "termination"), default="termination",
+        help="the final whistle in the value targets: the end of the task (no value after "
+        "it; the default, with which every documented run was made), or a time limit, "
+        "bootstrapped from the last observation (and MAPPO's critic without the clock; "
+        "issue 37: right for a clock-blind critic, its learning curve not yet measured)",
     )  # fmt: skip
     p.add_argument(
-        "--critic", choices=("player", "team"), default="player",
-        help="MAPPO's critic: a value per player (from the state, one output a player), "
-        "or one for the team (before 2026-12-24); IPPO's is each player's own",
+        "--critic", choices=("player", "team"), default=None,
+        help="MAPPO's critic: one value for the team (the default, with which every "
+        "documented run was made), or a value per player (from the state, one output a "
+        "player; issue 37, its learning curve not yet measured); IPPO's is each player's "
+        "own (player)",
     )  # fmt: skip
     p.add_argument("--gae-lambda", type=float, default=0.95, help="GAE's lambda")
     p.add_argument("--ent-coef", type=float, default=0.0, help="entropy bonus weight")
@@ -215,6 +218,8 @@ def check_train_args(args) -> str | None:
         return f"--warm-start-anchor must be >= 0 (0: none), got {args.warm_start_anchor}"
     if not 0.0 <= args.gamma <= 1.0:
         return f"--gamma must be in [0, 1], got {args.gamma}"
-    if args.algo == "ippo" and args.critic != "player":
+    if args.algo == "ippo" and args.critic == "team":
         return "--critic team is MAPPO's (IPPO's critic is each player's own, from its inputs)"
+    if args.critic is None:
+        args.critic = "team" if args.algo == "mappo" else "player"
     return None
