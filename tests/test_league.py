@@ -215,3 +215,38 @@ def test_a_league_is_not_written_over_without_force(tmp_path, capsys):
     assert (tmp_path / "league.json").read_text() == first
     assert league.main(["random", *tiny, "--force"]) == 0
     assert "random" in (tmp_path / "league.json").read_text()
+
+
+def test_every_record_gives_wins_draws_and_losses_by_goals_beside_the_paper_s_rule():
+    """Issue 36 item 5: the table's other-rule column and the head-to-head table, counted
+    again here from the league's own list of games."""
+    out = league.run_league(
+        [("still", "still"), ("chase", "chase"), ("random", "random")], seeds=3,
+        first_seed=500, bootstrap=10,
+    )  # fmt: skip
+
+    def count(team, opponent, key):
+        wdl = [0, 0, 0]
+        for g in out["games"]:
+            if {g["home"], g["away"]} != {team, opponent}:
+                continue
+            me = 0 if g["home"] == team else 1
+            mine, theirs = g[key][me], g[key][1 - me]
+            wdl[0 if mine > theirs else 2 if mine < theirs else 1] += 1
+        return wdl
+
+    for h2h in out["head_to_head"]:
+        team, opponent = h2h["team"], h2h["opponent"]
+        assert h2h["games"] == 6
+        assert h2h["by_fitness"] == count(team, opponent, "fitness")
+        assert h2h["by_goals"] == count(team, opponent, "score")
+    for row in out["table"]:
+        others = [n for n in ("still", "chase", "random") if n != row["name"]]
+        by_goals = np.sum([count(row["name"], o, "score") for o in others], axis=0)
+        assert row["by_goals"] == by_goals.tolist()
+        assert row["by_fitness"] == [row["won"], row["drawn"], row["lost"]]
+    # Still never scores: by goals it can only draw or lose.
+    still = next(r for r in out["table"] if r["name"] == "still")
+    assert still["by_goals"][0] == 0
+    text = league.markdown(out)
+    assert "W-D-L by goals" in text and "| by fitness | by goals |" in text

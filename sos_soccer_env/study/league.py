@@ -317,9 +317,16 @@ def run_league(
     k = len(participants)
     rows = [
         {"name": name, "spec": spec, "games": 0, "won": 0, "drawn": 0, "lost": 0,
+         "by_fitness": [0, 0, 0], "by_goals": [0, 0, 0],
          "goals_for": 0, "goals_against": 0, "fitness_sum": 0.0}
         for name, spec in participants
     ]  # fmt: skip
+    # Head to head, both rules: pair (i, j), i < j, seen from i.
+    pairs = {
+        (i, j): {"team": names[i], "opponent": names[j], "games": 0, "by_fitness": [0, 0, 0],
+                 "by_goals": [0, 0, 0], "goals_for": 0, "goals_against": 0}
+        for i, j in combinations(range(len(participants)), 2)
+    }  # fmt: skip
     games, records = [], []
     for (h, a, seed), r in zip(schedule, results):
         gh, ga = r["score"]
@@ -336,6 +343,19 @@ def run_league(
             row["goals_against"] += gag
             row["fitness_sum"] += fit
             row["won" if p == 1.0 else "lost" if p == 0.0 else "drawn"] += 1
+        for me, other in ((h, a), (a, h)):
+            side = 0 if me == h else 1
+            by_fitness = _outcome(r["fitness"][side], r["fitness"][1 - side])
+            by_goals = _outcome(r["score"][side], r["score"][1 - side])
+            rows[me]["by_fitness"][by_fitness] += 1
+            rows[me]["by_goals"][by_goals] += 1
+            if me < other:
+                pair = pairs[(me, other)]
+                pair["games"] += 1
+                pair["by_fitness"][by_fitness] += 1
+                pair["by_goals"][by_goals] += 1
+                pair["goals_for"] += r["score"][side]
+                pair["goals_against"] += r["score"][1 - side]
         i, j = (h, a) if h < a else (a, h)
         records.append((i, j, pts if h == i else 1.0 - pts))
     point, lo, hi = ratings(k, records, bootstrap=bootstrap)
@@ -367,21 +387,35 @@ def run_league(
         "rating": "Bradley-Terry (MM, draws half a win, prior 1 draw per pairing), Elo scale, "
         f"mean 0; 95% bootstrap interval over {bootstrap} resamples of the games per pairing",
         "table": table,
+        "head_to_head": list(pairs.values()),
         **extra,
         "games": games,
     }
 
 
+def _outcome(mine: float, theirs: float) -> int:
+    """0 won, 1 drawn, 2 lost: the index into a W/D/L triple."""
+    return 0 if mine > theirs else 2 if mine < theirs else 1
+
+
+def _wdl(triple) -> str:
+    return "-".join(str(x) for x in triple)
+
+
 def markdown(league: dict) -> str:
     cyclic = "payoff" in league
+    # W/D/L by the league's rule, and by the other one beside it.
+    other = "goals" if league["win_by"] == "fitness" else "fitness"
     lines = [
-        "| # | team | G | W | D | L | GF | GA | mean fitness | points | rating (95% CI) |"
-        + (" alpha-rank |" if cyclic else ""),
-        "|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if cyclic else ""),
+        f"| # | team | G | W | D | L | W-D-L by {other} | GF | GA | mean fitness | points "
+        "| rating (95% CI) |" + (" alpha-rank |" if cyclic else ""),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if cyclic else ""),
     ]
     for rank, r in enumerate(league["table"], 1):
+        beside = _wdl(r[f"by_{other}"]) if f"by_{other}" in r else "-"
         lines.append(
             f"| {rank} | {r['name']} | {r['games']} | {r['won']} | {r['drawn']} | {r['lost']} "
+            f"| {beside} "
             f"| {r['goals_for']} | {r['goals_against']} | {r['mean_fitness']:.4g} "
             f"| {r['points_share']:.3f} "
             f"| {r['rating']:+.0f} [{r['rating_low']:+.0f}, {r['rating_high']:+.0f}] |"
@@ -395,6 +429,21 @@ def markdown(league: dict) -> str:
         f"W/D/L by {league['win_by']} (a draw: equal {league['win_by']}). "
         f"Rating: {league['rating']}.",
     ]
+    if league.get("head_to_head"):
+        lines += [
+            "",
+            "Head to head (the first team's games): W-D-L by fitness (the paper's rule) and "
+            "by goals.",
+            "",
+            "| team | opponent | G | by fitness | by goals | GF | GA |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for h2h in league["head_to_head"]:
+            lines.append(
+                f"| {h2h['team']} | {h2h['opponent']} | {h2h['games']} "
+                f"| {_wdl(h2h['by_fitness'])} | {_wdl(h2h['by_goals'])} "
+                f"| {h2h['goals_for']} | {h2h['goals_against']} |"
+            )
     if cyclic:
         teams, share = league["payoff"]["teams"], league["payoff"]["points_share"]
         lines += [
