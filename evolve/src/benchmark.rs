@@ -85,13 +85,23 @@ impl BenchmarkConfig {
     }
 }
 
-/// A team's record against one opponent.
+/// A team's record against one opponent: wins, draws and losses by the
+/// paper's rule (the higher fitness wins) and by goals.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Record {
     pub games: u32,
     pub wins: u32,
     pub draws: u32,
     pub losses: u32,
+    /// Games with more goals than the opponent (logs before 2026-12-24 lack these three).
+    #[serde(default)]
+    pub goal_wins: u32,
+    /// Games with as many goals as the opponent.
+    #[serde(default)]
+    pub goal_draws: u32,
+    /// Games with fewer goals than the opponent.
+    #[serde(default)]
+    pub goal_losses: u32,
     pub goals_for: u32,
     pub goals_against: u32,
     /// wins / games.
@@ -128,8 +138,14 @@ pub fn run(
             Some(w) if w == me => r.wins += 1,
             Some(_) => r.losses += 1,
         }
-        r.goals_for += result.score[me];
-        r.goals_against += result.score[1 - me];
+        let (scored, conceded) = (result.score[me], result.score[1 - me]);
+        match scored.cmp(&conceded) {
+            std::cmp::Ordering::Greater => r.goal_wins += 1,
+            std::cmp::Ordering::Equal => r.goal_draws += 1,
+            std::cmp::Ordering::Less => r.goal_losses += 1,
+        }
+        r.goals_for += scored;
+        r.goals_against += conceded;
         r.counts.add(&result.counts[me]);
     }
     for r in records.values_mut() {
@@ -138,20 +154,43 @@ pub fn run(
     Ok(records)
 }
 
-/// One line for the progress display: win rate and goals per opponent.
+/// One line for the progress display, strongest bot first: per opponent the
+/// win rate by the paper's rule, then wins-draws-losses by goals and the goals,
+/// e.g. `positional 10% 1-3-16 2:30`. Short names keep five bots in 80 columns.
 pub fn summary(records: &BTreeMap<String, Record>) -> String {
-    records
-        .iter()
-        .map(|(name, r)| {
+    let short = |name: &str| {
+        match name {
+            "positional" => "pos",
+            "passing" => "pass",
+            "random" => "rand",
+            other => other,
+        }
+        .to_string()
+    };
+    // The ladder, strongest first (README's calibration); other names after, by name.
+    const STRONGEST_FIRST: [&str; 5] = ["positional", "passing", "chase", "random", "still"];
+    let mut names: Vec<&String> = records.keys().collect();
+    names.sort_by_key(|n| {
+        let place = STRONGEST_FIRST.iter().position(|s| s == n);
+        (place.unwrap_or(STRONGEST_FIRST.len()), n.to_string())
+    });
+    names
+        .into_iter()
+        .map(|name| {
+            let r = &records[name];
             format!(
-                "{name} {:.0}% {}:{}",
+                "{} {:.0}% {}-{}-{} {}:{}",
+                short(name),
                 100.0 * r.win_rate,
+                r.goal_wins,
+                r.goal_draws,
+                r.goal_losses,
                 r.goals_for,
                 r.goals_against
             )
         })
         .collect::<Vec<_>>()
-        .join(", ")
+        .join(" | ")
 }
 
 #[cfg(test)]
@@ -190,6 +229,38 @@ mod tests {
         let one = LocalExecutor::new(game, 1).unwrap();
         assert_eq!(run(&config, &one, &team).unwrap(), records);
         assert_eq!(config.games(), 12);
+        // By goals, game by game: against still a team can only win or draw.
+        for r in records.values() {
+            assert_eq!(r.goal_wins + r.goal_draws + r.goal_losses, 6);
+        }
+        assert_eq!(records["still"].goal_losses, 0);
+    }
+
+    #[test]
+    fn the_summary_puts_the_strongest_bot_first_with_goals_beside_the_rule() {
+        let rec = |wins, goal: [u32; 3], gf, ga| Record {
+            games: 20,
+            wins,
+            goal_wins: goal[0],
+            goal_draws: goal[1],
+            goal_losses: goal[2],
+            goals_for: gf,
+            goals_against: ga,
+            win_rate: f64::from(wins) / 20.0,
+            ..Default::default()
+        };
+        let mut records = BTreeMap::new();
+        records.insert("chase".to_string(), rec(11, [6, 12, 2], 9, 3));
+        records.insert("positional".to_string(), rec(2, [1, 3, 16], 2, 30));
+        records.insert("still".to_string(), rec(20, [20, 0, 0], 41, 0));
+        records.insert("random".to_string(), rec(20, [20, 0, 0], 40, 0));
+        records.insert("passing".to_string(), rec(9, [5, 6, 9], 7, 12));
+        let line = summary(&records);
+        assert_eq!(
+            line,
+            "pos 10% 1-3-16 2:30 | pass 45% 5-6-9 7:12 | chase 55% 6-12-2 9:3 | \
+             rand 100% 20-0-0 40:0 | still 100% 20-0-0 41:0"
+        );
     }
 
     #[test]

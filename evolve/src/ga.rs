@@ -72,6 +72,17 @@ pub struct GaConfig {
     /// Every k generations each island's best replaces the last genome of
     /// the next island (a ring); 0: never.
     pub migration_interval: u64,
+    /// Every k generations each island's best plays `recolonize_games` games
+    /// against the generation's opponents, and the worse half of the islands
+    /// are replaced by copies of the best island's next generation (they then
+    /// breed on with their own random streams); 0: never. An island that
+    /// settled in a poor basin (a team running backwards into the ball) costs
+    /// at most k generations, and the basin that works gets every island's
+    /// games. Needs islands >= 2 and opponents (the games are against them).
+    pub recolonize_interval: u64,
+    /// Games each island's best plays against each opponent to judge its island
+    /// (sides alternating; the same seeds for every island).
+    pub recolonize_games: usize,
 }
 
 impl Default for GaConfig {
@@ -92,6 +103,8 @@ impl Default for GaConfig {
             bias_limit: 1e6,
             islands: 1,
             migration_interval: 50,
+            recolonize_interval: 0,
+            recolonize_games: 10,
         }
     }
 }
@@ -202,6 +215,13 @@ impl GaConfig {
                 option: "islands",
                 value: self.islands.to_string(),
                 allowed: "an integer in 1..=1024 that divides the population",
+            });
+        }
+        if !(1..=64).contains(&self.recolonize_games) {
+            return Err(GaConfigError {
+                option: "recolonize_games",
+                value: self.recolonize_games.to_string(),
+                allowed: "an integer in 1..=64",
             });
         }
         if self.bias_limit < self.bias_range {
@@ -368,6 +388,36 @@ impl GaConfig {
         next
     }
 
+    /// Whether the islands are judged and the worse half recolonized after
+    /// ranking generation `generation` (0-based).
+    pub fn recolonizes(&self, generation: u64) -> bool {
+        self.islands >= 2
+            && self.recolonize_interval > 0
+            && (generation + 1).is_multiple_of(self.recolonize_interval)
+    }
+
+    /// Replaces the worse half of the islands of `next` (islands contiguous,
+    /// of equal size) by copies of the best island, judged by `scores` (one
+    /// per island, higher is better; ties go to the lower island index).
+    /// Returns the island order, best first.
+    pub fn recolonize(next: &mut [Genome], scores: &[f64]) -> Vec<usize> {
+        let islands = scores.len();
+        let m = next.len() / islands;
+        assert_eq!(
+            m * islands,
+            next.len(),
+            "islands must divide the population"
+        );
+        let mut order: Vec<usize> = (0..islands).collect();
+        order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
+        let best = order[0];
+        let source: Vec<Genome> = next[best * m..(best + 1) * m].to_vec();
+        for &worse in &order[islands - islands / 2..] {
+            next[worse * m..(worse + 1) * m].clone_from_slice(&source);
+        }
+        order
+    }
+
     pub fn next_generation<R: Rng>(&self, ranked: &[&Genome], rng: &mut R) -> Vec<Genome> {
         let n = ranked.len();
         assert!(n >= 1, "an empty population");
@@ -488,6 +538,47 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn recolonize_copies_the_best_island_over_the_worse_half() {
+        let shape = Shape::new(0).unwrap();
+        // Four islands of two genomes; genome k has every gene equal to k.
+        let mut next: Vec<Genome> = (0..8)
+            .map(|k| {
+                let mut g = Genome::zeros(shape);
+                g.genes.iter_mut().for_each(|x| *x = k as f32);
+                g
+            })
+            .collect();
+        // Island 2 is best, then 0, then 3 and 1 tie: the lower index is better.
+        let order = GaConfig::recolonize(&mut next, &[0.5, -1.0, 0.9, -1.0]);
+        assert_eq!(order, vec![2, 0, 1, 3]);
+        let first: Vec<f32> = next.iter().map(|g| g.genes[0]).collect();
+        // Islands 1 and 3 (the worse half) now hold island 2's genomes 4 and 5.
+        assert_eq!(first, vec![0.0, 1.0, 4.0, 5.0, 4.0, 5.0, 4.0, 5.0]);
+        // With three islands the worse half is the one worst island.
+        let mut three: Vec<Genome> = next[..6].to_vec();
+        three
+            .iter_mut()
+            .enumerate()
+            .for_each(|(k, g)| g.genes[0] = k as f32);
+        let order = GaConfig::recolonize(&mut three, &[0.0, 1.0, -1.0]);
+        assert_eq!(order, vec![1, 0, 2]);
+        let first: Vec<f32> = three.iter().map(|g| g.genes[0]).collect();
+        assert_eq!(first, vec![0.0, 1.0, 2.0, 3.0, 2.0, 3.0]);
+        let ga = GaConfig {
+            islands: 4,
+            recolonize_interval: 50,
+            ..Default::default()
+        };
+        assert!(!ga.recolonizes(48) && ga.recolonizes(49) && ga.recolonizes(99));
+        assert!(!GaConfig::default().recolonizes(49));
+        let bad = GaConfig {
+            recolonize_games: 0,
+            ..Default::default()
+        };
+        assert_eq!(bad.validate().unwrap_err().option, "recolonize_games");
     }
 
     #[test]

@@ -213,14 +213,30 @@ impl GenerationOpponents {
         run_seed: u64,
         generation: u64,
     ) -> Vec<GameSpec> {
+        self.games_of(
+            stream::OPPONENT_GAME,
+            population,
+            games_each,
+            run_seed,
+            generation,
+        )
+    }
+
+    /// [`Self::games`] with the seeds of another stream (the island judges' games).
+    pub fn games_of(
+        &self,
+        seed_stream: u64,
+        population: usize,
+        games_each: usize,
+        run_seed: u64,
+        generation: u64,
+    ) -> Vec<GameSpec> {
         let mut specs = Vec::with_capacity(population * self.len() * games_each);
         for c in 0..population {
             for o in 0..self.len() {
                 for k in 0..games_each {
-                    let seed = seeds::derive(
-                        run_seed,
-                        &[stream::OPPONENT_GAME, generation, o as u64, k as u64],
-                    );
+                    let seed =
+                        seeds::derive(run_seed, &[seed_stream, generation, o as u64, k as u64]);
                     // The top bit decides the sides (GameSpec): even games home.
                     let seed = (seed & !(1 << 63)) | (((k % 2) as u64) << 63);
                     specs.push(GameSpec::new(c, population + o, seed));

@@ -18,6 +18,8 @@ pub mod stream {
     pub const OPPONENT_GAME: u64 = 8;
     /// The samples of an evolution strategy (CMA-ES, OpenAI-ES), per generation.
     pub const STRATEGY: u64 = 9;
+    /// Seeds of the games that judge the islands (`ga.recolonize_interval`).
+    pub const ISLAND_GAME: u64 = 10;
 }
 
 /// SplitMix64's finalizer: a bijective mix of 64 bits.

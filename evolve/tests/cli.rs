@@ -179,7 +179,10 @@ fn help_is_complete_for_every_subcommand() {
             ],
         ),
         ("replay", &["FILE", "--html"]),
-        ("plot", &["RUN_DIR", "--out", "sos-soccer[plots]"]),
+        (
+            "plot",
+            &["RUN_DIR", "--out", "'.[plots]' in the sos-soccer checkout"],
+        ),
     ];
     for (sub, flags) in expect {
         let o = sos_evolve(&[sub, "--help"]);
@@ -305,7 +308,10 @@ fn ray_and_plots_need_the_python_package() {
         assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
         let err = stderr(&o);
         assert!(err.contains(why), "{err}");
-        assert!(err.contains("pip install 'sos-soccer[plots]'"), "{err}");
+        assert!(
+            err.contains("pip install '.[plots]' in the sos-soccer checkout"),
+            "{err}"
+        );
         let o = sos_evolve_with(&["train", "--plot", "--out", d, "--quiet"], &env);
         assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
         assert!(stderr(&o).contains(why));
@@ -403,4 +409,38 @@ fn two_trainers_on_one_out_and_a_folder_that_is_not_a_run() {
         "# my notes"
     );
     std::fs::remove_dir_all(&mine).unwrap();
+}
+
+/// The hints at the end of a run name the command as it was invoked (here the
+/// binary's full path, not a bare `sos-evolve` that PATH may not find).
+#[test]
+fn hints_name_the_command_as_invoked() {
+    let out = tmp("invoked-as");
+    let d = out.to_str().unwrap();
+    let o = sos_evolve(&[
+        "train",
+        "--population",
+        "4",
+        "--generations",
+        "3",
+        "--stop-after",
+        "1",
+        "--hidden",
+        "0",
+        "--out",
+        d,
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bin = env!("CARGO_BIN_EXE_sos-evolve");
+    let text = stdout(&o);
+    assert!(
+        text.contains(&format!("continue with: {bin} train --resume {d}")),
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!("rank them with: {bin} tournament {d}")),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
 }

@@ -47,7 +47,7 @@ pub enum Command {
     /// Training plots of a run (PNG): the hall-of-fame progress, the champion's guideline counts, the games a generation costs.
     ///
     /// Writes tournament.png (from RUN_DIR/tournament.json, written by `sos-evolve tournament RUN_DIR`), guidelines.png (from RUN_DIR/log.jsonl) and games.png.
-    /// Drawn with matplotlib by the Python package: pip install 'sos-soccer[plots]'.
+    /// Drawn with matplotlib by the Python package: pip install '.[plots]' in the sos-soccer checkout.
     Plot(PlotArgs),
 }
 
@@ -56,7 +56,7 @@ pub enum Command {
 pub enum ExecutorKind {
     /// The cores of this machine.
     Local,
-    /// A Ray cluster (the pip-installed sos-evolve, with pip install 'sos-soccer[ray]').
+    /// A Ray cluster (the pip-installed sos-evolve, with pip install '.[ray]' in the sos-soccer checkout).
     Ray,
 }
 
@@ -67,6 +67,8 @@ pub enum Preset {
     Paper,
     /// A team that beats chase: ranked by 4 games a generation against chase, the minimal start, noise and 1 m jitter.
     Chase,
+    /// The chase preset with games against still too, bred on 4 islands of 20 (mutation sigma 1), the worse two islands replaced by the best every 100 generations: a team that beats chase and scores against still from any seed.
+    Islands,
 }
 
 #[derive(Args, Debug)]
@@ -74,7 +76,7 @@ pub struct TrainArgs {
     /// A TOML config (keys as the flags, with `_`; tables [ga], [cmaes], [openai_es], [match], [opponents] and [benchmark]); flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase.
+    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase on some seeds; `islands`, 800 generations of 4 games against chase and 4 against still a candidate, bred on 4 islands of 20 with mutation sigma 1, every 100 generations the worse two islands replaced by copies of the best (judged by 10 games against each bot): a team that beats chase and scores against still from any seed.
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Opponents every candidate also plays each generation, comma-separated: bot names (still, random, chase, passing, positional), `hall-of-fame:K` (K past champions drawn each generation), genome files; `none` for the paper's closed population.
@@ -98,6 +100,15 @@ pub struct TrainArgs {
     /// Hidden neurons (paper: 4, 6, 8) [default: 6].
     #[arg(long, allow_negative_numbers = true, value_parser = int_in(0, 64))]
     pub hidden: Option<u64>,
+    /// Islands the population is bred in (TOML `ga.islands`; a divisor of the population leaving 4 or more an island) [default: 1].
+    #[arg(long, allow_negative_numbers = true, value_parser = int_in(1, 1024))]
+    pub islands: Option<u64>,
+    /// Every k generations each island's best plays the opponents and the worse half of the islands are replaced by copies of the best (TOML `ga.recolonize_interval`; 0: never; needs --islands 2 or more and opponents) [default: 0].
+    #[arg(long, allow_negative_numbers = true, value_parser = any_u64())]
+    pub recolonize_interval: Option<u64>,
+    /// Standard deviation of the Gaussian added to a mutated weight (TOML `ga.mutation_sigma`) [default: 0.3].
+    #[arg(long, allow_negative_numbers = true, value_name = "SIGMA")]
+    pub mutation_sigma: Option<f64>,
     /// Ranking of each generation [default: swiss].
     #[arg(long, value_enum)]
     pub ranking: Option<Ranking>,

@@ -95,7 +95,7 @@ impl CliHooks for StandaloneHooks {
         };
         Err(format!(
             "the plots are drawn by the Python package sos-soccer (matplotlib), and {why}: \
-             install it with pip install 'sos-soccer[plots]' and run the sos-evolve it puts on PATH, \
+             install it with pip install '.[plots]' in the sos-soccer checkout and run the sos-evolve it puts on PATH, \
              or set SOS_EVOLVE_PYTHON to a Python that has it"
         ))
     }
@@ -107,7 +107,7 @@ impl CliHooks for StandaloneHooks {
         match choice {
             ExecutorChoice::Local => Ok(None),
             ExecutorChoice::Ray { .. } => Err(
-                "--executor ray needs the pip-installed sos-evolve (pip install 'sos-soccer[ray]'), \
+                "--executor ray needs the pip-installed sos-evolve (pip install '.[ray]' in the sos-soccer checkout), \
                  which hands the games to Ray from Python; this binary plays on this machine only \
                  (leave out --executor)"
                     .into(),

@@ -44,6 +44,14 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
+    let args: Vec<OsString> = args.into_iter().map(Into::into).collect();
+    // The command as it was invoked (`.venv/bin/sos-evolve` when it is not on PATH):
+    // the hints it prints name that, so they work as written.
+    let program = args
+        .first()
+        .map(|p| p.to_string_lossy().into_owned())
+        .filter(|p| !p.is_empty())
+        .unwrap_or_else(|| "sos-evolve".into());
     let cli = match Cli::try_parse_from(args) {
         Ok(c) => c,
         Err(e) => {
@@ -51,7 +59,9 @@ where
             return e.exit_code();
         }
     };
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli, hooks))) {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        dispatch(cli, hooks, &program)
+    })) {
         Ok(Ok(code)) => code,
         Ok(Err(Failure::Usage(e))) => {
             let _ = e.print();
@@ -68,9 +78,9 @@ where
     }
 }
 
-fn dispatch(cli: Cli, hooks: &dyn CliHooks) -> Result<i32, Failure> {
+fn dispatch(cli: Cli, hooks: &dyn CliHooks, program: &str) -> Result<i32, Failure> {
     Ok(match cli.command {
-        Command::Train(a) => train::train(*a, hooks)?,
+        Command::Train(a) => train::train(*a, hooks, program)?,
         Command::Tournament(a) => tournament::tournament(&a)?,
         Command::Play(a) => play::play(a)?,
         Command::Games(a) => games::games(&a),

@@ -65,6 +65,7 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
                 .into(),
         ),
         (None, Some(Preset::Chase)) => TrainConfig::chase(),
+        (None, Some(Preset::Islands)) => TrainConfig::islands(),
         (None, _) => TrainConfig::default(),
     };
     if let Some(list) = &a.opponents {
@@ -111,6 +112,15 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     if let Some(v) = a.hidden {
         config.hidden = v as usize;
     }
+    if let Some(v) = a.islands {
+        config.ga.islands = v as usize;
+    }
+    if let Some(v) = a.recolonize_interval {
+        config.ga.recolonize_interval = v;
+    }
+    if let Some(v) = a.mutation_sigma {
+        config.ga.mutation_sigma = v;
+    }
     if let Some(v) = a.ranking {
         config.ranking = v;
     }
@@ -135,7 +145,8 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     Ok(config)
 }
 
-pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> {
+/// `program`: the command as invoked, for the hints printed at the end.
+pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result<i32, Failure> {
     let choice = executor_choice(&a)?;
     let config = config_of(&a)?;
     if a.plot {
@@ -160,6 +171,9 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
             // Everything but these must match the run being continued.
             let fixed = a.population.is_some()
                 || a.hidden.is_some()
+                || a.islands.is_some()
+                || a.recolonize_interval.is_some()
+                || a.mutation_sigma.is_some()
                 || a.ranking.is_some()
                 || a.strategy.is_some()
                 || a.seed.is_some()
@@ -188,7 +202,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
     // The host's own Ctrl-C handling is back from here on (the plots included).
     drop(ctrl_c);
     let outcome = result.map_err(|e| e.to_string())?;
-    print_outcome(&outcome);
+    print_outcome(&outcome, program);
     if outcome.stopped && TERMINATED.load(Ordering::SeqCst) {
         errln!("terminated (SIGTERM): stopped after the checkpoint above, exit {SIGTERM_EXIT}");
         return Ok(SIGTERM_EXIT);
@@ -197,16 +211,16 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks) -> Result<i32, Failure> 
         return Ok(130);
     }
     if a.plot {
-        return plot_run(&outcome.run_dir, hooks);
+        return plot_run(&outcome.run_dir, hooks, program);
     }
     Ok(0)
 }
 
-fn print_outcome(o: &TrainOutcome) {
+fn print_outcome(o: &TrainOutcome, program: &str) {
     let hof = train::hall_of_fame(&o.run_dir).map_or(0, |h| h.len());
     if o.stopped {
         outln!(
-            "stopped after generation {} ({} games, {:.1} s); continue with: sos-evolve train --resume {}",
+            "stopped after generation {} ({} games, {:.1} s); continue with: {program} train --resume {}",
             o.generations_done,
             o.games_total,
             o.wall_s,
@@ -223,7 +237,7 @@ fn print_outcome(o: &TrainOutcome) {
     outln!("champion:     {}", o.champion_path().display());
     outln!("log:          {}", o.log_path().display());
     outln!(
-        "hall of fame: {} ({hof} champions; rank them with: sos-evolve tournament {})",
+        "hall of fame: {} ({hof} champions; rank them with: {program} tournament {})",
         o.hall_of_fame_dir().display(),
         o.run_dir.display()
     );
@@ -232,7 +246,7 @@ fn print_outcome(o: &TrainOutcome) {
 
 /// `train --plot`: the hall-of-fame tournament (the progress plot reads its
 /// tournament.json), the plots, then where everything is.
-fn plot_run(run: &Path, hooks: &dyn CliHooks) -> Result<i32, Failure> {
+fn plot_run(run: &Path, hooks: &dyn CliHooks, program: &str) -> Result<i32, Failure> {
     let champions = train::hall_of_fame(run).map_or(0, |h| h.len());
     let ranked = if champions >= 2 {
         let code = tournament(&TournamentArgs {
@@ -269,10 +283,15 @@ fn plot_run(run: &Path, hooks: &dyn CliHooks) -> Result<i32, Failure> {
         outln!("hall of fame: {}", hof.display());
     }
     outln!("plots:        {}", run.join("plots").display());
+    // The replay and the viewer go into the run directory, not the working one.
+    let (replay, html) = (run.join("game.json.gz"), run.join("game.html"));
     outln!(
-        "watch it:     sos-evolve play {} {} --replay game.json.gz && sos-evolve replay game.json.gz --html game.html",
+        "watch it:     {program} play {} {} --replay {} && {program} replay {} --html {}",
         run.join(CHAMPION_FILE).display(),
-        hof.join(train::hall_of_fame_file(0)).display()
+        hof.join(train::hall_of_fame_file(0)).display(),
+        replay.display(),
+        replay.display(),
+        html.display()
     );
     Ok(0)
 }

@@ -118,6 +118,44 @@ impl TrainConfig {
     }
 }
 
+impl TrainConfig {
+    /// The `islands` preset: the `chase` preset's start and game, with 4 games
+    /// against `still` beside the 4 against `chase` (a team that only ever
+    /// meets chase learns to stop it more than to score past a standing
+    /// defence), bred on 4 islands of 20 that share nothing but the judging.
+    /// Every 100 generations each island's best plays both bots 10 times each
+    /// (seeds of their own) and the worse two islands are replaced by copies
+    /// of the best one. A population
+    /// of the `chase` preset settles in one basin within a few hundred
+    /// generations, and on most seeds a poor one (players spinning, or running
+    /// backwards into the ball); the judging gives each of 4 starts a chance and
+    /// moves the games to the one that works. A mutated weight moves by
+    /// N(0, 1) (the `chase` preset: 0.3), so that one mutation can make a unit
+    /// connection, as from the ball's direction to the turn.
+    /// The champion of a judged generation (every 100th) is the best island's
+    /// best. 800 generations are 512 000 opponent games and 640 judging games.
+    pub fn islands() -> Self {
+        let chase = Self::chase();
+        Self {
+            population: 80,
+            generations: 800,
+            opponents: OpponentsConfig {
+                bots: vec![sos_soccer::BotKind::Chase, sos_soccer::BotKind::Still],
+                ..chase.opponents.clone()
+            },
+            ga: GaConfig {
+                mutation_sigma: 1.0,
+                islands: 4,
+                migration_interval: 0,
+                recolonize_interval: 100,
+                recolonize_games: 10,
+                ..chase.ga.clone()
+            },
+            ..chase
+        }
+    }
+}
+
 fn bad(option: &str, value: impl ToString, allowed: &str) -> TrainError {
     TrainError::Option {
         option: option.into(),
@@ -212,6 +250,14 @@ impl TrainConfig {
                 "a divisor of the population that leaves at least 4 genomes an island",
             ));
         }
+        if self.ga.recolonize_interval > 0 && (islands < 2 || self.opponents.is_closed()) {
+            return Err(bad(
+                "ga.recolonize_interval",
+                self.ga.recolonize_interval,
+                "0 (never), or with ga.islands >= 2 and opponents (islands are judged by games \
+                 against them)",
+            ));
+        }
         self.game.validate()?;
         if self.game.normalize {
             return Err(bad(
@@ -253,6 +299,38 @@ mod tests {
         // The written config reads back.
         let back: TrainConfig = toml::from_str(&c.to_toml()).unwrap();
         assert_eq!(back, c);
+    }
+
+    #[test]
+    fn the_islands_preset_is_the_chase_preset_on_judged_islands() {
+        let (islands, chase) = (TrainConfig::islands(), TrainConfig::chase());
+        islands.validate().unwrap();
+        assert_eq!(islands.population, 80);
+        assert_eq!(islands.population / islands.ga.islands, 20);
+        assert_eq!(islands.generations, 800);
+        assert_eq!(
+            islands.opponents.bots,
+            vec![sos_soccer::BotKind::Chase, sos_soccer::BotKind::Still]
+        );
+        assert_eq!(islands.ga.mutation_sigma, 1.0);
+        assert_eq!(
+            (islands.ga.recolonize_interval, islands.ga.recolonize_games),
+            (100, 10)
+        );
+        assert_eq!(islands.ga.migration_interval, 0);
+        // Everything else is the chase preset's.
+        let mut back = islands.clone();
+        back.population = chase.population;
+        back.generations = chase.generations;
+        back.opponents.bots = chase.opponents.bots.clone();
+        back.ga.mutation_sigma = chase.ga.mutation_sigma;
+        back.ga.islands = 1;
+        back.ga.migration_interval = chase.ga.migration_interval;
+        back.ga.recolonize_interval = 0;
+        assert_eq!(back, chase);
+        // Its TOML file reads back (every key a user can set).
+        let read: TrainConfig = toml::from_str(&islands.to_toml()).unwrap();
+        assert_eq!(read, islands);
     }
 
     #[test]

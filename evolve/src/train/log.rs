@@ -20,9 +20,8 @@ pub struct ChampionStats {
     pub mean_fitness: f64,
 }
 
-/// The champion's record in a ranked generation.
-pub fn champion_stats(ranked: &RankedGeneration) -> ChampionStats {
-    let champ = ranked.order[0];
+/// The record of the champion `champ` (an index into the population) in a ranked generation.
+pub fn champion_stats(ranked: &RankedGeneration, champ: usize) -> ChampionStats {
     let mut s = ChampionStats::default();
     let mut fitness = 0.0;
     for (spec, result) in &ranked.games {
@@ -90,6 +89,10 @@ pub struct LogLine {
     /// The champion against the fixed benchmark, on the generations it is due.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub benchmark: Option<std::collections::BTreeMap<String, crate::benchmark::Record>>,
+    /// On the generations the islands are judged (`ga.recolonize_interval`):
+    /// each island best's mean fitness margin in goals against the opponents.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub islands: Option<Vec<f64>>,
 }
 
 /// What a resume keeps of `log.jsonl`, and what it had to drop.
@@ -201,6 +204,7 @@ mod tests {
             opponent_games: 0,
             opponents: vec![],
             benchmark: None,
+            islands: None,
         };
         serde_json::to_string(&l).unwrap() + "\n"
     }

@@ -39,9 +39,11 @@ impl Reporter {
             Progress::Auto if !terminal => Reporter::Lines,
             Progress::Auto => {
                 let bar = indicatif::ProgressBar::new(config.generations);
+                // Three lines of at most 80 columns: the bar, the champion's
+                // own games, the latest benchmark (see `Reporter::report`).
                 bar.set_style(
                     indicatif::ProgressStyle::with_template(
-                        "{elapsed_precise} [{bar:30}] gen {pos}/{len} ETA {eta} {wide_msg}",
+                        "{elapsed_precise} [{bar:30}] gen {pos}/{len} ETA {eta}\n{msg}",
                     )
                     .expect("a valid template")
                     .progress_chars("=> "),
@@ -56,6 +58,11 @@ impl Reporter {
     pub(crate) fn report(&self, line: &LogLine, generations: u64, benchmark: &str) {
         let c = &line.champion;
         let n = c.games.max(1) as f64;
+        if let Reporter::Bar(bar) = self {
+            bar.set_position(line.generation + 1);
+            bar.set_message(bar_message(line, benchmark));
+            return;
+        }
         let summary = format!(
             "champion {}W {}D {}L, per game: coverage {:.0} near-ball {:.1} kicks {:.1} ball-to-goal {:.1} goals {:.2}; diversity {:.3}",
             c.wins,
@@ -83,17 +90,106 @@ impl Reporter {
                 line.round_robin_games_total,
                 line.generation_s
             )),
-            Reporter::Bar(bar) => {
-                bar.set_position(line.generation + 1);
-                bar.set_message(format!("{} games; {summary}", line.games_total));
-            }
+            Reporter::Bar(_) => {}
         }
     }
 
+    /// Ends the display: the bar is cleared and its last message stays as
+    /// plain lines, so what follows starts on a line of its own.
     pub(crate) fn finish(&self) {
         if let Reporter::Bar(bar) = self {
-            bar.finish();
+            let last = bar.message();
+            bar.finish_and_clear();
+            if !last.is_empty() {
+                err_line(format_args!("{last}"));
+            }
         }
+    }
+}
+
+/// The columns of a terminal line the bar's message lines keep to.
+const COLUMNS: usize = 80;
+
+/// The bar's two message lines, each at most [`COLUMNS`] wide: the champion's
+/// record in its own games and what it did per game, then the latest benchmark
+/// (as many opponents as fit, strongest first).
+pub(crate) fn bar_message(line: &LogLine, benchmark: &str) -> String {
+    let c = &line.champion;
+    let n = c.games.max(1) as f64;
+    let champion = format!(
+        "champion {}-{}-{} kicks {:.1} to-goal {:.1} goals {:.2} div {:.3}",
+        c.wins,
+        c.draws,
+        c.losses,
+        c.counts.counted_kicks as f64 / n,
+        c.counts.ball_towards_goal as f64 / n,
+        c.counts.goals as f64 / n,
+        line.diversity
+    );
+    let mut bench = String::from("bench");
+    if benchmark.is_empty() {
+        bench.push_str(" (not yet)");
+    }
+    for part in benchmark.split(" | ").filter(|p| !p.is_empty()) {
+        let sep = if bench == "bench" { " " } else { " | " };
+        if bench.chars().count() + sep.len() + part.chars().count() > COLUMNS {
+            break;
+        }
+        bench.push_str(sep);
+        bench.push_str(part);
+    }
+    format!("{}\n{bench}", fit(&champion))
+}
+
+/// `text` cut to [`COLUMNS`] characters.
+fn fit(text: &str) -> String {
+    text.chars().take(COLUMNS).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::train::log::ChampionStats;
+
+    #[test]
+    fn the_bar_message_is_two_lines_of_80_columns_with_the_strongest_bots_first() {
+        let line = LogLine {
+            generation: 99,
+            games: 80,
+            games_total: 8000,
+            round_robin_games_total: 27000,
+            saving: 0.7,
+            wall_s: 10.0,
+            generation_s: 0.1,
+            champion: ChampionStats {
+                games: 4,
+                wins: 3,
+                draws: 1,
+                losses: 0,
+                ..Default::default()
+            },
+            diversity: 2.5,
+            opponent_games: 80,
+            opponents: vec!["chase".into()],
+            benchmark: None,
+            islands: None,
+        };
+        let bench = "pos 10% 1-3-16 2:30 | pass 45% 5-6-9 7:12 | chase 55% 6-12-2 9:3 | \
+                     rand 100% 20-0-0 40:0 | still 100% 20-0-0 41:0";
+        let message = bar_message(&line, bench);
+        let lines: Vec<&str> = message.lines().collect();
+        assert_eq!(lines.len(), 2, "{message}");
+        assert!(lines.iter().all(|l| l.chars().count() <= 80), "{message}");
+        assert!(lines[0].starts_with("champion 3-1-0 "), "{message}");
+        // The first three opponents fit (68 columns); a fourth would make 93.
+        assert_eq!(
+            lines[1],
+            "bench pos 10% 1-3-16 2:30 | pass 45% 5-6-9 7:12 | chase 55% 6-12-2 9:3"
+        );
+        assert_eq!(
+            bar_message(&line, "").lines().nth(1),
+            Some("bench (not yet)")
+        );
     }
 }
 

@@ -20,11 +20,12 @@ use super::run_dir::{
 };
 use crate::evaluate::{EvalError, Executor, LocalExecutor};
 use crate::files::{atomic_write, remove_stale_temps, size};
+use crate::ga::GaConfig;
 use crate::genome::{Genome, Provenance};
 use crate::opponents::GenerationOpponents;
 use crate::ranking::{round_robin, RankedGeneration, RankingMethod};
 use crate::seeds::{self, stream};
-use crate::strategy::Standing;
+use crate::strategy::{Standing, StrategyKind};
 
 /// How a run ended.
 #[derive(Clone, Debug)]
@@ -462,12 +463,63 @@ fn run(
             ranked.games.extend(played);
             opponent_scores = Some(scores);
         }
+        // The islands' judges: each island's best against the generation's
+        // opponents on seeds of their own (not counted as ranking games).
+        let island_scores = if config.strategy == StrategyKind::Ga && config.ga.recolonizes(g) {
+            let m = state.population.len() / config.ga.islands;
+            let bests: Vec<Genome> = (0..config.ga.islands)
+                .map(|i| {
+                    let best = ranked
+                        .order
+                        .iter()
+                        .find(|&&c| c / m == i)
+                        .expect("every island has members");
+                    state.population[*best].clone()
+                })
+                .collect();
+            let specs = opponents.games_of(
+                stream::ISLAND_GAME,
+                bests.len(),
+                config.ga.recolonize_games,
+                config.seed,
+                g,
+            );
+            let mut teams = bests;
+            let islands = teams.len();
+            teams.extend(opponents.genomes.iter().cloned());
+            let results = executor.play_games(&teams, &opponents.bots, &specs)?;
+            let played: Vec<_> = specs.into_iter().zip(results).collect();
+            Some(crate::opponents::scores(
+                islands,
+                &played,
+                config.game.fitness.goal_weight,
+            ))
+        } else {
+            None
+        };
         let games = ranked.games.len() as u64;
         state.games_total += games;
         // A round robin with the same opponents would play the same opponent games.
         state.round_robin_games_total +=
             round_robin::games(config.population) as u64 + opponent_games;
-        let mut champion = state.population[ranked.order[0]].clone();
+        // A judged generation's champion is the best island's best: 10 games a
+        // bot on fresh seeds decide between the islands' bests more surely than
+        // the ranking's few games decide among all candidates.
+        let top = match &island_scores {
+            Some(scores) => {
+                let m = state.population.len() / config.ga.islands;
+                let best_island = (0..scores.len())
+                    .max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(b.cmp(&a)))
+                    .expect("islands");
+                *ranked
+                    .order
+                    .iter()
+                    .find(|&&c| c / m == best_island)
+                    .expect("every island has members")
+            }
+            None => ranked.order[0],
+        };
+        let mut champion = state.population[top].clone();
         champion.provenance = Provenance {
             run_seed: Some(config.seed),
             generation: Some(g),
@@ -482,7 +534,7 @@ fn run(
             saving: 1.0 - state.games_total as f64 / state.round_robin_games_total.max(1) as f64,
             wall_s: wall(&start, state.wall_before),
             generation_s: t.elapsed().as_secs_f64(),
-            champion: champion_stats(&ranked),
+            champion: champion_stats(&ranked, top),
             diversity: diversity(&state.population),
             opponent_games,
             opponents: opponents.names,
@@ -495,6 +547,7 @@ fn run(
             } else {
                 None
             },
+            islands: island_scores.clone(),
         };
         if let Some(b) = &line.benchmark {
             latest_benchmark = crate::benchmark::summary(b);
@@ -536,9 +589,14 @@ fn run(
             let mut rngs: Vec<ChaCha8Rng> = (0..config.ga.islands as u64)
                 .map(|i| ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::GA, g, i])))
                 .collect();
-            config
-                .ga
-                .next_generation_islands(&state.population, &ranked.order, g, &mut rngs)
+            let mut next =
+                config
+                    .ga
+                    .next_generation_islands(&state.population, &ranked.order, g, &mut rngs);
+            if let Some(scores) = &island_scores {
+                GaConfig::recolonize(&mut next, scores);
+            }
+            next
         };
         state.champion = champion;
         state.next_generation = g + 1;
@@ -807,6 +865,60 @@ pub(super) mod tests {
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("ga.islands") && e.contains("divisor"), "{e}");
         for d in [&full.out_dir, &one.out_dir, &part.out_dir, &single.out_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn recolonized_islands_are_judged_logged_and_survive_resume() {
+        let mut full = small("recolonize-full", 2);
+        full.population = 8;
+        full.ga.islands = 2;
+        full.ga.migration_interval = 0;
+        full.ga.recolonize_interval = 2;
+        full.ga.recolonize_games = 2;
+        full.opponents.bots = vec![sos_soccer::BotKind::Chase];
+        full.opponents.swiss_weight = 0.0;
+        let whole = train(full.clone(), RunOptions::default()).unwrap();
+        let lines = log_without_timings(&whole.log_path());
+        // Judged after generations 1, 3 and 5 (every 2nd), one score per island.
+        for (g, line) in lines.iter().enumerate() {
+            let judged = line.get("islands").and_then(|v| v.as_array());
+            assert_eq!(judged.is_some(), g % 2 == 1, "generation {g}: {line}");
+            if let Some(scores) = judged {
+                assert_eq!(scores.len(), 2);
+            }
+        }
+        let mut one = full.clone();
+        one.threads = 1;
+        one.out_dir = tmp("recolonize-one");
+        assert_eq!(
+            bits(&train(one.clone(), RunOptions::default()).unwrap().champion),
+            bits(&whole.champion)
+        );
+        let mut part = full.clone();
+        part.out_dir = tmp("recolonize-part");
+        let resumed = stopped_then_resumed(&part, 3);
+        assert_eq!(bits(&resumed.champion), bits(&whole.champion));
+        // Without the judges the population differs from generation 2 on (the
+        // worse island is not replaced), the first generations not at all.
+        let mut never = full.clone();
+        never.ga.recolonize_interval = 0;
+        never.out_dir = tmp("recolonize-never");
+        let other = train(never.clone(), RunOptions::default()).unwrap();
+        let other_lines = log_without_timings(&other.log_path());
+        assert_eq!(other_lines[1]["diversity"], lines[1]["diversity"]);
+        assert_ne!(other_lines[2]["diversity"], lines[2]["diversity"]);
+        // Judges need islands and opponents.
+        let mut bad = full.clone();
+        bad.ga.islands = 1;
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("ga.recolonize_interval"), "{e}");
+        let mut bad = full.clone();
+        bad.opponents.bots.clear();
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("ga.recolonize_interval"), "{e}");
+        for d in [&full.out_dir, &one.out_dir, &part.out_dir, &never.out_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
     }
