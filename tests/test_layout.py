@@ -453,6 +453,38 @@ def test_the_simulator_crate_has_no_module_cycle():
     assert not found, "\n".join(f"module cycle: {' -> '.join(c)}" for c in found)
 
 
+def folder_module_graph(folder: Path) -> dict[str, list[tuple[str, int]]]:
+    """The uses between the files of one of the trainer's folder modules: ``super::x``
+    from a file of the folder and ``crate::<folder>::x`` (outside tests and comments)."""
+    import re
+
+    modules = {p.stem for p in folder.glob("*.rs") if p.stem != "mod"}
+    graph: dict[str, list[tuple[str, int]]] = {m: [] for m in modules}
+    for m in sorted(modules):
+        code = without_test_items(rust_code((folder / f"{m}.rs").read_text()))
+        pattern = rf"\b(?:crate::{folder.name}::|(?<!super::)super::)(\{{|\w+)"
+        for hit in re.finditer(pattern, code):
+            names = (
+                _top_names_of_group(code, hit.start(1)) if hit.group(1) == "{" else [hit.group(1)]
+            )
+            graph[m] += [(n, 0) for n in names if n in modules and n != m]
+    return graph
+
+
+def test_no_two_modules_of_a_trainer_folder_use_each_other():
+    # Issue 38: ranking/method and ranking/swiss used each other (Pairing one way,
+    # the points the other); the shared types now live in ranking/pairing.
+    folders = [p.parent for p in TRAINER_SRC.glob("*/mod.rs")]
+    assert {"ranking", "strategy", "train"} <= {f.name for f in folders}
+    ranking = folder_module_graph(TRAINER_SRC / "ranking")
+    assert ("method", 0) in ranking["swiss"]  # the graph is read at all
+    for folder in folders:
+        found = cycles(folder_module_graph(folder))
+        assert not found, "\n".join(
+            f"module cycle in {folder.name}/: {' -> '.join(c)}" for c in found
+        )
+
+
 def test_the_trainer_graph_is_read_at_all():
     _, edges = rust_module_graph(TRAINER_SRC)
     uses = {m: {t for t, _ in ts} for m, ts in edges.items()}

@@ -2,14 +2,9 @@
 
 use sos_soccer::GameResult;
 
-use super::swiss::Pairing;
+use super::pairing::Pairing;
 use crate::evaluate::{round_specs, EvalError, Executor, GameSpec, Outcome};
 use crate::genome::Genome;
-
-/// Points for a win, a draw and a loss (a bye counts as a win).
-pub const WIN: u32 = 2;
-pub const DRAW: u32 = 1;
-pub const LOSS: u32 = 0;
 
 /// Games played, each with its result (home/away per [`GameSpec::sides`]).
 pub type PlayedGames = Vec<(GameSpec, GameResult)>;
@@ -90,7 +85,7 @@ pub trait RoundRanking: Sync {
 
 impl<R: RoundRanking> RankingMethod for R {
     fn games(&self, n: usize) -> usize {
-        super::swiss::games(n)
+        super::pairing::games(n)
     }
 
     fn rank(

@@ -12,6 +12,7 @@
 //! dispatches to them.
 
 pub mod method;
+pub mod pairing;
 pub mod random_pairing;
 pub mod round_robin;
 pub mod swiss;
@@ -22,7 +23,8 @@ use serde::{Deserialize, Serialize};
 use crate::evaluate::{EvalError, Executor};
 use crate::genome::Genome;
 
-pub use method::{RankedGeneration, RankingMethod, RoundTournament, DRAW, LOSS, WIN};
+pub use method::{RankedGeneration, RankingMethod, RoundTournament};
+pub use pairing::{Pairing, DRAW, LOSS, WIN};
 pub use random_pairing::RandomPairingRanking;
 pub use round_robin::RoundRobinRanking;
 pub use swiss::SwissRanking;

@@ -1,7 +1,7 @@
 //! Random pairing: the control ranking at the Swiss system's cost.
 //!
 //! ceil(log2 n) rounds of floor(n/2) games, exactly the Swiss game count
-//! ([`super::swiss::games`]), but each round pairs a fresh uniformly random
+//! ([`super::pairing::games`]), but each round pairs a fresh uniformly random
 //! permutation of the population: (p0, p1), (p2, p3), ... For odd n the last
 //! player of the permutation sits the round out and scores as for a win (as a
 //! Swiss bye does). Pairings ignore earlier rounds: rematches are allowed and
@@ -17,19 +17,19 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::method::{RoundRanking, RoundTournament, DRAW, WIN};
-use super::swiss::{self, Pairing};
+use super::method::{RoundRanking, RoundTournament};
+use super::pairing::{self, Pairing, DRAW, WIN};
 use crate::evaluate::Outcome;
 use crate::seeds::{self, stream};
 
 /// Rounds for n players: ceil(log2 n), as in the Swiss system.
 pub fn rounds(n: usize) -> usize {
-    swiss::rounds(n)
+    pairing::rounds(n)
 }
 
 /// Games for n players: ceil(log2 n) x floor(n/2), as in the Swiss system.
 pub fn games(n: usize) -> usize {
-    swiss::games(n)
+    pairing::games(n)
 }
 
 /// The pairing of one round: a random permutation cut into consecutive pairs.
@@ -142,7 +142,7 @@ mod tests {
             let total: usize = (0..rounds(n))
                 .map(|r| pair_round(n, 3, 7, r as u64).games.len())
                 .sum();
-            assert_eq!(total, swiss::games(n), "n {n}");
+            assert_eq!(total, pairing::games(n), "n {n}");
         }
         assert_eq!(games(20), 50);
         assert_eq!(games(50), 150);

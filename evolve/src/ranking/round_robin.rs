@@ -4,7 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::method::{play_round, RankedGeneration, RankingMethod, DRAW, WIN};
+use super::method::{play_round, RankedGeneration, RankingMethod};
+use super::pairing::{DRAW, WIN};
 use crate::evaluate::{EvalError, Executor, GameSpec, Outcome};
 use crate::genome::Genome;
 use crate::seeds;

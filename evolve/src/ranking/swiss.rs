@@ -20,29 +20,11 @@ use std::cmp::Ordering;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::method::{RoundRanking, RoundTournament, DRAW, LOSS, WIN};
+use super::method::{RoundRanking, RoundTournament};
+// The schedule every round ranking shares lives below both `method` and `swiss`.
+pub use super::pairing::{games, rounds, Pairing};
+use super::pairing::{DRAW, LOSS, WIN};
 use crate::evaluate::Outcome;
-
-/// Rounds for n players: ceil(log2 n) (0 for n < 2).
-pub fn rounds(n: usize) -> usize {
-    if n < 2 {
-        0
-    } else {
-        (usize::BITS - (n - 1).leading_zeros()) as usize
-    }
-}
-
-/// Games a Swiss ranking of n plays: ceil(log2 n) x floor(n/2).
-pub fn games(n: usize) -> usize {
-    rounds(n) * (n / 2)
-}
-
-/// One round's pairing: games (first, second) and the player with the bye.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Pairing {
-    pub games: Vec<(usize, usize)>,
-    pub bye: Option<usize>,
-}
 
 /// A round that cannot be recorded.
 #[derive(Clone, Debug, Error, PartialEq, Eq)]

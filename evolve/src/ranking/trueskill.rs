@@ -5,7 +5,7 @@
 //! uncertainty 25/3; Herbrich, Minka and Graepel 2006, with the defaults of
 //! the `skillratings` crate: draw probability 0.1, beta 25/6, dynamics 25/300).
 //! It plays ceil(log2 n) rounds of floor(n/2) games, exactly the Swiss count
-//! ([`super::swiss::games`]). Round 1 pairs i against i + n/2 as the Swiss
+//! ([`super::pairing::games`]). Round 1 pairs i against i + n/2 as the Swiss
 //! system does (every pair is worth the same before any game). Each later
 //! round pairs greedily by expected information: for each possible pair, the
 //! expected drop in the differential entropy of the two ratings, averaged over
@@ -25,17 +25,17 @@ use skillratings::trueskill::{expected_score, trueskill, TrueSkillConfig, TrueSk
 use skillratings::Outcomes;
 
 use super::method::{RoundRanking, RoundTournament};
-use super::swiss::{self, Pairing};
+use super::pairing::{self, Pairing};
 use crate::evaluate::{EvalError, Outcome};
 
 /// Rounds for n players: ceil(log2 n), as in the Swiss system.
 pub fn rounds(n: usize) -> usize {
-    swiss::rounds(n)
+    pairing::rounds(n)
 }
 
 /// Games for n players: ceil(log2 n) x floor(n/2), as in the Swiss system.
 pub fn games(n: usize) -> usize {
-    swiss::games(n)
+    pairing::games(n)
 }
 
 /// The ratings of one generation's tournament.
@@ -218,7 +218,7 @@ mod tests {
                 no_games(0, p)
             })
             .unwrap();
-            assert_eq!(total, swiss::games(n), "n {n}");
+            assert_eq!(total, pairing::games(n), "n {n}");
         }
         assert_eq!(games(20), 50);
     }
@@ -337,7 +337,7 @@ mod tests {
                 .collect();
             let points = random_pairing::points(n, &record);
             random += tau_against_truth(&by_strength(random_pairing::order_by_points(&points)));
-            let mut s = swiss::Swiss::new(n);
+            let mut s = crate::ranking::swiss::Swiss::new(n);
             while !s.is_finished() {
                 let p = s.pair_next_round();
                 let o: Vec<_> = p
