@@ -60,16 +60,30 @@ pub fn bad_field(
         for (key, value) in fields {
             let p = format!("{ptr}/{key}");
             let mut probe = good.clone();
-            let fails = match probe.pointer_mut(&p) {
+            let (fails, known) = match probe.pointer_mut(&p) {
                 Some(slot) => {
                     *slot = value.clone();
-                    !ok(&probe)
+                    (!ok(&probe), true)
                 }
-                None => true, // a key the good document lacks: unknown
+                // A key the good document lacks (an optional field it leaves
+                // out, or an unknown one): added to it, it must still read.
+                None => match probe.pointer_mut(ptr).and_then(|v| v.as_object_mut()) {
+                    Some(parent) => {
+                        parent.insert(key.clone(), value.clone());
+                        (!ok(&probe), false)
+                    }
+                    None => (true, false),
+                },
             };
             if fails {
                 let name = p.trim_start_matches('/').replace('/', ".");
-                return walk(good, &p, value, ok).or(Some(name));
+                // Inside a field the good document lacks there is nothing to compare with.
+                let inner = if known {
+                    walk(good, &p, value, ok)
+                } else {
+                    None
+                };
+                return inner.or(Some(name));
             }
         }
         None
@@ -255,6 +269,24 @@ mod tests {
         assert_eq!(bad_field(&good, &bad, &ok).as_deref(), Some("inner.y"));
         let bad = serde_json::json!({"a": -1, "inner": {"x": 0.5, "y": 2}});
         assert_eq!(bad_field(&good, &bad, &ok).as_deref(), Some("a"));
+        // A valid optional field the good document leaves out is not the culprit
+        // (it sorts first: `checksum` was named for a bad `strategy`).
+        #[derive(serde::Deserialize)]
+        #[allow(dead_code)]
+        #[serde(deny_unknown_fields)]
+        struct Optional {
+            a: u32,
+            #[serde(default)]
+            b: Option<String>,
+            #[serde(default)]
+            c: Option<u32>,
+        }
+        let ok = |v: &serde_json::Value| serde_json::from_value::<Optional>(v.clone()).is_ok();
+        let good = serde_json::json!({"a": 1});
+        let bad = serde_json::json!({"a": 1, "b": "fine", "c": null, "d": 1});
+        assert_eq!(bad_field(&good, &bad, &ok).as_deref(), Some("d"));
+        let bad = serde_json::json!({"a": 1, "b": "fine", "c": "x"});
+        assert_eq!(bad_field(&good, &bad, &ok).as_deref(), Some("c"));
         assert_eq!(bad_field(&good, &good, &ok), None);
     }
 }

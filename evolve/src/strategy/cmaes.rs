@@ -26,7 +26,8 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::{gene_scales, genome_at, point_of, vector_problem, SettingProblem, Standing};
+use super::bounds::{self, range_problem, show};
+use super::{gene_scales, genome_at, point_of, SettingProblem, Standing};
 use crate::genome::Genome;
 use crate::network::Shape;
 
@@ -67,13 +68,30 @@ impl CmaesConfig {
     /// Why the table is invalid: its ranges, and with `lambda` (the run's
     /// strategy is CMA-ES) what a population of `lambda` needs.
     pub fn problem(&self, lambda: Option<usize>) -> Option<SettingProblem> {
-        for (option, v) in [
-            ("cmaes.sigma0", self.sigma0),
-            ("cmaes.weight_scale", self.weight_scale),
-            ("cmaes.bias_scale", self.bias_scale),
-        ] {
-            if !(v.is_finite() && v > 0.0 && v <= 1e6) {
-                return Some((option, v.to_string(), "a number in (0, 1e6]".into()));
+        // Ranges that keep the arithmetic finite (see `strategy::bounds`).
+        let checks = [
+            (
+                "cmaes.sigma0",
+                self.sigma0,
+                bounds::MIN_SIGMA,
+                "the range CMA-ES keeps its step size in",
+            ),
+            (
+                "cmaes.weight_scale",
+                self.weight_scale,
+                bounds::MIN_SCALE,
+                "a smaller scale puts the genes out of the search's reach",
+            ),
+            (
+                "cmaes.bias_scale",
+                self.bias_scale,
+                bounds::MIN_SCALE,
+                "a smaller scale puts the genes out of the search's reach",
+            ),
+        ];
+        for (option, v, low, why) in checks {
+            if let Some(allowed) = range_problem(v, low, bounds::MAX_SCALE, why) {
+                return Some((option, show(v), allowed));
             }
         }
         let lambda = lambda?;
@@ -256,7 +274,8 @@ impl CmaesState {
         let inv_sqrt_c_y = &b * (b.tr_mul(&y_w).component_div(&d));
         let mut ps = DVector::from_column_slice(&self.path_sigma);
         ps = ps * (1.0 - k.cs) + inv_sqrt_c_y * (k.cs * (2.0 - k.cs) * k.mu_eff).sqrt();
-        self.updates += 1;
+        // Saturating: a forged `updates` of u64::MAX goes on (t is capped below).
+        self.updates = self.updates.saturating_add(1);
         let ps_norm = ps.norm();
         let h_sigma = ps_norm
             / (1.0 - (1.0 - k.cs).powi(2 * self.updates.min(1 << 20) as i32)).sqrt()
@@ -277,7 +296,11 @@ impl CmaesState {
         self.sigma *= ((k.cs / k.damps) * (ps_norm / k.chi_n - 1.0)).exp();
         // A step size past these is a diverged or collapsed search; keep it finite.
         self.sigma = self.sigma.clamp(1e-12, 1e6);
-        self.mean = mean.as_slice().to_vec();
+        // A weighted mean of points within the bound, but for rounding: kept there.
+        self.mean = mean
+            .iter()
+            .map(|m| m.clamp(-bounds::MAX_POINT, bounds::MAX_POINT))
+            .collect();
         self.path_sigma = ps.as_slice().to_vec();
         self.path_c = pc.as_slice().to_vec();
         if self.updates - self.decomposed_at >= k.eigen_gap(n, lambda).max(1) {
@@ -299,24 +322,34 @@ impl CmaesState {
         }
     }
 
-    /// Why a loaded state cannot go on with `genes` genes.
+    /// Why a loaded state cannot go on with `genes` genes: a value outside
+    /// the bounds that keep every later update finite (`strategy::bounds`).
     pub fn problem(&self, genes: usize) -> Option<String> {
+        use bounds::*;
         let nn = genes * genes;
-        vector_problem("mean", &self.mean, genes)
-            .or_else(|| vector_problem("covariance", &self.covariance, nn))
-            .or_else(|| vector_problem("path_c", &self.path_c, genes))
-            .or_else(|| vector_problem("path_sigma", &self.path_sigma, genes))
-            .or_else(|| vector_problem("eigenvectors", &self.eigenvectors, nn))
-            .or_else(|| vector_problem("axis_lengths", &self.axis_lengths, genes))
+        bounded_problem("mean", &self.mean, genes, -MAX_POINT, MAX_POINT)
+            .or_else(|| number_problem("sigma", self.sigma, MIN_SIGMA, MAX_SCALE))
             .or_else(|| {
-                (!(self.sigma.is_finite() && self.sigma > 0.0))
-                    .then(|| format!("`sigma` is {}, expected a number > 0", self.sigma))
+                let c = MAX_COVARIANCE;
+                bounded_problem("covariance", &self.covariance, nn, -c, c)
+            })
+            .or_else(|| bounded_problem("path_c", &self.path_c, genes, -MAX_PATH_C, MAX_PATH_C))
+            .or_else(|| {
+                let p = MAX_PATH_SIGMA;
+                bounded_problem("path_sigma", &self.path_sigma, genes, -p, p)
             })
             .or_else(|| {
-                self.axis_lengths
-                    .iter()
-                    .position(|&d| d <= 0.0)
-                    .map(|i| format!("`axis_lengths`[{i}] is not > 0"))
+                let e = MAX_EIGENVECTOR;
+                bounded_problem("eigenvectors", &self.eigenvectors, nn, -e, e)
+            })
+            .or_else(|| {
+                bounded_problem(
+                    "axis_lengths",
+                    &self.axis_lengths,
+                    genes,
+                    MIN_AXIS,
+                    MAX_AXIS,
+                )
             })
             .or_else(|| {
                 (self.decomposed_at > self.updates).then(|| {

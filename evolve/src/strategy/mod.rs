@@ -26,7 +26,10 @@
 //! that ratio taken out. The defaults (0.1 and 100) are the GA's fresh-genome
 //! ranges (`ga.weight_range`, `ga.bias_range`).
 
+pub mod bounds;
 pub mod cmaes;
+#[cfg(test)]
+pub(crate) mod fuzz;
 pub mod openai_es;
 
 use rand::Rng;
@@ -86,13 +89,15 @@ pub(crate) fn genome_at(shape: Shape, x: impl Iterator<Item = f64>, scales: &[f6
     Genome::from_genes(shape, genes).expect("finite genes of the run's shape")
 }
 
-/// The search point of a genome (gene / scale), as it was played.
+/// The search point of a genome (gene / scale), as it was played; within
+/// +-[`bounds::MAX_POINT`] (a start genome's gene past the gene limit plays as
+/// the limit anyway), so the strategies' arithmetic stays finite.
 pub(crate) fn point_of(genome: &Genome, scales: &[f64]) -> Vec<f64> {
     genome
         .genes
         .iter()
         .zip(scales)
-        .map(|(&g, s)| f64::from(g) / s)
+        .map(|(&g, s)| (f64::from(g) / s).clamp(-bounds::MAX_POINT, bounds::MAX_POINT))
         .collect()
 }
 
@@ -251,16 +256,6 @@ impl StrategyState {
             StrategyState::OpenaiEs(s) => s.problem(genes),
         }
     }
-}
-
-/// Why a vector of a state is not `len` finite numbers.
-pub(crate) fn vector_problem(name: &str, v: &[f64], len: usize) -> Option<String> {
-    if v.len() != len {
-        return Some(format!("`{name}` has {} values, expected {len}", v.len()));
-    }
-    v.iter()
-        .position(|x| !x.is_finite())
-        .map(|i| format!("`{name}`[{i}] is not a finite number"))
 }
 
 #[cfg(test)]

@@ -19,7 +19,8 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::{gene_scales, genome_at, point_of, vector_problem, SettingProblem, Standing};
+use super::bounds::{self, range_problem, show};
+use super::{gene_scales, genome_at, point_of, SettingProblem, Standing};
 use crate::genome::Genome;
 use crate::network::Shape;
 
@@ -64,15 +65,43 @@ impl OpenAiEsConfig {
     /// Why the table is invalid: its ranges, and with `lambda` (the run's
     /// strategy is OpenAI-ES) what a population of `lambda` needs.
     pub fn problem(&self, lambda: Option<usize>) -> Option<SettingProblem> {
-        for (option, v) in [
-            ("openai_es.sigma", self.sigma),
-            ("openai_es.learning_rate", self.learning_rate),
-            ("openai_es.epsilon", self.epsilon),
-            ("openai_es.weight_scale", self.weight_scale),
-            ("openai_es.bias_scale", self.bias_scale),
-        ] {
-            if !(v.is_finite() && v > 0.0 && v <= 1e6) {
-                return Some((option, v.to_string(), "a number in (0, 1e6]".into()));
+        // Ranges that keep the arithmetic finite (see `strategy::bounds`).
+        let reach = "a smaller scale puts the genes out of the search's reach";
+        let checks = [
+            (
+                "openai_es.sigma",
+                self.sigma,
+                bounds::MIN_SIGMA,
+                "a narrower noise makes the gradient (x - mean) / sigma overflow",
+            ),
+            (
+                "openai_es.learning_rate",
+                self.learning_rate,
+                bounds::MIN_ADAM,
+                "a smaller one rounds Adam's step to 0",
+            ),
+            (
+                "openai_es.epsilon",
+                self.epsilon,
+                bounds::MIN_ADAM,
+                "a smaller one lets Adam's step overflow",
+            ),
+            (
+                "openai_es.weight_scale",
+                self.weight_scale,
+                bounds::MIN_SCALE,
+                reach,
+            ),
+            (
+                "openai_es.bias_scale",
+                self.bias_scale,
+                bounds::MIN_SCALE,
+                reach,
+            ),
+        ];
+        for (option, v, low, why) in checks {
+            if let Some(allowed) = range_problem(v, low, bounds::MAX_SCALE, why) {
+                return Some((option, show(v), allowed));
             }
         }
         for (option, v) in [
@@ -179,7 +208,8 @@ impl OpenAiEsState {
                 *acc += uc * (x - m) / config.sigma;
             }
         }
-        self.steps += 1;
+        // Saturating: a forged `steps` of u64::MAX goes on (t is capped below).
+        self.steps = self.steps.saturating_add(1);
         let t = self.steps.min(1 << 20) as i32;
         let a = config.learning_rate * (1.0 - config.beta2.powi(t)).sqrt()
             / (1.0 - config.beta1.powi(t));
@@ -188,21 +218,20 @@ impl OpenAiEsState {
             let g = -ascent / lambda as f64 + config.weight_decay * self.mean[i];
             self.adam_m[i] = config.beta1 * self.adam_m[i] + (1.0 - config.beta1) * g;
             self.adam_v[i] = config.beta2 * self.adam_v[i] + (1.0 - config.beta2) * g * g;
-            self.mean[i] -= a * self.adam_m[i] / (self.adam_v[i].sqrt() + config.epsilon);
+            let step = a * self.adam_m[i] / (self.adam_v[i].sqrt() + config.epsilon);
+            // Past the bound every genome is at the gene limit anyway; kept there
+            // so the next gradient stays finite.
+            self.mean[i] = (self.mean[i] - step).clamp(-bounds::MAX_POINT, bounds::MAX_POINT);
         }
     }
 
-    /// Why a loaded state cannot go on with `genes` genes.
+    /// Why a loaded state cannot go on with `genes` genes: a value outside
+    /// the bounds that keep every later update finite (`strategy::bounds`).
     pub fn problem(&self, genes: usize) -> Option<String> {
-        vector_problem("mean", &self.mean, genes)
-            .or_else(|| vector_problem("adam_m", &self.adam_m, genes))
-            .or_else(|| vector_problem("adam_v", &self.adam_v, genes))
-            .or_else(|| {
-                self.adam_v
-                    .iter()
-                    .position(|&v| v < 0.0)
-                    .map(|i| format!("`adam_v`[{i}] is negative"))
-            })
+        use bounds::*;
+        bounded_problem("mean", &self.mean, genes, -MAX_POINT, MAX_POINT)
+            .or_else(|| bounded_problem("adam_m", &self.adam_m, genes, -MAX_ADAM_M, MAX_ADAM_M))
+            .or_else(|| bounded_problem("adam_v", &self.adam_v, genes, 0.0, MAX_ADAM_V))
     }
 }
 

@@ -102,6 +102,20 @@ pub(crate) fn write_checkpoint(
     state: &RunState,
     wall_s: f64,
 ) -> Result<(), TrainError> {
+    // A checkpoint is read back only within these bounds: one outside them
+    // (a diverged strategy) is never written, the last one stays.
+    if let Some(why) = state
+        .strategy
+        .as_ref()
+        .and_then(|s| s.problem(config.strategy, config.shape().genes()))
+    {
+        return Err(TrainError::Checkpoint {
+            path: config.out_dir.join(CHECKPOINT_FILE),
+            message: format!(
+                "not written: its `strategy` state {why} (the checkpoint before it is kept)"
+            ),
+        });
+    }
     let cp = Checkpoint {
         format: CHECKPOINT_FORMAT.into(),
         version: CHECKPOINT_VERSION,
@@ -384,6 +398,16 @@ fn parse_checkpoint(
         TrainError::Checkpoint {
             path: path.clone(),
             message: match bad_field(&good, &value, &ok) {
+                Some(field) if field == "strategy" => {
+                    match value.get("strategy").and_then(not_a_number) {
+                        // serde's "invalid type: null, expected f64" says not where.
+                        Some((at, found)) => format!(
+                            "damaged checkpoint: field `strategy.{at}` is {found}, not a number \
+                         (a non-finite value is written as null)"
+                        ),
+                        None => format!("damaged checkpoint: field `{field}`: {e}"),
+                    }
+                }
                 Some(field) => format!("damaged checkpoint: field `{field}`: {e}"),
                 None => format!("damaged checkpoint: {e}"),
             },
@@ -466,6 +490,16 @@ fn parse_checkpoint(
         )?);
     }
     Ok((cp, population, champion, archive))
+}
+
+/// The first entry of a strategy state's number lists that is not a number
+/// (`adam_v[3]`, and what it is).
+fn not_a_number(state: &serde_json::Value) -> Option<(String, String)> {
+    state.as_object()?.iter().find_map(|(key, v)| {
+        let items = v.as_array()?;
+        let i = items.iter().position(|x| !x.is_number())?;
+        Some((format!("{key}[{i}]"), items[i].to_string()))
+    })
 }
 
 /// A version 2 checkpoint's `checksum` must be there and match its content;

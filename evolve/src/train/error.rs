@@ -47,6 +47,18 @@ pub enum TrainError {
         #[source]
         source: std::io::Error,
     },
+    #[error("opponent genome {path} changed since the run read it ({was} then, {now} now): put the original back to resume the run as it was, or start over with `--force`")]
+    OpponentChanged {
+        path: PathBuf,
+        was: String,
+        now: String,
+    },
+    #[error("the {strategy} state after generation {generation} left the range that keeps its arithmetic finite: {why}; it is not checkpointed (the last checkpoint stays), and these settings cannot go on from there")]
+    Diverged {
+        strategy: &'static str,
+        generation: u64,
+        why: String,
+    },
     #[error(transparent)]
     Genome(#[from] GenomeError),
     #[error(transparent)]

@@ -521,6 +521,15 @@ fn run(
             });
             let settings = config.settings();
             es.tell(&settings, &state.population, &standing);
+            // Never checkpointed past its bounds (they keep it finite): the run
+            // stops with the last checkpoint as it was.
+            if let Some(why) = es.problem(config.strategy, config.shape().genes()) {
+                return Err(TrainError::Diverged {
+                    strategy: config.strategy.as_str(),
+                    generation: g,
+                    why,
+                });
+            }
             es.ask(
                 &settings,
                 config.shape(),
