@@ -57,6 +57,11 @@ struct Checkpoint {
     /// OpenAI-ES), whole: with it `--resume` samples what the run would have.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     strategy: Option<StrategyState>,
+    /// The SHA-256 of each `opponents.genomes` file as the run read it, so a
+    /// resume with a changed opponent is refused (absent: none, or a checkpoint
+    /// of an older build).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    opponent_files: Vec<OpponentFile>,
     /// `sha256:` and the hex SHA-256 of [`content_bytes`] (version 2; written last).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     checksum: Option<String>,
@@ -80,6 +85,26 @@ pub(super) fn checksum_of(document: &serde_json::Value) -> String {
     format!("sha256:{:x}", Sha256::digest(content_bytes(document)))
 }
 
+/// An `opponents.genomes` file as a run read it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct OpponentFile {
+    /// The path as the config names it.
+    pub(crate) path: String,
+    /// `sha256:` and the hex SHA-256 of the genome as read (its canonical
+    /// JSON: a changed gene, shape or provenance changes it, new whitespace not).
+    pub(crate) sha256: String,
+}
+
+impl OpponentFile {
+    pub(crate) fn of(path: &Path, genome: &Genome) -> Self {
+        Self {
+            path: path.display().to_string(),
+            sha256: format!("sha256:{:x}", Sha256::digest(genome.to_json().as_bytes())),
+        }
+    }
+}
+
 /// What a run carries from one generation to the next (and a checkpoint saves).
 pub(crate) struct RunState {
     pub(crate) next_generation: u64,
@@ -93,6 +118,8 @@ pub(crate) struct RunState {
     pub(crate) archive: Vec<Genome>,
     /// The strategy's distribution (None for the GA, whose state is its population).
     pub(crate) strategy: Option<StrategyState>,
+    /// The opponent genome files the run plays, as it first read them.
+    pub(crate) opponent_files: Vec<OpponentFile>,
 }
 
 /// Writes the checkpoint of `state` (keeping the one it replaces as
@@ -128,6 +155,7 @@ pub(crate) fn write_checkpoint(
         wall_s,
         archive: state.archive.iter().map(Genome::to_value).collect(),
         strategy: state.strategy.clone(),
+        opponent_files: state.opponent_files.clone(),
         checksum: None,
     };
     // The checksum covers the document as it will be read back: parsed from
@@ -230,6 +258,7 @@ impl Loaded {
             wall_before: cp.wall_s,
             archive: self.archive,
             strategy: cp.strategy,
+            opponent_files: cp.opponent_files,
         };
         (cp.config, state)
     }
@@ -391,6 +420,7 @@ fn parse_checkpoint(
             wall_s: 0.0,
             archive: vec![],
             strategy: None,
+            opponent_files: vec![],
             checksum: None,
         })
         .expect("a checkpoint always serializes");

@@ -35,6 +35,8 @@
 pub mod checkpoint;
 pub mod config;
 pub mod error;
+#[cfg(test)]
+mod guarded_runs;
 pub mod log;
 pub mod report;
 pub mod run;

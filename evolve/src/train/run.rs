@@ -8,7 +8,9 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::checkpoint::{load_checkpoint, restore_previous_checkpoint, write_checkpoint, RunState};
+use super::checkpoint::{
+    load_checkpoint, restore_previous_checkpoint, write_checkpoint, OpponentFile, RunState,
+};
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
 use super::log::{champion_stats, check_log, diversity, LogLine};
@@ -192,7 +194,7 @@ pub fn resume_with(
     // Why checkpoint.json was not used, when this is the previous one.
     let fallback = loaded.fallback.take();
     let unchecked = loaded.unchecked;
-    let (mut config, state) = loaded.into_run();
+    let (mut config, mut state) = loaded.into_run();
     if let Some(now) = changed {
         check_resume(&config, now)?;
     }
@@ -221,6 +223,29 @@ pub fn resume_with(
     config.out_dir = dir.to_path_buf();
     config.validate()?;
     check_memory(&config)?;
+    // Read and compared before anything is written: a changed opponent would
+    // silently make a champion unlike the uninterrupted run's.
+    let (fixed_opponents, files) = load_opponent_genomes(&config)?;
+    if state.opponent_files.is_empty() && !files.is_empty() {
+        options.warnings.warn(format!(
+            "{}: a checkpoint without the opponent files' hashes (an older sos-evolve): \
+             {} used as they are now; the next checkpoint records them",
+            checkpoint_path.display(),
+            config.opponents.genomes.len()
+        ));
+        state.opponent_files = files;
+    } else if let Some((was, now)) = state
+        .opponent_files
+        .iter()
+        .zip(&files)
+        .find(|(was, now)| was != now)
+    {
+        return Err(TrainError::OpponentChanged {
+            path: PathBuf::from(&now.path),
+            was: was.sha256.clone(),
+            now: now.sha256.clone(),
+        });
+    }
     // The log must hold exactly the generations the checkpoint has done; it
     // is checked before anything is changed.
     let log = dir.join(LOG_FILE);
@@ -272,7 +297,7 @@ pub fn resume_with(
     if text.len() != repair.kept.len() {
         atomic_write(&log, repair.kept.as_bytes()).map_err(io_err(&log))?;
     }
-    run(config, state, options, executor, lock)
+    run(config, state, fixed_opponents, options, executor, lock)
 }
 
 /// Bytes a run holds per gene of each genome at its peak: two generations of
@@ -326,6 +351,9 @@ pub fn train_with(
 ) -> Result<TrainOutcome, TrainError> {
     config.validate()?;
     check_memory(&config)?;
+    // A bad opponent file is refused before anything is written (a directory
+    // with a checkpoint of a run that cannot start would refuse the fixed command).
+    let (fixed_opponents, opponent_files) = load_opponent_genomes(&config)?;
     let dir = config.out_dir.clone();
     // Held until the run ends: two trainers on one --out get a clear error.
     let lock = lock_run_dir(&dir)?;
@@ -369,8 +397,9 @@ pub fn train_with(
         wall_before: 0.0,
         archive: vec![],
         strategy,
+        opponent_files,
     };
-    run(config, state, options, executor, lock)
+    run(config, state, fixed_opponents, options, executor, lock)
 }
 
 /// The random stream of a strategy's samples of generation `g`.
@@ -381,6 +410,7 @@ fn strategy_rng(config: &TrainConfig, g: u64) -> ChaCha8Rng {
 fn run(
     config: TrainConfig,
     mut state: RunState,
+    fixed_opponents: Vec<Genome>,
     options: RunOptions,
     make_executor: Option<&ExecutorFactory>,
     _lock: RunLock,
@@ -404,7 +434,6 @@ fn run(
         Some(make) => make(&config)?,
         None => Box::new(LocalExecutor::new(config.game.clone(), config.threads)?),
     };
-    let fixed_opponents = load_opponent_genomes(&config)?;
     // The benchmark is not selection: it plays here, on its own (noisy) match.
     let bench_executor =
         LocalExecutor::new(config.benchmark.match_config(&config.game), config.threads)?;
@@ -587,8 +616,11 @@ fn run(
 }
 
 /// The genome files of `opponents.genomes`, read at every start of the run
+/// before anything is written, each with the hash a checkpoint keeps of it
 /// (a resumed run needs them unchanged); each must have the run's shape.
-fn load_opponent_genomes(config: &TrainConfig) -> Result<Vec<Genome>, TrainError> {
+fn load_opponent_genomes(
+    config: &TrainConfig,
+) -> Result<(Vec<Genome>, Vec<OpponentFile>), TrainError> {
     let shape = config.shape();
     config
         .opponents
@@ -606,9 +638,11 @@ fn load_opponent_genomes(config: &TrainConfig) -> Result<Vec<Genome>, TrainError
                     ),
                 });
             }
-            Ok(g)
+            let file = OpponentFile::of(path, &g);
+            Ok((g, file))
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()
+        .map(|v| v.into_iter().unzip())
 }
 
 #[cfg(test)]
