@@ -1,4 +1,5 @@
-//! Runs against what issue 39 found: bad or changed opponent genome files.
+//! Runs against what issue 39 found: bad or changed opponent genome files, a
+//! deleted lock file.
 
 use std::path::{Path, PathBuf};
 
@@ -6,6 +7,7 @@ use sos_soccer::{BotKind, MatchConfig};
 
 use super::run::tests::bits;
 use super::run::{resume, train, ResumeOverrides, RunOptions};
+use super::run_dir::{lock_run_dir, LOCK_FILE};
 use super::{TrainConfig, TrainError, CHECKPOINT_FILE, CONFIG_FILE, LOG_FILE};
 use crate::opponents::OpponentsConfig;
 
@@ -130,4 +132,22 @@ fn a_changed_opponent_file_refuses_the_resume_and_the_original_resumes_bit_for_b
     for d in [&files, &c.out_dir, &whole.out_dir] {
         std::fs::remove_dir_all(d).unwrap();
     }
+}
+
+#[test]
+fn deleting_the_lock_file_does_not_free_a_run_directory() {
+    let dir = tmp("lock");
+    let held = lock_run_dir(&dir).unwrap();
+    std::fs::remove_file(dir.join(LOCK_FILE)).unwrap();
+    // Before: the second trainer made a new lock file and locked that.
+    let e = lock_run_dir(&dir).unwrap_err();
+    let lock = format!("it holds the lock on {}", dir.join(LOCK_FILE).display());
+    assert!(
+        matches!(e, TrainError::Busy { .. }) && e.to_string().contains(&lock),
+        "{e}"
+    );
+    drop(held);
+    // Released with its holder (as when the process dies).
+    drop(lock_run_dir(&dir).unwrap());
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -18,8 +18,9 @@
 //!   before generation 0 too, so a run killed at any moment can `--resume`)
 //! - `checkpoint.prev.json`: the checkpoint before it; `--resume` falls back to
 //!   it when `checkpoint.json` is damaged (moved aside to `checkpoint.damaged.json`)
-//! - `.sos-evolve.lock`: held with an OS lock while a trainer runs here, so a
-//!   second one on the same directory is refused
+//! - `.sos-evolve.lock`: held with an OS lock while a trainer runs here (the
+//!   directory itself too, so deleting the file frees nothing), so a second
+//!   one on the same directory is refused
 //! - `log.damaged.jsonl`: the log as it was before a resume dropped damaged or
 //!   repeated lines from it
 //!

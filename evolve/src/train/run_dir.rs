@@ -88,9 +88,13 @@ pub fn is_trainer_file(name: &str, in_hall_of_fame: bool) -> bool {
 
 /// An exclusive OS lock (flock) on a run directory, held until dropped (or the
 /// process dies: the OS releases it, so a killed trainer never leaves a stale lock).
+/// On unix the directory itself is locked too: a lock on the lock file alone
+/// is lost when the file is deleted (a second trainer creates and locks a new one).
 #[derive(Debug)]
 pub struct RunLock {
     _file: std::fs::File,
+    #[cfg(unix)]
+    _dir: std::fs::File,
 }
 
 /// Creates `dir` if needed and locks it, or [`TrainError::Busy`] when another
@@ -98,6 +102,14 @@ pub struct RunLock {
 pub fn lock_run_dir(dir: &Path) -> Result<RunLock, TrainError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let path = dir.join(LOCK_FILE);
+    // The directory first: its lock cannot be deleted away while the run lives
+    // (a busy one is reported as the lock file, the lock users see).
+    #[cfg(unix)]
+    let dir_lock = {
+        let handle = std::fs::File::open(dir).map_err(io_err(dir))?;
+        try_lock(&handle, dir, &path)?;
+        handle
+    };
     let file = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
@@ -107,15 +119,29 @@ pub fn lock_run_dir(dir: &Path) -> Result<RunLock, TrainError> {
         // A read-only directory that already has one: a shared fd locks too.
         .or_else(|e| std::fs::File::open(&path).map_err(|_| e))
         .map_err(io_err(&path))?;
+    try_lock(&file, dir, &path)?;
+    Ok(RunLock {
+        _file: file,
+        #[cfg(unix)]
+        _dir: dir_lock,
+    })
+}
+
+/// Takes the exclusive lock on `handle` (the run directory `dir` or its lock
+/// file `lock`), or [`TrainError::Busy`] naming `lock` when another process holds it.
+fn try_lock(handle: &std::fs::File, dir: &Path, lock: &Path) -> Result<(), TrainError> {
     // Called as a trait function: std's File::try_lock (Rust 1.89) is newer
-    // than this crate's rust-version.
-    match fs4::FileExt::try_lock(&file) {
-        Ok(()) => Ok(RunLock { _file: file }),
+    // than this crate's rust-version (1.87).
+    match fs4::FileExt::try_lock(handle) {
+        Ok(()) => Ok(()),
         Err(fs4::TryLockError::WouldBlock) => Err(TrainError::Busy {
             path: dir.to_path_buf(),
-            lock: path,
+            lock: lock.to_path_buf(),
         }),
-        Err(fs4::TryLockError::Error(source)) => Err(TrainError::Io { path, source }),
+        Err(fs4::TryLockError::Error(source)) => Err(TrainError::Io {
+            path: lock.to_path_buf(),
+            source,
+        }),
     }
 }
 
