@@ -173,7 +173,7 @@ def test_train_in_process_gives_the_host_its_ctrl_c_back(tmp_path):
         proc.stdout,
         proc.stderr[-2000:],
     )
-    assert "interrupted: finishing this generation" in proc.stderr
+    assert "interrupted: stopping the games" in proc.stderr
 
 
 SIGTERM_SCRIPT = textwrap.dedent(

@@ -12,6 +12,8 @@
 //! round and game index, so the sides are as deterministic as the game itself
 //! and balanced over many games.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sos_soccer::{
@@ -103,6 +105,9 @@ pub enum EvalError {
     /// An executor outside this process (a cluster's) failed.
     #[error("the executor failed: {0}")]
     Executor(String),
+    /// A stop was requested (Ctrl-C, SIGTERM) before the games were all played.
+    #[error("stopped before the games were all played")]
+    Stopped,
 }
 
 impl From<PlayError> for EvalError {
@@ -127,6 +132,23 @@ pub trait Executor: Sync {
         bots: &[BotKind],
         games: &[GameSpec],
     ) -> Result<Vec<GameResult>, EvalError>;
+
+    /// [`Self::play_games`], given up with [`EvalError::Stopped`] once `stop`
+    /// is set. This default looks at it once, before the call (an executor
+    /// elsewhere cannot be reached in the middle); [`LocalExecutor`] looks
+    /// before every game, so a stop ends a round of any size within a game.
+    fn play_games_until(
+        &self,
+        teams: &[Genome],
+        bots: &[BotKind],
+        games: &[GameSpec],
+        stop: &AtomicBool,
+    ) -> Result<Vec<GameResult>, EvalError> {
+        if stop.load(Ordering::SeqCst) {
+            return Err(EvalError::Stopped);
+        }
+        self.play_games(teams, bots, games)
+    }
 
     /// One round among genomes only.
     fn play_round(
@@ -191,12 +213,15 @@ impl LocalExecutor {
     }
 }
 
-impl Executor for LocalExecutor {
-    fn play_games(
+impl LocalExecutor {
+    /// The games, each skipped with [`EvalError::Stopped`] once `stop` is set
+    /// (rayon then stops handing out games: the call ends within a game).
+    fn play(
         &self,
         teams: &[Genome],
         bots: &[BotKind],
         games: &[GameSpec],
+        stop: Option<&AtomicBool>,
     ) -> Result<Vec<GameResult>, EvalError> {
         check_games(games, teams.len() + bots.len())?;
         let config = &self.config;
@@ -206,6 +231,9 @@ impl Executor for LocalExecutor {
                 .map_init(
                     || Player::new(config.clone()),
                     |player, g| {
+                        if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                            return Err(EvalError::Stopped);
+                        }
                         let player = player.as_mut().map_err(|e| EvalError::Config(e.clone()))?;
                         let (home, away) = g.sides();
                         player.play_sides(side(teams, bots, home), side(teams, bots, away), g.seed)
@@ -213,6 +241,56 @@ impl Executor for LocalExecutor {
                 )
                 .collect()
         })
+    }
+}
+
+impl Executor for LocalExecutor {
+    fn play_games(
+        &self,
+        teams: &[Genome],
+        bots: &[BotKind],
+        games: &[GameSpec],
+    ) -> Result<Vec<GameResult>, EvalError> {
+        self.play(teams, bots, games, None)
+    }
+
+    fn play_games_until(
+        &self,
+        teams: &[Genome],
+        bots: &[BotKind],
+        games: &[GameSpec],
+        stop: &AtomicBool,
+    ) -> Result<Vec<GameResult>, EvalError> {
+        self.play(teams, bots, games, Some(stop))
+    }
+}
+
+/// An executor whose every call gives up with [`EvalError::Stopped`] once a
+/// stop is requested ([`Executor::play_games_until`]): what the trainer ranks
+/// on, so a stop request ends a generation of any size in about a game's time.
+pub struct Stoppable<'a> {
+    inner: &'a dyn Executor,
+    stop: Option<&'a AtomicBool>,
+}
+
+impl<'a> Stoppable<'a> {
+    /// `inner`, stopped by `stop` (never, without one).
+    pub fn new(inner: &'a dyn Executor, stop: Option<&'a AtomicBool>) -> Self {
+        Self { inner, stop }
+    }
+}
+
+impl Executor for Stoppable<'_> {
+    fn play_games(
+        &self,
+        teams: &[Genome],
+        bots: &[BotKind],
+        games: &[GameSpec],
+    ) -> Result<Vec<GameResult>, EvalError> {
+        match self.stop {
+            Some(stop) => self.inner.play_games_until(teams, bots, games, stop),
+            None => self.inner.play_games(teams, bots, games),
+        }
     }
 }
 
@@ -385,6 +463,49 @@ mod tests {
         assert_eq!(
             play_game(&MatchConfig::default(), &t[h], &t[a], games[3].seed).unwrap(),
             r1[3]
+        );
+    }
+
+    #[test]
+    fn a_stop_ends_a_round_between_games_and_an_unset_one_changes_nothing() {
+        let t = teams(2);
+        // 400 games on one thread take seconds; the stop comes after 50 ms.
+        let games: Vec<GameSpec> = (0..400)
+            .map(|k| GameSpec::new(0, 1, crate::seeds::game_seed(3, 0, 0, k)))
+            .collect();
+        let one = LocalExecutor::new(MatchConfig::default(), 1).unwrap();
+        let stop = AtomicBool::new(false);
+        let result = std::thread::scope(|s| {
+            s.spawn(|| {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+                stop.store(true, Ordering::SeqCst);
+            });
+            one.play_games_until(&t, &[], &games, &stop)
+        });
+        assert!(matches!(result, Err(EvalError::Stopped)), "{result:?}");
+        // Set before: nothing is played, on any executor.
+        let scripted = ScriptedGame(|_| [1.0, 0.0]);
+        for executor in [&one as &dyn Executor, &scripted] {
+            let stopped = Stoppable::new(executor, Some(&stop));
+            assert!(matches!(
+                stopped.play_round(&t, &games[..4]),
+                Err(EvalError::Stopped)
+            ));
+        }
+        // Unset, or no flag: the same results as the executor itself.
+        let unset = AtomicBool::new(false);
+        let plain = one.play_round(&t, &games[..4]).unwrap();
+        assert_eq!(
+            Stoppable::new(&one, Some(&unset))
+                .play_round(&t, &games[..4])
+                .unwrap(),
+            plain
+        );
+        assert_eq!(
+            Stoppable::new(&one, None)
+                .play_round(&t, &games[..4])
+                .unwrap(),
+            plain
         );
     }
 

@@ -29,8 +29,8 @@ pub enum Command {
     /// Evolve a team: rank every generation, breed the next, keep a hall of fame.
     ///
     /// Flags override the --config file; the defaults shown apply where neither sets a value.
-    /// Ctrl-C or SIGTERM finishes the generation, writes a checkpoint and exits with 130 or 143
-    /// (a second one quits at once); continue with --resume.
+    /// Ctrl-C or SIGTERM stops the games within seconds, checkpoints the last complete generation
+    /// and exits with 130 or 143 (a second one quits at once); continue with --resume.
     Train(Box<TrainArgs>),
     /// The paper's progress check: a full round robin among a run's hall-of-fame champions, ranked by wins.
     Tournament(TournamentArgs),

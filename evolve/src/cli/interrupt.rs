@@ -1,5 +1,6 @@
-//! Ctrl-C (SIGINT) and SIGTERM while `train` runs: the first one finishes the
-//! generation and writes a checkpoint, a second one quits at once. The
+//! Ctrl-C (SIGINT) and SIGTERM while `train` runs: the first one stops the
+//! games (the executor looks at [`STOP`] before every game), checkpoints the
+//! last complete generation and ends the run; a second one quits at once. The
 //! handlers are the run's only: [`CtrlC::install`] puts them in place and
 //! dropping the guard puts back the dispositions that were there before, so a
 //! host process that ran `train` (Python through the binding) gets its own
@@ -49,7 +50,7 @@ impl CtrlC {
                     errln!("\ninterrupted twice: exiting without a new checkpoint");
                     std::process::exit(130);
                 }
-                errln!("\ninterrupted: finishing this generation, then writing a checkpoint (Ctrl-C again to quit now)");
+                errln!("\ninterrupted: stopping the games, then checkpointing the last complete generation (Ctrl-C again to quit now)");
             });
             #[cfg(unix)]
             disposition::remember_ours(libc::SIGINT);

@@ -1,14 +1,17 @@
-//! Runs against what issue 39 found: bad or changed opponent genome files, a
-//! deleted lock file.
+//! Runs against what issue 39 found: a stop request in the middle of a
+//! generation, bad or changed opponent genome files, a deleted lock file.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use sos_soccer::{BotKind, MatchConfig};
+use sos_soccer::{BotKind, GameResult, MatchConfig};
 
-use super::run::tests::bits;
-use super::run::{resume, train, ResumeOverrides, RunOptions};
+use super::run::tests::{bits, log_without_timings};
+use super::run::{resume, train, train_with, ResumeOverrides, RunOptions};
 use super::run_dir::{lock_run_dir, LOCK_FILE};
 use super::{TrainConfig, TrainError, CHECKPOINT_FILE, CONFIG_FILE, LOG_FILE};
+use crate::evaluate::{EvalError, Executor, GameSpec, LocalExecutor};
+use crate::genome::Genome;
 use crate::opponents::OpponentsConfig;
 
 fn tmp(name: &str) -> PathBuf {
@@ -52,6 +55,83 @@ fn resume_plain(dir: &Path) -> Result<super::TrainOutcome, TrainError> {
         None,
         RunOptions::default(),
     )
+}
+
+/// Plays on a local executor, and raises `stop` (as Ctrl-C would) during
+/// its `at`-th call: the call itself finishes, the next one must not start.
+struct StopDuring<'a> {
+    inner: LocalExecutor,
+    stop: &'a AtomicBool,
+    calls: AtomicUsize,
+    at: usize,
+}
+
+impl Executor for StopDuring<'_> {
+    fn play_games(
+        &self,
+        teams: &[Genome],
+        bots: &[BotKind],
+        games: &[GameSpec],
+    ) -> Result<Vec<GameResult>, EvalError> {
+        if self.calls.fetch_add(1, Ordering::SeqCst) + 1 == self.at {
+            self.stop.store(true, Ordering::SeqCst);
+        }
+        self.inner.play_games(teams, bots, games)
+    }
+}
+
+#[test]
+fn a_stop_in_the_middle_of_a_generation_checkpoints_the_last_complete_one() {
+    let whole = train(small("stop-whole"), RunOptions::default()).unwrap();
+    // A generation is 3 Swiss rounds and the chase games: 4 executor calls.
+    // The stop comes during call 6, the second round of generation 1.
+    let c = small("stop-part");
+    let stop = AtomicBool::new(false);
+    let factory = |config: &TrainConfig| -> Result<Box<dyn Executor + '_>, EvalError> {
+        Ok(Box::new(StopDuring {
+            inner: LocalExecutor::new(config.game.clone(), config.threads)?,
+            stop: &stop,
+            calls: AtomicUsize::new(0),
+            at: 6,
+        }))
+    };
+    let options = RunOptions {
+        stop: Some(&stop),
+        ..Default::default()
+    };
+    let cut = train_with(c.clone(), options, Some(&factory)).unwrap();
+    // Before: the whole of generation 1 was played first.
+    assert!(cut.stopped && !cut.finished);
+    assert_eq!(cut.generations_done, 1);
+    let log = log_without_timings(&c.out_dir.join(LOG_FILE));
+    assert_eq!(log.len(), 1, "nothing of the cut generation is logged");
+    let cp: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap()).unwrap();
+    assert_eq!(cp["next_generation"], 1);
+    // Resumed: bit for bit the run never stopped.
+    let rest = resume_plain(&c.out_dir).unwrap();
+    assert!(rest.finished);
+    assert_eq!(bits(&rest.champion), bits(&whole.champion));
+    assert_eq!(
+        log_without_timings(&c.out_dir.join(LOG_FILE)),
+        log_without_timings(&whole.run_dir.join(LOG_FILE))
+    );
+    // A stop already requested: not one game (generation 0 is checkpointed as it was).
+    let early = small("stop-early");
+    let set = AtomicBool::new(true);
+    let none = train(
+        early.clone(),
+        RunOptions {
+            stop: Some(&set),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(none.stopped && none.generations_done == 0 && none.games_total == 0);
+    assert!(bits(&resume_plain(&early.out_dir).unwrap().champion) == bits(&whole.champion));
+    for d in [&whole.run_dir, &c.out_dir, &early.out_dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
 }
 
 /// A genome of the run's shape saved in `dir` as `name`.

@@ -20,7 +20,7 @@ use super::run_dir::{
     trainer_files, RunLock, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE, DAMAGED_LOG_FILE,
     HALL_OF_FAME_DIR, LOG_FILE, PREV_CHECKPOINT_FILE,
 };
-use crate::evaluate::{EvalError, Executor, LocalExecutor};
+use crate::evaluate::{EvalError, Executor, LocalExecutor, Stoppable};
 use crate::files::{atomic_write, remove_stale_temps, size};
 use crate::genome::{Genome, Provenance};
 use crate::opponents::GenerationOpponents;
@@ -69,7 +69,8 @@ pub struct RunOptions<'a> {
     /// wall time, summed over all its sittings, reaches this many seconds; a
     /// resume already past it ranks nothing.
     pub time_budget_s: Option<f64>,
-    /// Set by Ctrl-C: checkpoint after the current generation and stop.
+    /// Set by Ctrl-C or SIGTERM: stop the games at once, checkpoint the last
+    /// complete generation and stop.
     pub stop: Option<&'a AtomicBool>,
     pub progress: Progress,
     /// Where warnings go (a resume that falls back to the previous checkpoint).
@@ -430,13 +431,17 @@ fn run(
     if !std::fs::symlink_metadata(&hof).is_ok_and(|m| m.file_type().is_symlink()) {
         remove_stale_temps(&hof, &is_hall_of_fame_file);
     }
-    let executor: Box<dyn Executor + '_> = match make_executor {
+    let own_executor: Box<dyn Executor + '_> = match make_executor {
         Some(make) => make(&config)?,
         None => Box::new(LocalExecutor::new(config.game.clone(), config.threads)?),
     };
+    // A stop request ends the games within about a game's time (a generation
+    // of 100 000 took minutes), not at the generation's end.
+    let executor = Stoppable::new(&*own_executor, options.stop);
     // The benchmark is not selection: it plays here, on its own (noisy) match.
-    let bench_executor =
+    let own_bench_executor =
         LocalExecutor::new(config.benchmark.match_config(&config.game), config.threads)?;
+    let bench_executor = Stoppable::new(&own_bench_executor, options.stop);
     let mut latest_benchmark = String::new();
     let log_path = dir.join(LOG_FILE);
     let mut log = std::fs::OpenOptions::new()
@@ -456,6 +461,22 @@ fn run(
         stopped = true;
     }
 
+    // Set when a stop request cut a generation short: nothing of it is kept.
+    let mut cut = false;
+    // The games of a generation end early on a stop request; the state is
+    // changed only once they are all played.
+    macro_rules! played {
+        ($e:expr) => {
+            match $e {
+                Ok(v) => v,
+                Err(EvalError::Stopped) => {
+                    cut = true;
+                    break;
+                }
+                Err(e) => return Err(e.into()),
+            }
+        };
+    }
     while !stopped && state.next_generation < config.generations {
         let g = state.next_generation;
         let t = Instant::now();
@@ -469,9 +490,9 @@ fn run(
         // With swiss_weight 0 the Swiss places could only break exact ties of
         // the opponent scores: the games are not played, generation order breaks them.
         let mut ranked = if opponents.is_empty() || config.opponents.plays_swiss() {
-            config
+            played!(config
                 .ranking
-                .rank(&*executor, &state.population, config.seed, g)?
+                .rank(&executor, &state.population, config.seed, g))
         } else {
             RankedGeneration::unplayed(state.population.len())
         };
@@ -482,7 +503,7 @@ fn run(
             let specs = opponents.games(n, config.opponents.games, config.seed, g);
             let mut teams = state.population.clone();
             teams.extend(opponents.genomes.iter().cloned());
-            let results = executor.play_games(&teams, &opponents.bots, &specs)?;
+            let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
             opponent_games = specs.len() as u64;
             let played: Vec<_> = specs.into_iter().zip(results).collect();
             let scores = crate::opponents::scores(n, &played, config.game.fitness.goal_weight);
@@ -491,6 +512,16 @@ fn run(
             ranked.games.extend(played);
             opponent_scores = Some(scores);
         }
+        let benchmark = if config.benchmark.due(g) {
+            let champion = &state.population[ranked.order[0]];
+            Some(played!(crate::benchmark::run(
+                &config.benchmark,
+                &bench_executor,
+                champion
+            )))
+        } else {
+            None
+        };
         let games = ranked.games.len() as u64;
         state.games_total += games;
         // A round robin with the same opponents would play the same opponent games.
@@ -515,15 +546,7 @@ fn run(
             diversity: diversity(&state.population),
             opponent_games,
             opponents: opponents.names,
-            benchmark: if config.benchmark.due(g) {
-                Some(crate::benchmark::run(
-                    &config.benchmark,
-                    &bench_executor,
-                    &champion,
-                )?)
-            } else {
-                None
-            },
+            benchmark,
         };
         if let Some(b) = &line.benchmark {
             latest_benchmark = crate::benchmark::summary(b);
@@ -597,6 +620,11 @@ fn run(
             stopped = true;
             break;
         }
+    }
+    if cut {
+        // The last complete generation: resuming ranks the cut one again, bit for bit.
+        write_checkpoint(&config, &state, wall(&start, state.wall_before))?;
+        stopped = true;
     }
     reporter.finish();
     if state.next_generation >= config.generations && state.next_generation == first_generation {
