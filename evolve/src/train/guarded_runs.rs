@@ -108,6 +108,29 @@ fn a_stop_in_the_middle_of_a_generation_checkpoints_the_last_complete_one() {
     let cp: serde_json::Value =
         serde_json::from_slice(&std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap()).unwrap();
     assert_eq!(cp["next_generation"], 1);
+    // Stopped again before a game: the checkpoint on disk is the state, so it
+    // is not written again (a big population's takes seconds), unless the
+    // resume changed the config (here its generations), which it must keep.
+    let set = AtomicBool::new(true);
+    let stopped_at_once = |generations: Option<u64>| {
+        let overrides = ResumeOverrides {
+            generations,
+            ..Default::default()
+        };
+        let options = RunOptions {
+            stop: Some(&set),
+            ..Default::default()
+        };
+        let o = resume(&c.out_dir, &overrides, None, options).unwrap();
+        assert!(o.stopped && o.generations_done == 1);
+        std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap()
+    };
+    let before = std::fs::read(c.out_dir.join(CHECKPOINT_FILE)).unwrap();
+    assert_eq!(stopped_at_once(None), before);
+    let longer: serde_json::Value = serde_json::from_slice(&stopped_at_once(Some(5))).unwrap();
+    assert_eq!(longer["config"]["generations"], 5);
+    let back = stopped_at_once(Some(4));
+    assert_ne!(back, before, "written again with 4 generations");
     // Resumed: bit for bit the run never stopped.
     let rest = resume_plain(&c.out_dir).unwrap();
     assert!(rest.finished);
@@ -118,7 +141,6 @@ fn a_stop_in_the_middle_of_a_generation_checkpoints_the_last_complete_one() {
     );
     // A stop already requested: not one game (generation 0 is checkpointed as it was).
     let early = small("stop-early");
-    let set = AtomicBool::new(true);
     let none = train(
         early.clone(),
         RunOptions {

@@ -196,6 +196,8 @@ pub fn resume_with(
     let fallback = loaded.fallback.take();
     let unchecked = loaded.unchecked;
     let (mut config, mut state) = loaded.into_run();
+    // What checkpoint.json holds, to tell whether a stop must rewrite it.
+    let saved = config.clone();
     if let Some(now) = changed {
         check_resume(&config, now)?;
     }
@@ -227,6 +229,7 @@ pub fn resume_with(
     // Read and compared before anything is written: a changed opponent would
     // silently make a champion unlike the uninterrupted run's.
     let (fixed_opponents, files) = load_opponent_genomes(&config)?;
+    let mut on_disk = config == saved;
     if state.opponent_files.is_empty() && !files.is_empty() {
         options.warnings.warn(format!(
             "{}: a checkpoint without the opponent files' hashes (an older sos-evolve): \
@@ -235,6 +238,7 @@ pub fn resume_with(
             config.opponents.genomes.len()
         ));
         state.opponent_files = files;
+        on_disk = false;
     } else if let Some((was, now)) = state
         .opponent_files
         .iter()
@@ -298,7 +302,15 @@ pub fn resume_with(
     if text.len() != repair.kept.len() {
         atomic_write(&log, repair.kept.as_bytes()).map_err(io_err(&log))?;
     }
-    run(config, state, fixed_opponents, options, executor, lock)
+    run(
+        config,
+        state,
+        fixed_opponents,
+        on_disk,
+        options,
+        executor,
+        lock,
+    )
 }
 
 /// Bytes a run holds per gene of each genome at its peak: two generations of
@@ -400,7 +412,15 @@ pub fn train_with(
         strategy,
         opponent_files,
     };
-    run(config, state, fixed_opponents, options, executor, lock)
+    run(
+        config,
+        state,
+        fixed_opponents,
+        false,
+        options,
+        executor,
+        lock,
+    )
 }
 
 /// The random stream of a strategy's samples of generation `g`.
@@ -408,10 +428,13 @@ fn strategy_rng(config: &TrainConfig, g: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::STRATEGY, g]))
 }
 
+/// Runs the generation loop from `state`; `on_disk`: checkpoint.json holds
+/// exactly this state and config already.
 fn run(
     config: TrainConfig,
     mut state: RunState,
     fixed_opponents: Vec<Genome>,
+    mut on_disk: bool,
     options: RunOptions,
     make_executor: Option<&ExecutorFactory>,
     _lock: RunLock,
@@ -423,6 +446,7 @@ fn run(
     // can resume (and a new run never finds only a config.toml of its own).
     if state.next_generation == 0 {
         write_checkpoint(&config, &state, state.wall_before)?;
+        on_disk = true;
     }
     let cfg_path = dir.join(CONFIG_FILE);
     atomic_write(&cfg_path, config.to_toml().as_bytes()).map_err(io_err(&cfg_path))?;
@@ -603,6 +627,7 @@ fn run(
         };
         state.champion = champion;
         state.next_generation = g + 1;
+        on_disk = false;
         reporter.report(&line, config.generations, &latest_benchmark);
 
         let done = state.next_generation;
@@ -615,6 +640,7 @@ fn run(
             || done == config.generations
         {
             write_checkpoint(&config, &state, wall(&start, state.wall_before))?;
+            on_disk = true;
         }
         if (interrupted || stop_here) && done < config.generations {
             stopped = true;
@@ -622,8 +648,12 @@ fn run(
         }
     }
     if cut {
-        // The last complete generation: resuming ranks the cut one again, bit for bit.
-        write_checkpoint(&config, &state, wall(&start, state.wall_before))?;
+        // The last complete generation: resuming ranks the cut one again, bit
+        // for bit. Already on disk, it is not written again (a checkpoint of a
+        // big population takes seconds; the cut generation's time is not kept).
+        if !on_disk {
+            write_checkpoint(&config, &state, wall(&start, state.wall_before))?;
+        }
         stopped = true;
     }
     reporter.finish();
