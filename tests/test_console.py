@@ -137,7 +137,7 @@ def test_ctrl_c_at_any_early_instant_of_sos_evolve_train_is_never_a_traceback(tm
         lines.append(stderr.strip().splitlines()[-1])
     # Both sides of the hand-over were hit: the start-up's line, then the trainer's.
     assert "sos-evolve: interrupted while starting; nothing was done" in lines, lines
-    assert any(line.startswith("interrupted: finishing this generation") for line in lines)
+    assert any(line.startswith("interrupted: stopping the games") for line in lines)
 
 
 def test_the_guard_is_only_for_the_commands_processes():
