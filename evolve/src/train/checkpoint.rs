@@ -57,6 +57,11 @@ struct Checkpoint {
     /// OpenAI-ES), whole: with it `--resume` samples what the run would have.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     strategy: Option<StrategyState>,
+    /// The SHA-256 of each `opponents.genomes` file as the run read it, so a
+    /// resume with a changed opponent is refused (absent: none, or a checkpoint
+    /// of an older build).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    opponent_files: Vec<OpponentFile>,
     /// `sha256:` and the hex SHA-256 of [`content_bytes`] (version 2; written last).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     checksum: Option<String>,
@@ -80,6 +85,26 @@ pub(super) fn checksum_of(document: &serde_json::Value) -> String {
     format!("sha256:{:x}", Sha256::digest(content_bytes(document)))
 }
 
+/// An `opponents.genomes` file as a run read it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct OpponentFile {
+    /// The path as the config names it.
+    pub(crate) path: String,
+    /// `sha256:` and the hex SHA-256 of the genome as read (its canonical
+    /// JSON: a changed gene, shape or provenance changes it, new whitespace not).
+    pub(crate) sha256: String,
+}
+
+impl OpponentFile {
+    pub(crate) fn of(path: &Path, genome: &Genome) -> Self {
+        Self {
+            path: path.display().to_string(),
+            sha256: format!("sha256:{:x}", Sha256::digest(genome.to_json().as_bytes())),
+        }
+    }
+}
+
 /// What a run carries from one generation to the next (and a checkpoint saves).
 pub(crate) struct RunState {
     pub(crate) next_generation: u64,
@@ -93,6 +118,8 @@ pub(crate) struct RunState {
     pub(crate) archive: Vec<Genome>,
     /// The strategy's distribution (None for the GA, whose state is its population).
     pub(crate) strategy: Option<StrategyState>,
+    /// The opponent genome files the run plays, as it first read them.
+    pub(crate) opponent_files: Vec<OpponentFile>,
 }
 
 /// Writes the checkpoint of `state` (keeping the one it replaces as
@@ -102,6 +129,20 @@ pub(crate) fn write_checkpoint(
     state: &RunState,
     wall_s: f64,
 ) -> Result<(), TrainError> {
+    // A checkpoint is read back only within these bounds: one outside them
+    // (a diverged strategy) is never written, the last one stays.
+    if let Some(why) = state
+        .strategy
+        .as_ref()
+        .and_then(|s| s.problem(config.strategy, config.shape().genes()))
+    {
+        return Err(TrainError::Checkpoint {
+            path: config.out_dir.join(CHECKPOINT_FILE),
+            message: format!(
+                "not written: its `strategy` state {why} (the checkpoint before it is kept)"
+            ),
+        });
+    }
     let cp = Checkpoint {
         format: CHECKPOINT_FORMAT.into(),
         version: CHECKPOINT_VERSION,
@@ -114,6 +155,7 @@ pub(crate) fn write_checkpoint(
         wall_s,
         archive: state.archive.iter().map(Genome::to_value).collect(),
         strategy: state.strategy.clone(),
+        opponent_files: state.opponent_files.clone(),
         checksum: None,
     };
     // The checksum covers the document as it will be read back: parsed from
@@ -216,6 +258,7 @@ impl Loaded {
             wall_before: cp.wall_s,
             archive: self.archive,
             strategy: cp.strategy,
+            opponent_files: cp.opponent_files,
         };
         (cp.config, state)
     }
@@ -377,6 +420,7 @@ fn parse_checkpoint(
             wall_s: 0.0,
             archive: vec![],
             strategy: None,
+            opponent_files: vec![],
             checksum: None,
         })
         .expect("a checkpoint always serializes");
@@ -384,6 +428,16 @@ fn parse_checkpoint(
         TrainError::Checkpoint {
             path: path.clone(),
             message: match bad_field(&good, &value, &ok) {
+                Some(field) if field == "strategy" => {
+                    match value.get("strategy").and_then(not_a_number) {
+                        // serde's "invalid type: null, expected f64" says not where.
+                        Some((at, found)) => format!(
+                            "damaged checkpoint: field `strategy.{at}` is {found}, not a number \
+                         (a non-finite value is written as null)"
+                        ),
+                        None => format!("damaged checkpoint: field `{field}`: {e}"),
+                    }
+                }
                 Some(field) => format!("damaged checkpoint: field `{field}`: {e}"),
                 None => format!("damaged checkpoint: {e}"),
             },
@@ -466,6 +520,16 @@ fn parse_checkpoint(
         )?);
     }
     Ok((cp, population, champion, archive))
+}
+
+/// The first entry of a strategy state's number lists that is not a number
+/// (`adam_v[3]`, and what it is).
+fn not_a_number(state: &serde_json::Value) -> Option<(String, String)> {
+    state.as_object()?.iter().find_map(|(key, v)| {
+        let items = v.as_array()?;
+        let i = items.iter().position(|x| !x.is_number())?;
+        Some((format!("{key}[{i}]"), items[i].to_string()))
+    })
 }
 
 /// A version 2 checkpoint's `checksum` must be there and match its content;

@@ -8,7 +8,9 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::checkpoint::{load_checkpoint, restore_previous_checkpoint, write_checkpoint, RunState};
+use super::checkpoint::{
+    load_checkpoint, restore_previous_checkpoint, write_checkpoint, OpponentFile, RunState,
+};
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
 use super::log::{champion_stats, check_log, diversity, LogLine};
@@ -18,7 +20,7 @@ use super::run_dir::{
     trainer_files, RunLock, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE, DAMAGED_LOG_FILE,
     HALL_OF_FAME_DIR, LOG_FILE, PREV_CHECKPOINT_FILE,
 };
-use crate::evaluate::{EvalError, Executor, LocalExecutor};
+use crate::evaluate::{EvalError, Executor, LocalExecutor, Stoppable};
 use crate::files::{atomic_write, remove_stale_temps, size};
 use crate::ga::GaConfig;
 use crate::genome::{Genome, Provenance};
@@ -68,7 +70,8 @@ pub struct RunOptions<'a> {
     /// wall time, summed over all its sittings, reaches this many seconds; a
     /// resume already past it ranks nothing.
     pub time_budget_s: Option<f64>,
-    /// Set by Ctrl-C: checkpoint after the current generation and stop.
+    /// Set by Ctrl-C or SIGTERM: stop the games at once, checkpoint the last
+    /// complete generation and stop.
     pub stop: Option<&'a AtomicBool>,
     pub progress: Progress,
     /// Where warnings go (a resume that falls back to the previous checkpoint).
@@ -193,7 +196,9 @@ pub fn resume_with(
     // Why checkpoint.json was not used, when this is the previous one.
     let fallback = loaded.fallback.take();
     let unchecked = loaded.unchecked;
-    let (mut config, state) = loaded.into_run();
+    let (mut config, mut state) = loaded.into_run();
+    // What checkpoint.json holds, to tell whether a stop must rewrite it.
+    let saved = config.clone();
     if let Some(now) = changed {
         check_resume(&config, now)?;
     }
@@ -222,6 +227,31 @@ pub fn resume_with(
     config.out_dir = dir.to_path_buf();
     config.validate()?;
     check_memory(&config)?;
+    // Read and compared before anything is written: a changed opponent would
+    // silently make a champion unlike the uninterrupted run's.
+    let (fixed_opponents, files) = load_opponent_genomes(&config)?;
+    let mut on_disk = config == saved;
+    if state.opponent_files.is_empty() && !files.is_empty() {
+        options.warnings.warn(format!(
+            "{}: a checkpoint without the opponent files' hashes (an older sos-evolve): \
+             {} used as they are now; the next checkpoint records them",
+            checkpoint_path.display(),
+            config.opponents.genomes.len()
+        ));
+        state.opponent_files = files;
+        on_disk = false;
+    } else if let Some((was, now)) = state
+        .opponent_files
+        .iter()
+        .zip(&files)
+        .find(|(was, now)| was != now)
+    {
+        return Err(TrainError::OpponentChanged {
+            path: PathBuf::from(&now.path),
+            was: was.sha256.clone(),
+            now: now.sha256.clone(),
+        });
+    }
     // The log must hold exactly the generations the checkpoint has done; it
     // is checked before anything is changed.
     let log = dir.join(LOG_FILE);
@@ -273,7 +303,15 @@ pub fn resume_with(
     if text.len() != repair.kept.len() {
         atomic_write(&log, repair.kept.as_bytes()).map_err(io_err(&log))?;
     }
-    run(config, state, options, executor, lock)
+    run(
+        config,
+        state,
+        fixed_opponents,
+        on_disk,
+        options,
+        executor,
+        lock,
+    )
 }
 
 /// Bytes a run holds per gene of each genome at its peak: two generations of
@@ -327,6 +365,9 @@ pub fn train_with(
 ) -> Result<TrainOutcome, TrainError> {
     config.validate()?;
     check_memory(&config)?;
+    // A bad opponent file is refused before anything is written (a directory
+    // with a checkpoint of a run that cannot start would refuse the fixed command).
+    let (fixed_opponents, opponent_files) = load_opponent_genomes(&config)?;
     let dir = config.out_dir.clone();
     // Held until the run ends: two trainers on one --out get a clear error.
     let lock = lock_run_dir(&dir)?;
@@ -370,8 +411,17 @@ pub fn train_with(
         wall_before: 0.0,
         archive: vec![],
         strategy,
+        opponent_files,
     };
-    run(config, state, options, executor, lock)
+    run(
+        config,
+        state,
+        fixed_opponents,
+        false,
+        options,
+        executor,
+        lock,
+    )
 }
 
 /// The random stream of a strategy's samples of generation `g`.
@@ -379,9 +429,13 @@ fn strategy_rng(config: &TrainConfig, g: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::STRATEGY, g]))
 }
 
+/// Runs the generation loop from `state`; `on_disk`: checkpoint.json holds
+/// exactly this state and config already.
 fn run(
     config: TrainConfig,
     mut state: RunState,
+    fixed_opponents: Vec<Genome>,
+    mut on_disk: bool,
     options: RunOptions,
     make_executor: Option<&ExecutorFactory>,
     _lock: RunLock,
@@ -393,6 +447,7 @@ fn run(
     // can resume (and a new run never finds only a config.toml of its own).
     if state.next_generation == 0 {
         write_checkpoint(&config, &state, state.wall_before)?;
+        on_disk = true;
     }
     let cfg_path = dir.join(CONFIG_FILE);
     atomic_write(&cfg_path, config.to_toml().as_bytes()).map_err(io_err(&cfg_path))?;
@@ -401,14 +456,17 @@ fn run(
     if !std::fs::symlink_metadata(&hof).is_ok_and(|m| m.file_type().is_symlink()) {
         remove_stale_temps(&hof, &is_hall_of_fame_file);
     }
-    let executor: Box<dyn Executor + '_> = match make_executor {
+    let own_executor: Box<dyn Executor + '_> = match make_executor {
         Some(make) => make(&config)?,
         None => Box::new(LocalExecutor::new(config.game.clone(), config.threads)?),
     };
-    let fixed_opponents = load_opponent_genomes(&config)?;
+    // A stop request ends the games within about a game's time (a generation
+    // of 100 000 took minutes), not at the generation's end.
+    let executor = Stoppable::new(&*own_executor, options.stop);
     // The benchmark is not selection: it plays here, on its own (noisy) match.
-    let bench_executor =
+    let own_bench_executor =
         LocalExecutor::new(config.benchmark.match_config(&config.game), config.threads)?;
+    let bench_executor = Stoppable::new(&own_bench_executor, options.stop);
     let mut latest_benchmark = String::new();
     let log_path = dir.join(LOG_FILE);
     let mut log = std::fs::OpenOptions::new()
@@ -428,6 +486,22 @@ fn run(
         stopped = true;
     }
 
+    // Set when a stop request cut a generation short: nothing of it is kept.
+    let mut cut = false;
+    // The games of a generation end early on a stop request; the state is
+    // changed only once they are all played.
+    macro_rules! played {
+        ($e:expr) => {
+            match $e {
+                Ok(v) => v,
+                Err(EvalError::Stopped) => {
+                    cut = true;
+                    break;
+                }
+                Err(e) => return Err(e.into()),
+            }
+        };
+    }
     while !stopped && state.next_generation < config.generations {
         let g = state.next_generation;
         let t = Instant::now();
@@ -441,9 +515,9 @@ fn run(
         // With swiss_weight 0 the Swiss places could only break exact ties of
         // the opponent scores: the games are not played, generation order breaks them.
         let mut ranked = if opponents.is_empty() || config.opponents.plays_swiss() {
-            config
+            played!(config
                 .ranking
-                .rank(&*executor, &state.population, config.seed, g)?
+                .rank(&executor, &state.population, config.seed, g))
         } else {
             RankedGeneration::unplayed(state.population.len())
         };
@@ -454,7 +528,7 @@ fn run(
             let specs = opponents.games(n, config.opponents.games, config.seed, g);
             let mut teams = state.population.clone();
             teams.extend(opponents.genomes.iter().cloned());
-            let results = executor.play_games(&teams, &opponents.bots, &specs)?;
+            let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
             opponent_games = specs.len() as u64;
             let played: Vec<_> = specs.into_iter().zip(results).collect();
             let scores = crate::opponents::scores(n, &played, config.game.fitness.goal_weight);
@@ -487,7 +561,7 @@ fn run(
             let mut teams = bests;
             let islands = teams.len();
             teams.extend(opponents.genomes.iter().cloned());
-            let results = executor.play_games(&teams, &opponents.bots, &specs)?;
+            let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
             let played: Vec<_> = specs.into_iter().zip(results).collect();
             Some(crate::opponents::scores(
                 islands,
@@ -497,11 +571,6 @@ fn run(
         } else {
             None
         };
-        let games = ranked.games.len() as u64;
-        state.games_total += games;
-        // A round robin with the same opponents would play the same opponent games.
-        state.round_robin_games_total +=
-            round_robin::games(config.population) as u64 + opponent_games;
         // A judged generation's champion is the best island's best: 10 games a
         // bot on fresh seeds decide between the islands' bests more surely than
         // the ranking's few games decide among all candidates.
@@ -519,6 +588,22 @@ fn run(
             }
             None => ranked.order[0],
         };
+        // The benchmark plays before the state changes, so a stop in it cuts
+        // the generation cleanly.
+        let benchmark = if config.benchmark.due(g) {
+            Some(played!(crate::benchmark::run(
+                &config.benchmark,
+                &bench_executor,
+                &state.population[top]
+            )))
+        } else {
+            None
+        };
+        let games = ranked.games.len() as u64;
+        state.games_total += games;
+        // A round robin with the same opponents would play the same opponent games.
+        state.round_robin_games_total +=
+            round_robin::games(config.population) as u64 + opponent_games;
         let mut champion = state.population[top].clone();
         champion.provenance = Provenance {
             run_seed: Some(config.seed),
@@ -538,15 +623,7 @@ fn run(
             diversity: diversity(&state.population),
             opponent_games,
             opponents: opponents.names,
-            benchmark: if config.benchmark.due(g) {
-                Some(crate::benchmark::run(
-                    &config.benchmark,
-                    &bench_executor,
-                    &champion,
-                )?)
-            } else {
-                None
-            },
+            benchmark,
             islands: island_scores.clone(),
         };
         if let Some(b) = &line.benchmark {
@@ -574,6 +651,15 @@ fn run(
             });
             let settings = config.settings();
             es.tell(&settings, &state.population, &standing);
+            // Never checkpointed past its bounds (they keep it finite): the run
+            // stops with the last checkpoint as it was.
+            if let Some(why) = es.problem(config.strategy, config.shape().genes()) {
+                return Err(TrainError::Diverged {
+                    strategy: config.strategy.as_str(),
+                    generation: g,
+                    why,
+                });
+            }
             es.ask(
                 &settings,
                 config.shape(),
@@ -600,6 +686,7 @@ fn run(
         };
         state.champion = champion;
         state.next_generation = g + 1;
+        on_disk = false;
         reporter.report(&line, config.generations, &latest_benchmark);
 
         let done = state.next_generation;
@@ -612,11 +699,21 @@ fn run(
             || done == config.generations
         {
             write_checkpoint(&config, &state, wall(&start, state.wall_before))?;
+            on_disk = true;
         }
         if (interrupted || stop_here) && done < config.generations {
             stopped = true;
             break;
         }
+    }
+    if cut {
+        // The last complete generation: resuming ranks the cut one again, bit
+        // for bit. Already on disk, it is not written again (a checkpoint of a
+        // big population takes seconds; the cut generation's time is not kept).
+        if !on_disk {
+            write_checkpoint(&config, &state, wall(&start, state.wall_before))?;
+        }
+        stopped = true;
     }
     reporter.finish();
     if state.next_generation >= config.generations && state.next_generation == first_generation {
@@ -636,8 +733,11 @@ fn run(
 }
 
 /// The genome files of `opponents.genomes`, read at every start of the run
+/// before anything is written, each with the hash a checkpoint keeps of it
 /// (a resumed run needs them unchanged); each must have the run's shape.
-fn load_opponent_genomes(config: &TrainConfig) -> Result<Vec<Genome>, TrainError> {
+fn load_opponent_genomes(
+    config: &TrainConfig,
+) -> Result<(Vec<Genome>, Vec<OpponentFile>), TrainError> {
     let shape = config.shape();
     config
         .opponents
@@ -655,9 +755,11 @@ fn load_opponent_genomes(config: &TrainConfig) -> Result<Vec<Genome>, TrainError
                     ),
                 });
             }
-            Ok(g)
+            let file = OpponentFile::of(path, &g);
+            Ok((g, file))
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()
+        .map(|v| v.into_iter().unzip())
 }
 
 #[cfg(test)]
