@@ -1,16 +1,21 @@
-"""The committed champion (docs/champions/default.json) meets issue 13's bar, measured
-the way a user measures it: 20 seeds no run has seen, both sides, noise on, 1 m start
-jitter; it beats chase in at least 60% of 40 games and scores at least one goal a game
-against still. The command that made it is in docs/champions/README.md."""
+"""The committed champions meet issue 13's and issue 36's bar, measured the way a user
+measures it: 20 seeds no run has seen, both sides, noise on, 1 m start jitter; each beats
+chase in at least 60% of 40 games and scores at least one goal a game against still.
+``islands-s1.json`` is what the README's main command makes (``--preset islands``);
+``default.json`` the chase preset's seed 3, the studies' reference team. The commands
+that made them are in docs/champions/README.md."""
 
 import json
 from pathlib import Path
+
+import pytest
 
 from sos_soccer_env.envs.parallel import play_game
 from sos_soccer_env.teams.bots import ChaseBot, StillBot
 from sos_soccer_env.teams.policies import EvolvedTeam
 
-CHAMPION = Path(__file__).resolve().parents[1] / "docs" / "champions" / "default.json"
+CHAMPIONS = Path(__file__).resolve().parents[1] / "docs" / "champions"
+CHAMPION = CHAMPIONS / "default.json"
 SEEDS = range(60_000, 60_020)
 OPTIONS = {"noise": True, "start_jitter": 1.0}
 
@@ -30,8 +35,9 @@ def record(team, opponent) -> tuple[int, int, int, int]:
     return wins, games, goals_for, goals_against
 
 
-def test_the_committed_champion_beats_chase_and_scores_against_still():
-    champion = EvolvedTeam.load(CHAMPION)
+@pytest.mark.parametrize("name", ["default.json", "islands-s1.json"])
+def test_the_committed_champion_beats_chase_and_scores_against_still(name):
+    champion = EvolvedTeam.load(CHAMPIONS / name)
     wins, games, goals_for, goals_against = record(champion, ChaseBot())
     assert games == 40
     assert wins >= 24, (wins, goals_for, goals_against)
