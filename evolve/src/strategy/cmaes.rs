@@ -17,9 +17,12 @@
 //! min(1 - c_1, 2 (mu_eff - 2 + 1 / mu_eff) / ((n + 2)^2 + mu_eff)), d_s =
 //! 1 + 2 max(0, sqrt((mu_eff - 1) / (n + 1)) - 1) + c_s. His default population
 //! 4 + floor(3 ln n) is 20 for the default network (n = 240): the trainer's
-//! default population. The eigendecomposition is redone every
-//! lambda / ((c_1 + c_mu) n 10) generations (Hansen's lazy update), which
-//! keeps its cost a small part of a generation.
+//! default population. The eigendecomposition is redone once more than
+//! lambda / ((c_1 + c_mu) n 10) evaluations have passed since the last
+//! (Hansen's lazy update, which counts evaluations: every 3rd generation at
+//! n = 240), which keeps its cost a small part of a generation. Tied places
+//! share their weights (`Standing::utilities`), and the paths are normalised
+//! by the mu_eff of the weights actually used, so a tie does not shrink sigma.
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use rand::Rng;
@@ -172,9 +175,14 @@ impl Constants {
         }
     }
 
-    /// Generations between two eigendecompositions (Hansen's lazy update).
-    fn eigen_gap(&self, n: usize, lambda: usize) -> u64 {
-        (lambda as f64 / ((self.c1 + self.cmu) * n as f64 * 10.0)).floor() as u64
+    /// Whether C is decomposed again `elapsed` generations after the last
+    /// time: Hansen's lazy update counts evaluations (the tutorial's
+    /// `counteval - eigeneval > lambda / (c1 + cmu) / n / 10`), lambda a
+    /// generation, so it is due once `elapsed * lambda` passes that, every
+    /// 3rd generation at n = 240 and lambda = 20 (47.7 evaluations).
+    fn eigen_due(&self, elapsed: u64, n: usize, lambda: usize) -> bool {
+        let evaluations = lambda as f64 / ((self.c1 + self.cmu) * n as f64 * 10.0);
+        elapsed as f64 * lambda as f64 > evaluations
     }
 }
 
@@ -261,6 +269,13 @@ impl CmaesState {
             .map(|g| (DVector::from_vec(point_of(g, &scales)) - &m) / self.sigma)
             .collect();
         let w = standing.utilities(&k.weights);
+        // Tied places share their weights, which spreads them: the paths'
+        // normalisation takes the variance effective number of the weights
+        // used (1 / sum w^2, lambda when all tie), so y_w scaled by it is
+        // N(0, C) under random selection and a tie moves sigma by nothing
+        // systematic. The untied mu_eff kept the scale of fewer, larger
+        // weights and shrank sigma whenever the ranking tied.
+        let mu_eff = 1.0 / w.iter().map(|x| x * x).sum::<f64>();
         let mut y_w = DVector::<f64>::zeros(n);
         for (y, &wc) in steps.iter().zip(&w) {
             if wc != 0.0 {
@@ -273,7 +288,7 @@ impl CmaesState {
         let d = DVector::from_column_slice(&self.axis_lengths);
         let inv_sqrt_c_y = &b * (b.tr_mul(&y_w).component_div(&d));
         let mut ps = DVector::from_column_slice(&self.path_sigma);
-        ps = ps * (1.0 - k.cs) + inv_sqrt_c_y * (k.cs * (2.0 - k.cs) * k.mu_eff).sqrt();
+        ps = ps * (1.0 - k.cs) + inv_sqrt_c_y * (k.cs * (2.0 - k.cs) * mu_eff).sqrt();
         // Saturating: a forged `updates` of u64::MAX goes on (t is capped below).
         self.updates = self.updates.saturating_add(1);
         let ps_norm = ps.norm();
@@ -283,7 +298,7 @@ impl CmaesState {
             < 1.4 + 2.0 / (n as f64 + 1.0);
         let h = if h_sigma { 1.0 } else { 0.0 };
         let mut pc = DVector::from_column_slice(&self.path_c);
-        pc = pc * (1.0 - k.cc) + &y_w * (h * (k.cc * (2.0 - k.cc) * k.mu_eff).sqrt());
+        pc = pc * (1.0 - k.cc) + &y_w * (h * (k.cc * (2.0 - k.cc) * mu_eff).sqrt());
         let mut c = DMatrix::from_column_slice(n, n, &self.covariance);
         let keep = 1.0 - k.c1 - k.cmu + (1.0 - h) * k.c1 * k.cc * (2.0 - k.cc);
         c *= keep;
@@ -303,7 +318,7 @@ impl CmaesState {
             .collect();
         self.path_sigma = ps.as_slice().to_vec();
         self.path_c = pc.as_slice().to_vec();
-        if self.updates - self.decomposed_at >= k.eigen_gap(n, lambda).max(1) {
+        if k.eigen_due(self.updates - self.decomposed_at, n, lambda) {
             // Symmetric by construction; make it exactly so for the solver.
             let c = (&c + c.transpose()) * 0.5;
             let eigen = SymmetricEigen::new(c.clone());
@@ -415,19 +430,18 @@ mod tests {
         assert!((k.cs - (k.mu_eff + 2.0) / (245.0 + k.mu_eff)).abs() < 1e-15);
         assert!((k.c1 - 2.0 / (241.3f64.powi(2) + k.mu_eff)).abs() < 1e-15);
         assert!((k.chi_n - 15.4758).abs() < 1e-4, "{}", k.chi_n);
-        // The eigendecomposition: every few dozen generations, not every one.
-        assert!(
-            (30..200).contains(&k.eigen_gap(240, 20)),
-            "{}",
-            k.eigen_gap(240, 20)
-        );
+        // The eigendecomposition by evaluations: lambda / (c1 + cmu) / n / 10 =
+        // 20 / (1.7459e-4 * 2400) = 47.7 evaluations, so after 3 generations
+        // of 20 (60 > 47.7), not 2 (40).
+        assert!((k.c1 + k.cmu - 1.74595e-4).abs() < 1e-8, "{}", k.c1 + k.cmu);
+        assert!(!k.eigen_due(2, 240, 20) && k.eigen_due(3, 240, 20));
     }
 
     #[test]
     fn the_state_round_trips_through_json_across_eigendecompositions() {
-        // Hidden 0 (72 genes) and lambda 10: an eigendecomposition every 15
-        // generations. A copy read back from JSON after generation 15 goes on
-        // bit for bit with the original.
+        // Hidden 0 (72 genes) and lambda 10: an eigendecomposition every 2nd
+        // generation (10 / (c1 + cmu) / 720 = 15.2 evaluations). A copy read
+        // back from JSON after generation 15 goes on bit for bit with the original.
         let shape = Shape::new(0).unwrap();
         let config = CmaesConfig {
             weight_scale: 1.0,
@@ -464,6 +478,28 @@ mod tests {
         assert!(decompositions >= 3, "{decompositions}");
         assert_eq!(copy, state);
         assert!(state.problem(72).is_none());
+    }
+
+    #[test]
+    fn a_ranking_that_ties_everyone_leaves_sigma_where_it_was() {
+        // All 20 tied for 300 generations: the ranking says nothing, so sigma
+        // should wander without a trend (log sigma a random walk of mean about
+        // 0). With the untied mu_eff (5.94) scaling weights that the tie spread
+        // over all 20, ||p_s|| ran short of E||N(0, I)|| and sigma fell by
+        // about 50x (issue 36 item 6: "sigma x 0.02 over 300 generations").
+        let shape = Shape::new(6).unwrap();
+        let config = CmaesConfig::default();
+        let start = Genome::from_genes(shape, vec![0.0; shape.genes()]).unwrap();
+        let mut state = CmaesState::new(&config, &start);
+        let sigma0 = state.sigma;
+        for g in 0..300 {
+            let mut rng = ChaCha8Rng::seed_from_u64(1000 + g);
+            let population = state.ask(&config, shape, 20, &mut rng);
+            let all_tied = Standing::new((0..20).collect(), |_, _| true);
+            state.tell(&config, &population, &all_tied);
+        }
+        let ratio = state.sigma / sigma0;
+        assert!((0.5..2.0).contains(&ratio), "sigma x {ratio}");
     }
 
     #[test]
