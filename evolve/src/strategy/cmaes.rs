@@ -122,7 +122,6 @@ impl CmaesConfig {
 struct Constants {
     /// Recombination weight of each place (0 past mu), summing to 1.
     weights: Vec<f64>,
-    mu_eff: f64,
     cc: f64,
     cs: f64,
     c1: f64,
@@ -165,7 +164,6 @@ impl Constants {
         let chi_n = nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf));
         Self {
             weights,
-            mu_eff,
             cc,
             cs,
             c1,
@@ -426,9 +424,10 @@ mod tests {
         assert!((k.weights.iter().sum::<f64>() - 1.0).abs() < 1e-12);
         // w_i ~ ln(10.5) - ln i: w_1 / w_10 = ln 10.5 / ln 1.05.
         assert!((k.weights[0] / k.weights[9] - 10.5f64.ln() / 1.05f64.ln()).abs() < 1e-9);
-        assert!((k.mu_eff - 5.9388).abs() < 1e-4, "{}", k.mu_eff);
-        assert!((k.cs - (k.mu_eff + 2.0) / (245.0 + k.mu_eff)).abs() < 1e-15);
-        assert!((k.c1 - 2.0 / (241.3f64.powi(2) + k.mu_eff)).abs() < 1e-15);
+        let mu_eff = 1.0 / k.weights.iter().map(|w| w * w).sum::<f64>();
+        assert!((mu_eff - 5.9388).abs() < 1e-4, "{mu_eff}");
+        assert!((k.cs - (mu_eff + 2.0) / (245.0 + mu_eff)).abs() < 1e-15);
+        assert!((k.c1 - 2.0 / (241.3f64.powi(2) + mu_eff)).abs() < 1e-15);
         assert!((k.chi_n - 15.4758).abs() < 1e-4, "{}", k.chi_n);
         // The eigendecomposition by evaluations: lambda / (c1 + cmu) / n / 10 =
         // 20 / (1.7459e-4 * 2400) = 47.7 evaluations, so after 3 generations
