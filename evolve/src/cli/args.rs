@@ -67,7 +67,7 @@ pub enum Preset {
     Paper,
     /// A team that beats chase: ranked by 4 games a generation against chase, the minimal start, noise and 1 m jitter.
     Chase,
-    /// The chase preset with games against still too, bred on 4 islands of 20 (mutation sigma 1), the worse two islands replaced by the best every 100 generations: a team that beats chase and scores against still from any seed.
+    /// The chase preset with games against still too, bred on 4 islands of 20 (mutation sigma 1), the worse two islands replaced by the best every 100 generations: a team that scores against still and beats chase on more seeds (6 of 10 fresh seeds measured).
     Islands,
 }
 
@@ -76,7 +76,7 @@ pub struct TrainArgs {
     /// A TOML config (keys as the flags, with `_`; tables [ga], [cmaes], [openai_es], [match], [opponents] and [benchmark]); flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase on some seeds; `islands`, 800 generations of 4 games against chase and 4 against still a candidate, bred on 4 islands of 20 with mutation sigma 1, every 100 generations the worse two islands replaced by copies of the best (judged by 10 games against each bot): a team that beats chase and scores against still from any seed.
+    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase on some seeds; `islands`, 800 generations of 4 games against chase and 4 against still a candidate, bred on 4 islands of 20 with mutation sigma 1, every 100 generations the worse two islands replaced by copies of the best (judged by 10 games against each bot): a team that scores against still and beats chase on more seeds than `chase` (6 of 10 fresh seeds measured).
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Opponents every candidate also plays each generation, comma-separated: bot names (still, random, chase, passing, positional), `hall-of-fame:K` (K past champions drawn each generation), genome files; `none` for the paper's closed population.
