@@ -52,6 +52,22 @@ pub struct OpponentsConfig {
     pub games: usize,
     /// Weight of the Swiss place in the combined order, in [0, 1].
     pub swiss_weight: f64,
+    /// How a candidate's opponent games make its score: `mean`, the mean
+    /// margin over all of them (the default), or `worst`, its mean margin
+    /// against the opponent it does worst against (a team that scores four
+    /// goals a game against still then cannot outrank one that beats chase).
+    pub score: ScoreRule,
+}
+
+/// How the opponent games of a candidate make its score.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScoreRule {
+    /// The mean fitness margin in goals over every opponent game.
+    #[default]
+    Mean,
+    /// The lowest, over the opponents, of the mean margin against each.
+    Worst,
 }
 
 impl Default for OpponentsConfig {
@@ -62,6 +78,7 @@ impl Default for OpponentsConfig {
             genomes: vec![],
             games: 2,
             swiss_weight: 0.5,
+            score: ScoreRule::Mean,
         }
     }
 }
@@ -247,6 +264,42 @@ impl GenerationOpponents {
     }
 }
 
+/// Each candidate's opponent score by `rule`: from the fitness margins of its
+/// opponent games in goals (the fitness difference divided by `goal_weight`),
+/// their mean ([`ScoreRule::Mean`], [`scores`]) or the lowest of its mean
+/// margins against each opponent ([`ScoreRule::Worst`]).
+pub fn scores_by(
+    rule: ScoreRule,
+    population: usize,
+    games: &[(GameSpec, GameResult)],
+    goal_weight: f64,
+) -> Vec<f64> {
+    if rule == ScoreRule::Mean {
+        return scores(population, games, goal_weight);
+    }
+    // (candidate, opponent) -> (sum, count), opponents in the order met.
+    let mut per: Vec<std::collections::BTreeMap<usize, (f64, u32)>> =
+        vec![Default::default(); population];
+    for (spec, result) in games {
+        if spec.a >= population {
+            continue;
+        }
+        let a = spec.side_of_a();
+        let entry = per[spec.a].entry(spec.b).or_insert((0.0, 0));
+        entry.0 += (result.fitness[a] - result.fitness[1 - a]) / goal_weight;
+        entry.1 += 1;
+    }
+    per.iter()
+        .map(|by_opponent| {
+            by_opponent
+                .values()
+                .map(|&(sum, count)| sum / f64::from(count))
+                .reduce(f64::min)
+                .unwrap_or(0.0)
+        })
+        .collect()
+}
+
 /// Each candidate's opponent score: the mean fitness margin of its opponent
 /// games, in goals (the fitness difference divided by `goal_weight`).
 pub fn scores(population: usize, games: &[(GameSpec, GameResult)], goal_weight: f64) -> Vec<f64> {
@@ -334,6 +387,29 @@ mod tests {
         ];
         let s = scores(2, &games, 1.0e7);
         assert_eq!(s, vec![(1.0 - 0.5) / 2.0, 0.0]);
+    }
+
+    #[test]
+    fn the_worst_rule_takes_each_candidate_s_weakest_opponent() {
+        // Candidate 0: +3 and +5 goals against opponent 2 (mean 4), -1 against
+        // opponent 3; candidate 1: +0.5 and +0.5. Mean: 0 gets 7/3, 1 gets 0.5;
+        // worst: 0 gets -1 (opponent 3), 1 gets 0.5, so 1 ranks first.
+        let games = vec![
+            (GameSpec::new(0, 2, 4), result([3.0e7, 0.0])),
+            (GameSpec::new(0, 2, 8), result([5.0e7, 0.0])),
+            (GameSpec::new(0, 3, 12), result([0.0, 1.0e7])),
+            (GameSpec::new(1, 2, 16), result([0.5e7, 0.0])),
+            (GameSpec::new(1, 3, 20), result([0.5e7, 0.0])),
+        ];
+        let mean = scores_by(ScoreRule::Mean, 2, &games, 1.0e7);
+        assert!((mean[0] - 7.0 / 3.0).abs() < 1e-12 && mean[1] == 0.5);
+        assert_eq!(
+            scores_by(ScoreRule::Worst, 2, &games, 1.0e7),
+            vec![-1.0, 0.5]
+        );
+        let c: OpponentsConfig = toml::from_str("score = \"worst\"").unwrap();
+        assert_eq!(c.score, ScoreRule::Worst);
+        assert!(toml::from_str::<OpponentsConfig>("score = \"median\"").is_err());
     }
 
     #[test]

@@ -100,6 +100,9 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     if let Some(v) = a.swiss_weight {
         config.opponents.swiss_weight = v;
     }
+    if let Some(v) = a.opponent_score {
+        config.opponents.score = v;
+    }
     if let Some(v) = a.benchmark_interval {
         config.benchmark.every = v;
     }
@@ -182,6 +185,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 || a.opponents.is_some()
                 || a.opponent_games.is_some()
                 || a.swiss_weight.is_some()
+                || a.opponent_score.is_some()
                 || a.benchmark_interval.is_some();
             let overrides = ResumeOverrides {
                 generations: a.generations,

@@ -531,7 +531,12 @@ fn run(
             let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
             opponent_games = specs.len() as u64;
             let played: Vec<_> = specs.into_iter().zip(results).collect();
-            let scores = crate::opponents::scores(n, &played, config.game.fitness.goal_weight);
+            let scores = crate::opponents::scores_by(
+                config.opponents.score,
+                n,
+                &played,
+                config.game.fitness.goal_weight,
+            );
             ranked.order =
                 crate::opponents::combine(&ranked.order, &scores, config.opponents.swiss_weight);
             ranked.games.extend(played);
@@ -563,7 +568,8 @@ fn run(
             teams.extend(opponents.genomes.iter().cloned());
             let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
             let played: Vec<_> = specs.into_iter().zip(results).collect();
-            Some(crate::opponents::scores(
+            Some(crate::opponents::scores_by(
+                config.opponents.score,
                 islands,
                 &played,
                 config.game.fitness.goal_weight,
@@ -967,6 +973,34 @@ pub(super) mod tests {
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("ga.islands") && e.contains("divisor"), "{e}");
         for d in [&full.out_dir, &one.out_dir, &part.out_dir, &single.out_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn the_worst_opponent_rule_ranks_by_the_weakest_matchup() {
+        // Two bots; the same games, ranked by the mean margin or the worst one.
+        let mut mean = small("score-mean", 2);
+        mean.opponents.bots = vec![sos_soccer::BotKind::Chase, sos_soccer::BotKind::Still];
+        mean.opponents.swiss_weight = 0.0;
+        let mut worst = mean.clone();
+        worst.opponents.score = crate::opponents::ScoreRule::Worst;
+        worst.out_dir = tmp("score-worst");
+        let a = train(mean.clone(), RunOptions::default()).unwrap();
+        let b = train(worst.clone(), RunOptions::default()).unwrap();
+        let (la, lb) = (
+            log_without_timings(&a.log_path()),
+            log_without_timings(&b.log_path()),
+        );
+        // Generation 0 plays the same games; the orders and so what is bred differ.
+        assert_eq!(la[0]["games_total"], lb[0]["games_total"]);
+        assert_ne!(la, lb);
+        // A resume keeps the rule (it is part of the config the checkpoint holds).
+        let mut part = worst.clone();
+        part.out_dir = tmp("score-worst-part");
+        let resumed = stopped_then_resumed(&part, 3);
+        assert_eq!(bits(&resumed.champion), bits(&b.champion));
+        for d in [&mean.out_dir, &worst.out_dir, &part.out_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
     }
