@@ -35,7 +35,7 @@ def record(team, opponent) -> tuple[int, int, int, int]:
     return wins, games, goals_for, goals_against
 
 
-@pytest.mark.parametrize("name", ["default.json", "islands-s1.json"])
+@pytest.mark.parametrize("name", ["default.json", "islands-s1.json", "worst-s1000.json"])
 def test_the_committed_champion_beats_chase_and_scores_against_still(name):
     champion = EvolvedTeam.load(CHAMPIONS / name)
     wins, games, goals_for, goals_against = record(champion, ChaseBot())
