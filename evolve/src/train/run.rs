@@ -431,6 +431,15 @@ fn strategy_rng(config: &TrainConfig, g: u64) -> ChaCha8Rng {
 
 /// Runs the generation loop from `state`; `on_disk`: checkpoint.json holds
 /// exactly this state and config already.
+/// Island `island`'s best (islands are contiguous ranges of `size`): its
+/// first member in the generation's `order`.
+fn island_best(order: &[usize], size: usize, island: usize) -> usize {
+    *order
+        .iter()
+        .find(|&&c| c / size == island)
+        .expect("every island has members")
+}
+
 fn run(
     config: TrainConfig,
     mut state: RunState,
@@ -547,14 +556,7 @@ fn run(
         let island_scores = if config.strategy == StrategyKind::Ga && config.ga.recolonizes(g) {
             let m = state.population.len() / config.ga.islands;
             let bests: Vec<Genome> = (0..config.ga.islands)
-                .map(|i| {
-                    let best = ranked
-                        .order
-                        .iter()
-                        .find(|&&c| c / m == i)
-                        .expect("every island has members");
-                    state.population[*best].clone()
-                })
+                .map(|i| state.population[island_best(&ranked.order, m, i)].clone())
                 .collect();
             let specs = opponents.games_of(
                 stream::ISLAND_GAME,
@@ -586,11 +588,7 @@ fn run(
                 let best_island = (0..scores.len())
                     .max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(b.cmp(&a)))
                     .expect("islands");
-                *ranked
-                    .order
-                    .iter()
-                    .find(|&&c| c / m == best_island)
-                    .expect("every island has members")
+                island_best(&ranked.order, m, best_island)
             }
             None => ranked.order[0],
         };
