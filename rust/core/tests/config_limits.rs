@@ -543,11 +543,15 @@ fn the_configs_that_broke_the_simulator_are_refused() {
     }
 }
 
-/// The README's table of ranges is the table the code enforces.
+/// The ranges table of docs/configuration.md (the README's page for
+/// configuration) is the table the code enforces.
 #[test]
 fn the_readme_documents_every_range() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md"))
-        .expect("README.md at the repository root");
+    let readme = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/configuration.md"
+    ))
+    .expect("docs/configuration.md in the repository");
     let mut missing = Vec::new();
     for r in OPTION_RANGES {
         let default = default_of(r.option);
@@ -562,7 +566,7 @@ fn the_readme_documents_every_range() {
     }
     assert!(
         missing.is_empty(),
-        "README.md lacks these rows of the ranges table:\n{}",
+        "docs/configuration.md lacks these rows of the ranges table:\n{}",
         missing.join("\n")
     );
 }
