@@ -33,7 +33,9 @@ COLOR = {"ga": "tab:blue", "cmaes": "tab:orange", "openai-es": "tab:green"}
 
 
 def compact(root: Path) -> dict:
-    """{strategy: {seed: [[games_total, ladder win rate, {bot: win rate}], ...]}}."""
+    """{strategy: {seed: [[games_total, ladder win rate, {bot: win rate},
+    {bot: goal win rate}], ...]}}: win rates by the paper's rule (higher fitness), and the
+    share of games won on goals."""
     curves: dict = {}
     for run in sorted(root.glob("*-seed*")):
         strategy, seed = run.name.rsplit("-seed", 1)
@@ -45,7 +47,10 @@ def compact(root: Path) -> dict:
                 continue
             rates = {bot: round(r["win_rate"], 4) for bot, r in sorted(bench.items())}
             ladder = round(sum(rates.values()) / len(rates), 4)
-            points.append([row["games_total"], ladder, rates])
+            by_goals = {
+                bot: round(r["goal_wins"] / r["games"], 4) for bot, r in sorted(bench.items())
+            }
+            points.append([row["games_total"], ladder, rates, by_goals])
         if points:  # a run benchmarks its champion every 10 generations
             curves.setdefault(strategy, {})[seed] = points
     return curves
@@ -65,9 +70,7 @@ def figure(curves: dict, path: Path) -> None:
                 length = min(len(p) for p in runs.values())
                 first = next(iter(runs.values()))
                 xs = [first[i][0] for i in range(length)]
-                ys = [
-                    statistics.mean(value(p[i]) for p in runs.values()) for i in range(length)
-                ]
+                ys = [statistics.mean(value(p[i]) for p in runs.values()) for i in range(length)]
                 axis.plot(xs, ys, color=COLOR[strategy], linewidth=2.2,
                           label=f"{LABEL[strategy]} (mean of {len(runs)} seeds)")  # fmt: skip
     ax.set_title("champion against the bot ladder (5 bots, 20 games each)")
@@ -87,8 +90,9 @@ def figure(curves: dict, path: Path) -> None:
 
 def table(curves: dict) -> None:
     """Mean (min-max over seeds) of the last benchmark and of the last 5."""
-    print("| strategy | games | ladder, last | ladder, mean of the last 5 | chase, last |")
-    print("|---|---|---|---|---|")
+    print("| strategy | games | ladder, last | ladder, mean of the last 5 | chase, last "
+          "| chase won on goals, last |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
     for strategy in STRATEGIES:
         runs = list(curves.get(strategy, {}).values())
         if not runs:
@@ -96,12 +100,16 @@ def table(curves: dict) -> None:
         last = [p[-1][1] for p in runs]
         tail = [statistics.mean(q[1] for q in p[-5:]) for p in runs]
         chase = [p[-1][2]["chase"] for p in runs]
+        # Curves compacted before the benchmark counted goals have no 4th entry.
+        goals = [p[-1][3]["chase"] for p in runs if len(p[-1]) > 3]
 
         def cell(v: list[float]) -> str:
             return f"{statistics.mean(v):.2f} ({min(v):.2f}-{max(v):.2f})"
 
         games = runs[0][-1][0]
-        print(f"| {LABEL[strategy]} | {games} | {cell(last)} | {cell(tail)} | {cell(chase)} |")
+        by_goals = cell(goals) if len(goals) == len(runs) else "not recorded"
+        print(f"| {LABEL[strategy]} | {games} | {cell(last)} | {cell(tail)} | {cell(chase)} "
+              f"| {by_goals} |")  # fmt: skip
 
 
 def main(argv: list[str]) -> int:
