@@ -55,7 +55,8 @@ pub struct OpponentsConfig {
     /// How a candidate's opponent games make its score: `mean`, the mean
     /// margin over all of them (the default), or `worst`, its mean margin
     /// against the opponent it does worst against (a team that scores four
-    /// goals a game against still then cannot outrank one that beats chase).
+    /// goals a game against still then cannot outrank one that beats chase),
+    /// or `mixed`, the islands alternating between the two.
     pub score: ScoreRule,
 }
 
@@ -68,6 +69,31 @@ pub enum ScoreRule {
     Mean,
     /// The lowest, over the opponents, of the mean margin against each.
     Worst,
+    /// The islands alternate: even islands (0, 2, ...) rank by `mean`, odd
+    /// ones by `worst`, and the islands' judging goes by `worst`. A mean
+    /// island learns to score against a standing defence first; once one of
+    /// its teams beats the judging's weakest matchup, its copies go on under
+    /// `worst`. One population (no islands) ranks by `mean`.
+    Mixed,
+}
+
+impl ScoreRule {
+    /// The rule the islands' judging uses (`mixed` judges by `worst`).
+    pub fn judge(self) -> ScoreRule {
+        match self {
+            ScoreRule::Mixed => ScoreRule::Worst,
+            rule => rule,
+        }
+    }
+
+    /// The rule island `island` ranks its candidates by.
+    pub fn on_island(self, island: usize) -> ScoreRule {
+        match self {
+            ScoreRule::Mixed if island.is_multiple_of(2) => ScoreRule::Mean,
+            ScoreRule::Mixed => ScoreRule::Worst,
+            rule => rule,
+        }
+    }
 }
 
 impl Default for OpponentsConfig {
@@ -267,16 +293,37 @@ impl GenerationOpponents {
 /// Each candidate's opponent score by `rule`: from the fitness margins of its
 /// opponent games in goals (the fitness difference divided by `goal_weight`),
 /// their mean ([`ScoreRule::Mean`], [`scores`]) or the lowest of its mean
-/// margins against each opponent ([`ScoreRule::Worst`]).
+/// margins against each opponent ([`ScoreRule::Worst`]); the population is
+/// `islands` equal contiguous islands, each ranked by
+/// [`ScoreRule::on_island`].
 pub fn scores_by(
     rule: ScoreRule,
+    islands: usize,
     population: usize,
     games: &[(GameSpec, GameResult)],
     goal_weight: f64,
 ) -> Vec<f64> {
-    if rule == ScoreRule::Mean {
-        return scores(population, games, goal_weight);
+    match rule {
+        ScoreRule::Mean => scores(population, games, goal_weight),
+        ScoreRule::Worst => worst_scores(population, games, goal_weight),
+        ScoreRule::Mixed => {
+            let (mean, worst) = (
+                scores(population, games, goal_weight),
+                worst_scores(population, games, goal_weight),
+            );
+            let size = population / islands.max(1);
+            (0..population)
+                .map(|c| match rule.on_island(c / size.max(1)) {
+                    ScoreRule::Mean => mean[c],
+                    _ => worst[c],
+                })
+                .collect()
+        }
     }
+}
+
+/// The lowest of each candidate's mean margins against each opponent.
+fn worst_scores(population: usize, games: &[(GameSpec, GameResult)], goal_weight: f64) -> Vec<f64> {
     // (candidate, opponent) -> (sum, count), opponents in the order met.
     let mut per: Vec<std::collections::BTreeMap<usize, (f64, u32)>> =
         vec![Default::default(); population];
@@ -401,14 +448,32 @@ mod tests {
             (GameSpec::new(1, 2, 16), result([0.5e7, 0.0])),
             (GameSpec::new(1, 3, 20), result([0.5e7, 0.0])),
         ];
-        let mean = scores_by(ScoreRule::Mean, 2, &games, 1.0e7);
+        let mean = scores_by(ScoreRule::Mean, 1, 2, &games, 1.0e7);
         assert!((mean[0] - 7.0 / 3.0).abs() < 1e-12 && mean[1] == 0.5);
         assert_eq!(
-            scores_by(ScoreRule::Worst, 2, &games, 1.0e7),
+            scores_by(ScoreRule::Worst, 1, 2, &games, 1.0e7),
             vec![-1.0, 0.5]
         );
         let c: OpponentsConfig = toml::from_str("score = \"worst\"").unwrap();
         assert_eq!(c.score, ScoreRule::Worst);
+        // Mixed, two islands of one: candidate 0 (island 0) by the mean,
+        // candidate 1 (island 1) by its weakest opponent, which is +0.5 too.
+        let mixed = scores_by(ScoreRule::Mixed, 2, 2, &games, 1.0e7);
+        assert!((mixed[0] - 7.0 / 3.0).abs() < 1e-12 && mixed[1] == 0.5);
+        // Swapped islands: candidate 1's games become candidate 0's.
+        let swapped: Vec<_> = games
+            .iter()
+            .map(|(spec, r)| (GameSpec::new(1 - spec.a, spec.b, spec.seed), r.clone()))
+            .collect();
+        let mixed = scores_by(ScoreRule::Mixed, 2, 2, &swapped, 1.0e7);
+        assert_eq!(mixed[1], -1.0);
+        assert_eq!(mixed[0], 0.5);
+        // One population ranks by the mean; the judging by the weakest matchup.
+        let one = scores_by(ScoreRule::Mixed, 1, 2, &games, 1.0e7);
+        assert!((one[0] - 7.0 / 3.0).abs() < 1e-12);
+        assert_eq!(ScoreRule::Mixed.judge(), ScoreRule::Worst);
+        let c: OpponentsConfig = toml::from_str("score = \"mixed\"").unwrap();
+        assert_eq!(c.score, ScoreRule::Mixed);
         assert!(toml::from_str::<OpponentsConfig>("score = \"median\"").is_err());
     }
 

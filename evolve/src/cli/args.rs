@@ -85,7 +85,7 @@ pub struct TrainArgs {
     /// Games against each opponent per candidate and generation, sides alternating [default: 2].
     #[arg(long, allow_negative_numbers = true, value_parser = int_in(1, 64))]
     pub opponent_games: Option<u64>,
-    /// How a candidate's opponent games make its score (TOML `opponents.score`): `mean`, the mean fitness margin in goals over all of them; `worst`, its mean margin against the opponent it does worst against [default: mean].
+    /// How a candidate's opponent games make its score (TOML `opponents.score`): `mean`, the mean fitness margin in goals over all of them; `worst`, its mean margin against the opponent it does worst against; `mixed`, the islands alternate (even islands `mean`, odd `worst`) and the judging goes by `worst` [default: mean].
     #[arg(long, value_enum, value_name = "RULE")]
     pub opponent_score: Option<crate::opponents::ScoreRule>,
     /// Weight of the Swiss place in the combined order, 0..=1 (1: Swiss alone) [default: 0.5].

@@ -542,6 +542,11 @@ fn run(
             let played: Vec<_> = specs.into_iter().zip(results).collect();
             let scores = crate::opponents::scores_by(
                 config.opponents.score,
+                if config.strategy == StrategyKind::Ga {
+                    config.ga.islands
+                } else {
+                    1
+                },
                 n,
                 &played,
                 config.game.fitness.goal_weight,
@@ -571,7 +576,8 @@ fn run(
             let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
             let played: Vec<_> = specs.into_iter().zip(results).collect();
             Some(crate::opponents::scores_by(
-                config.opponents.score,
+                config.opponents.score.judge(),
+                islands,
                 islands,
                 &played,
                 config.game.fitness.goal_weight,
