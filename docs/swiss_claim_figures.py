@@ -30,6 +30,7 @@ cross-tournament, so a seed's scores are against the same field.
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import shutil
@@ -556,16 +557,42 @@ def import_results(src: Path, dest: Path) -> None:
     shutil.copyfile(src / "experiment.toml", dest / "experiment.toml")
 
 
-def main(argv: list[str]) -> None:
-    if argv[:1] == ["--import"] and len(argv) == 3:
-        import_results(Path(argv[1]), Path(argv[2]))
-        return
-    images = Path("runs/figures")
-    if argv[:1] == ["--images"] and len(argv) >= 2:
-        images, argv = Path(argv[1]), argv[2:]
-    dirs = [Path(a) for a in argv] or [
+RESULT_FILES = ("experiment.toml", "summary.json", "accuracy.json", "outcome.json")
+
+
+def missing_results(d: Path) -> list[str]:
+    return [f for f in RESULT_FILES if not (d / f).is_file()]
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(
+        description="The figures and tables of docs/swiss-claim.md.",
+        usage="%(prog)s [--images DIR] [RESULTS_DIR ...]\n"
+        "       %(prog)s --import OUT_DIR RESULTS_DIR",
+    )
+    parser.add_argument("results", nargs="*", type=Path, metavar="RESULTS_DIR",
+                        help="default: docs/swiss-claim/pop{20,50}-{noisy,noiseless}")  # fmt: skip
+    parser.add_argument("--images", type=Path, default=Path("runs/figures"), metavar="DIR",
+                        help="where the swiss-claim-*.png go (default runs/figures)")  # fmt: skip
+    parser.add_argument("--import", dest="import_from", type=Path, metavar="OUT_DIR",
+                        help="copy an experiment's result files into RESULTS_DIR")  # fmt: skip
+    args = parser.parse_args(argv)
+    if args.import_from is not None:
+        if len(args.results) != 1:
+            parser.error("--import OUT_DIR takes exactly one RESULTS_DIR to copy into")
+        if missing := missing_results(args.import_from):
+            no = ", ".join(missing)
+            parser.error(f"{args.import_from} is not an experiment's out_dir: no {no}")
+        import_results(args.import_from, args.results[0])
+        print(f"wrote {args.results[0]}")
+        return 0
+    dirs = args.results or [
         DOCS / "swiss-claim" / f"pop{n}-{g}" for n in (20, 50) for g in ("noisy", "noiseless")
     ]
+    for d in dirs:
+        if missing := missing_results(d):
+            parser.error(f"{d}: no {', '.join(missing)} (an experiment's result files; see --help)")
+    images = args.images
     images.mkdir(parents=True, exist_ok=True)
     figure_5(images)
     cells = [Cell(d) for d in dirs]
@@ -575,7 +602,8 @@ def main(argv: list[str]) -> None:
     curves_figure(cells, images)
     summary_tables(cells)
     tables(cells)
+    return 0
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    sys.exit(main(sys.argv[1:]))

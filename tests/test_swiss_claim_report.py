@@ -72,3 +72,23 @@ def test_tiny_study_of_both_games_makes_the_report(tmp_path):
     assert "TrueSkill pairing minus Swiss" in text
     # Every interval is a [low, high] pair around its mean.
     assert text.count("[") > 40
+
+
+def test_bad_arguments_are_one_line_not_a_traceback(tmp_path):
+    """--help is the usage; a directory without the result files, or --import from one,
+    is one line naming what is missing, before any figure is drawn."""
+    run = lambda *a: subprocess.run(  # noqa: E731
+        [sys.executable, str(SCRIPT), *map(str, a)], capture_output=True, text=True, timeout=120
+    )
+    p = run("--help")
+    assert p.returncode == 0 and "--import OUT_DIR RESULTS_DIR" in p.stdout, p.stdout
+    images = tmp_path / "images"
+    t = tmp_path
+    bad = [(t / "no",), ("--images", images, t), ("--import", t, t / "d")]
+    for args in bad:
+        p = run(*args)
+        assert p.returncode == 2, (args, p.stderr)
+        assert "Traceback" not in p.stderr and "no experiment.toml" in p.stderr, (args, p.stderr)
+    assert not images.exists()
+    p = run("--import", tmp_path)
+    assert p.returncode == 2 and "exactly one RESULTS_DIR" in p.stderr, p.stderr
