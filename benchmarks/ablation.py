@@ -1,0 +1,175 @@
+"""What each ingredient of `sos-evolve train --preset islands` buys (issue 36, item 7).
+
+    .venv/bin/python benchmarks/ablation.py --out runs/ablation [--seeds 2000 2001 2002]
+
+Trains the preset and one variant per ingredient switched off alone, on each training
+seed (a run whose champion.json exists is reused, so a killed sitting loses one run),
+then plays every champion against chase, still and positional on the same held-out
+games: seeds 50 000.. (never used by a training run), both sides, noise on, 1 m jitter.
+Prints the table for docs/sos-evolve.md (mean over the training seeds with a 95%
+Student-t interval) and writes OUT/ablation.json and OUT/ablation.md.
+Runs the installed sos-evolve: $SOS_EVOLVE, else the one beside this Python, else the
+one on PATH. `--quick` (the test's mode) trains 2 generations on one seed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from sos_soccer_env.study.evolved_vs_rl import t_interval
+from sos_soccer_env.study.league import LEAGUE_OPTIONS, load_team, play_games
+
+# Each ingredient switched off alone: the flags that undo it on top of the preset.
+VARIANTS = {
+    "preset": [],
+    "one population (no islands, no judging)": ["--islands", "1", "--recolonize-interval", "0"],
+    "mutation sigma 0.3 (the chase preset's)": ["--mutation-sigma", "0.3"],
+    "chase alone (no games against still)": ["--opponents", "chase"],
+}
+BOTS = ["chase", "still", "positional"]
+FIRST_EVAL_SEED = 50_000
+
+
+def sos_evolve() -> str:
+    beside_python = str(Path(sys.executable).parent)
+    found = os.environ.get("SOS_EVOLVE") or shutil.which("sos-evolve", path=beside_python)
+    found = found or shutil.which("sos-evolve")
+    if not found:
+        sys.exit("benchmarks/ablation.py: no sos-evolve: run the README's first command, "
+                 "or set SOS_EVOLVE")  # fmt: skip
+    return found
+
+
+def train(run: Path, flags: list[str], seed: int, generations: int | None) -> float:
+    """Trains one run unless its champion is there; returns its CPU seconds (0 if reused)."""
+    if (run / "champion.json").exists():
+        return 0.0
+    command = [sos_evolve(), "train", "--preset", "islands", *flags, "--seed", str(seed),
+               "--out", str(run), "--force", "--threads", "1", "--quiet"]  # fmt: skip
+    if generations is not None:
+        command += ["--generations", str(generations)]
+    before = os.times()
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+    after = os.times()
+    return (after.children_user - before.children_user) + (
+        after.children_system - before.children_system
+    )
+
+
+def evaluate(champion: Path, seeds: int, bots: list[str] = BOTS) -> dict:
+    """The champion against each bot on seeds 50 000.., both sides: wins by the paper's
+    rule (higher fitness), W-D-L by goals, and the goals."""
+    team = load_team(f"evolved:{champion}")
+    out = {}
+    for bot in bots:
+        opponent = load_team(bot)
+        games = [(team, opponent, FIRST_EVAL_SEED + s) for s in range(seeds)]
+        games += [(opponent, team, FIRST_EVAL_SEED + s) for s in range(seeds)]
+        results = play_games(games, **LEAGUE_OPTIONS)
+        row = {
+            "games": len(games),
+            "wins": 0,
+            "by_goals": [0, 0, 0],
+            "goals_for": 0,
+            "goals_against": 0,
+        }
+        for g, result in enumerate(results):
+            me = 0 if g < seeds else 1  # the champion's side
+            fitness, score = result["fitness"], result["score"]
+            row["wins"] += fitness[me] > fitness[1 - me]
+            mine, theirs = score[me], score[1 - me]
+            row["by_goals"][0 if mine > theirs else 1 if mine == theirs else 2] += 1
+            row["goals_for"] += mine
+            row["goals_against"] += theirs
+        out[bot] = row
+    return out
+
+
+def passes(e: dict) -> bool:
+    """Issue 36's bar: >= 60% against chase by the paper's rule, >= a goal a game against still."""
+    return (
+        e["chase"]["wins"] >= 0.6 * e["chase"]["games"]
+        and e["still"]["goals_for"] >= e["still"]["games"]
+    )
+
+
+def table(results: dict) -> str:
+    def cell(values, bounds=(0.0, 1.0), digits=2):
+        m, lo, hi = t_interval(values, bounds)
+        return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+    lines = [
+        "| ingredient switched off | seeds meeting the bar | wins against chase | "
+        "goal wins against chase | goals a game against still | wins against positional | "
+        "goal difference a game against positional |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, runs in results.items():
+        evals = [r["evaluation"] for r in runs.values()]
+        if not evals:
+            continue
+
+        def rate(bot, key, evals=evals):
+            return [e[bot][key] / e[bot]["games"] for e in evals]
+
+        lines.append("| " + " | ".join([
+            name if VARIANTS[name] else "nothing (the preset)",
+            f"{sum(passes(e) for e in evals)} of {len(evals)}",
+            cell(rate("chase", "wins")),
+            cell([e["chase"]["by_goals"][0] / e["chase"]["games"] for e in evals]),
+            cell(rate("still", "goals_for"), bounds=(0.0, float("inf"))),
+            cell(rate("positional", "wins")),
+            cell([a - b for a, b in zip(rate("positional", "goals_for"),
+                                        rate("positional", "goals_against"))],
+                 bounds=(-float("inf"), float("inf"))),
+        ]) + " |")  # fmt: skip
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=Path, default=Path("runs/ablation"))
+    parser.add_argument(
+        "--seeds", type=int, nargs="+", default=[2000, 2001, 2002], help="training seeds"
+    )
+    parser.add_argument(
+        "--eval-seeds", type=int, default=20, help="held-out game seeds a side and bot"
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="2 generations, the first seed, 2 game seeds"
+    )
+    args = parser.parse_args(argv)
+    generations = 2 if args.quick else None
+    seeds = args.seeds[:1] if args.quick else args.seeds
+    eval_seeds = 2 if args.quick else args.eval_seeds
+    args.out.mkdir(parents=True, exist_ok=True)
+    results: dict = {}
+    for v, (name, flags) in enumerate(VARIANTS.items()):
+        results[name] = {}
+        for seed in seeds:
+            run = args.out / f"variant{v}-s{seed}"
+            start = time.perf_counter()
+            cpu = train(run, flags, seed, generations)
+            evaluation = evaluate(run / "champion.json", eval_seeds)
+            results[name][seed] = {"run": run.name, "flags": flags, "cpu_s": round(cpu, 1),
+                                   "evaluation": evaluation}  # fmt: skip
+            chase = evaluation["chase"]
+            print(f"{name}, seed {seed}: {chase['wins']} of {chase['games']} against chase, "
+                  f"{evaluation['still']['goals_for']} goals against still "
+                  f"({time.perf_counter() - start:.0f} s)", flush=True)  # fmt: skip
+    markdown = table(results)
+    (args.out / "ablation.json").write_text(json.dumps(results, indent=1))
+    (args.out / "ablation.md").write_text(markdown + "\n")
+    print(markdown)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
