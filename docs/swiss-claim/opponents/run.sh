@@ -4,9 +4,22 @@
 # (--swiss-weight 0.5), ranked by the Swiss system or by TrueSkill pairing,
 # 3 seeds each, then every champion against chase on fresh seeds.
 #   sh docs/swiss-claim/opponents/run.sh [OUT]        (default /tmp/rated-opp)
+# Runs the installed sos-evolve and sos-league: $SOS_EVOLVE_BIN, else the ones
+# on PATH, else the checkout's .venv/bin (the README's first command installs them).
 set -e
 OUT=${1:-/tmp/rated-opp}
-BIN=${SOS_EVOLVE_BIN:-target/release/sos-evolve}
+ROOT=$(cd "$(dirname "$0")/../../.." && pwd)
+DOCS=$ROOT/docs
+VENV=$ROOT/.venv/bin
+BIN=${SOS_EVOLVE_BIN:-$(command -v sos-evolve || echo "$VENV/sos-evolve")}
+LEAGUE=$(command -v sos-league || echo "$VENV/sos-league")
+PYTHON=$(dirname "$LEAGUE")/python
+for f in "$BIN" "$LEAGUE" "$PYTHON"; do
+  if [ ! -x "$f" ]; then
+    echo "docs/swiss-claim/opponents/run.sh: no $f: run the README's first command, or set SOS_EVOLVE_BIN" >&2
+    exit 2
+  fi
+done
 for seed in 1 2 3; do
   for ranking in swiss trueskill; do
     "$BIN" train --preset chase --swiss-weight 0.5 --ranking $ranking --seed $seed \
@@ -20,14 +33,14 @@ for seed in 1 2 3; do
   done
 done
 # 20 fresh seeds x both sides against chase and each other (noise on, 1 m jitter).
-.venv/bin/sos-league chase $TEAMS --seeds 20 --first-seed 90000 --alpha-rank --out "$OUT/league"
+"$LEAGUE" chase $TEAMS --seeds 20 --first-seed 90000 --alpha-rank --out "$OUT/league"
 # Each champion's points share against chase, and TrueSkill minus Swiss paired by seed
 # (mean and 95% t interval over the 3 seeds, as in docs/swiss_claim_figures.py).
-.venv/bin/python - "$OUT/league/league.json" <<'PY'
+"$PYTHON" - "$DOCS" "$OUT/league/league.json" <<'PY'
 import json, sys
-sys.path.insert(0, "docs")
+sys.path.insert(0, sys.argv[1])
 from swiss_claim_figures import fmt_ci, interval
-league = json.load(open(sys.argv[1]))
+league = json.load(open(sys.argv[2]))
 teams, share = league["payoff"]["teams"], league["payoff"]["points_share"]
 vs_chase = {t: share[teams.index(t)][teams.index("chase")] for t in teams if t != "chase"}
 for ranking in ("swiss", "trueskill"):

@@ -215,6 +215,14 @@ pub fn resume_with(
         }
         config.generations = g;
     }
+    if state.next_generation >= config.generations {
+        // Otherwise the summary alone reads as if this sitting had trained.
+        options.warnings.warn(format!(
+            "{} has done all its {} generations: nothing to train (a larger --generations goes on)",
+            dir.display(),
+            config.generations
+        ));
+    }
     if let Some(t) = overrides.threads {
         config.threads = t;
     }
@@ -845,6 +853,42 @@ pub(super) mod tests {
         for d in [&a.run_dir, &b.run_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
+    }
+
+    #[test]
+    fn resuming_a_finished_run_says_there_is_nothing_to_train() {
+        let c = small("finished", 1);
+        train(c.clone(), RunOptions::default()).unwrap();
+        let resumed = |generations: Option<u64>| {
+            let warnings = std::sync::Mutex::new(Vec::new());
+            let out = resume(
+                &c.out_dir,
+                &ResumeOverrides {
+                    generations,
+                    ..Default::default()
+                },
+                None,
+                RunOptions {
+                    warnings: Warnings::Collect(&warnings),
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            (out, warnings.into_inner().unwrap())
+        };
+        let (out, warnings) = resumed(None);
+        assert_eq!(out.generations_done, 6);
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(
+            warnings[0].contains("has done all its 6 generations: nothing to train")
+                && warnings[0].contains("--generations"),
+            "{warnings:?}"
+        );
+        // With more generations it trains them, and says nothing.
+        let (out, warnings) = resumed(Some(8));
+        assert_eq!(out.generations_done, 8);
+        assert!(warnings.is_empty(), "{warnings:?}");
+        std::fs::remove_dir_all(&c.out_dir).unwrap();
     }
 
     #[test]
