@@ -86,10 +86,32 @@ def import_failed(err: ImportError) -> None:
     name = started_as()
     if name is None:
         return
+    tree = unbuilt_source_tree(err)
+    if tree is not None:
+        # `python -m` in the checkout: its source folder shadows the installed package.
+        print(f"{name}: python -m found the source tree first ({tree}, the working directory), "
+              f"which has no compiled extension: run {name}, or python -m from another directory",
+              file=sys.stderr)  # fmt: skip
+        raise SystemExit(REFUSED)
     missing = err.name or str(err)
     print(f"{name}: cannot import {missing} ({err}); reinstall: {install_hint()}",
           file=sys.stderr)  # fmt: skip
     raise SystemExit(REFUSED)
+
+
+def unbuilt_source_tree(err: ImportError) -> str | None:
+    """The checkout whose ``sos_soccer_env/`` failed to import for want of ``_core``
+    (never built there: a plain install builds it into site-packages), or None."""
+    path = getattr(err, "path", None) or ""
+    package = os.path.dirname(path)
+    root = os.path.dirname(package)
+    if os.path.basename(package) != "sos_soccer_env" or "_core" not in str(err):
+        return None
+    if not os.path.isfile(os.path.join(root, "pyproject.toml")):
+        return None
+    if any(f.startswith("_core.") for f in os.listdir(package)):
+        return None
+    return root or "."
 
 
 def command(name: str) -> Callable:

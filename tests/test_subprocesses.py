@@ -62,3 +62,25 @@ def test_the_module_gets_its_arguments_and_the_log_shows_python_m(shadowing_chec
     assert done.returncode == 0 and "--time-budget" in done.stdout, done.stderr[-2000:]
     assert shown(command).startswith("python ")
     assert shown(command).endswith(" -m sos_soccer_env.rl.baselines train --help")
+
+
+def test_python_m_in_a_checkout_without_the_extension_says_why(tmp_path):
+    """After a plain install, `python -m sos_soccer_env.cli` in the checkout imports its
+    source folder (no compiled _core): one line that says so, not "reinstall"."""
+    import sys
+    from pathlib import Path
+
+    import sos_soccer_env
+
+    checkout = tmp_path / "checkout"
+    (checkout / "sos_soccer_env").mkdir(parents=True)
+    (checkout / "pyproject.toml").write_text("")
+    installed = Path(sos_soccer_env.__file__).parent
+    for name in ("__init__.py", "console.py"):
+        (checkout / "sos_soccer_env" / name).write_text((installed / name).read_text())
+    done = _run([sys.executable, "-m", "sos_soccer_env.cli", "games"], checkout)
+    assert done.returncode == 2, done.stderr[-2000:]
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
+    assert lines[0].startswith("sos-evolve: python -m found the source tree first"), lines
+    assert str(checkout) in lines[0] and "reinstall" not in lines[0], lines
