@@ -178,6 +178,30 @@ def test_the_share_outside_the_lines_matches_the_recorded_positions(tmp_path):
     assert played["counts"][0]["goals"] == played["score"][0]
 
 
+def test_a_replay_plays_on_one_torch_thread(tmp_path, monkeypatch):
+    """An RL arm's replay game runs torch on one thread, as the league's games do: at
+    torch's default count it took minutes on a loaded machine (the study's last step)."""
+    torch = pytest.importorskip("torch")
+    from sos_soccer_env.teams import policies
+
+    seen = []
+
+    class Counting:
+        def act(self, obs):
+            seen.append(torch.get_num_threads())
+            return np.zeros((len(obs), 4), dtype=np.float32)
+
+    monkeypatch.setattr(policies, "load_policy", lambda spec: Counting())
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        study.record_replay("a", "b", 3, tmp_path / "g.json.gz", meta={})
+        assert seen and set(seen) == {1}, set(seen)
+        assert torch.get_num_threads() == 2  # the caller's count again
+    finally:
+        torch.set_num_threads(before)
+
+
 @pytest.mark.parametrize(
     "text, message",
     [

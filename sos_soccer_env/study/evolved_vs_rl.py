@@ -655,6 +655,7 @@ def record_replay(home_spec: str, away_spec: str, seed: int, path: Path, meta: d
     from sos_soccer_env.media.replay import RecordReplay, load
     from sos_soccer_env.rl.evaluation import TRAIN_OPTIONS
     from sos_soccer_env.teams.policies import _reset, load_policy
+    from sos_soccer_env.teams.threads import INFERENCE_THREADS, torch_threads
 
     home, away = load_policy(home_spec), load_policy(away_spec)
     home_seed, away_seed = _core.policy_seeds(seed)
@@ -664,10 +665,13 @@ def record_replay(home_spec: str, away_spec: str, seed: int, path: Path, meta: d
     obs, _ = env.reset(seed=seed)
     n = len(env.possible_agents) // 2
     names = env.possible_agents
-    while env.agents:
-        o = np.stack([obs[a] for a in names])
-        actions = np.concatenate([home.act(o[:n]), away.act(o[n:])])
-        obs, *_ = env.step({a: actions[i] for i, a in enumerate(names)})
+    # One torch thread, as the league's games: torch's default count on a loaded machine
+    # made an RL arm's replay take minutes (issue 37's 19.7 s against 0.42 s a game).
+    with torch_threads(INFERENCE_THREADS):
+        while env.agents:
+            o = np.stack([obs[a] for a in names])
+            actions = np.concatenate([home.act(o[:n]), away.act(o[n:])])
+            obs, *_ = env.step({a: actions[i] for i, a in enumerate(names)})
     env.close()
     return load(path).write_html(path.with_name(path.name.split(".")[0] + ".html"))
 
