@@ -34,6 +34,7 @@ use crate::geometry::{degrees_of, unit_from_degrees, wrap_degrees};
 use crate::physics;
 use crate::policy::{PolicyError, TeamPolicy};
 use crate::snapshot::RngState;
+use crate::state::HOME;
 use crate::units::{index, ACTION_SIZE, OBS_SIZE, RAW_ACTION_BOUNDS};
 
 /// The built-in scripted teams, weakest first (as calibrated in the README's league).
@@ -113,15 +114,22 @@ pub struct Bot {
 }
 
 impl Bot {
+    /// A bot for a team of `players_per_team` (either side when the teams are equal).
     pub fn new(kind: BotKind, config: &MatchConfig) -> Self {
+        Self::for_team(kind, config, HOME)
+    }
+
+    /// A bot for the players of `team` (0 home, 1 away), whose sizes may differ.
+    pub fn for_team(kind: BotKind, config: &MatchConfig, team: usize) -> Self {
+        let players = config.team_sizes()[team.min(1)];
         Self {
             kind,
             rng: ChaCha8Rng::seed_from_u64(0),
             field: config.field.clone(),
             physics: config.physics.clone(),
             max_distance: config.max_distance,
-            formation: home_formation(config.players_per_team, &config.field),
-            seen: Vec::with_capacity(config.players_per_team),
+            formation: home_formation(players, &config.field),
+            seen: Vec::with_capacity(players),
         }
     }
 

@@ -218,6 +218,85 @@ impl ShapingConfig {
     }
 }
 
+/// A team by the side it plays: home attacks +x, away attacks -x.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    #[default]
+    Home,
+    Away,
+}
+
+impl Side {
+    /// The team index of results and events: 0 home, 1 away.
+    pub fn team(self) -> usize {
+        match self {
+            Side::Home => 0,
+            Side::Away => 1,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Home => "home",
+            Side::Away => "away",
+        }
+    }
+
+    /// The other side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Home => Side::Away,
+            Side::Away => Side::Home,
+        }
+    }
+}
+
+/// Where a game starts instead of the formation (a scenario's start). Home
+/// players face +x, away players -x, as in the formation; `start_jitter`
+/// moves each player and `ball_jitter` the ball, both kept on the field.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartConfig {
+    /// One (x, y) per home player, in player order.
+    pub home: Vec<[f32; 2]>,
+    /// One (x, y) per away player, in player order.
+    pub away: Vec<[f32; 2]>,
+    /// The ball's (x, y), at rest.
+    #[serde(default)]
+    pub ball: [f32; 2],
+    /// Uniform jitter in metres added to the ball's start.
+    #[serde(default)]
+    pub ball_jitter: f32,
+}
+
+/// When a game ends before the whistle, and whose success it is (scenarios).
+/// All off, the default: only the whistle ends a game, as in the paper.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EpisodeConfig {
+    /// The side the learner plays; success is the learner leading on goals at the end.
+    pub learner: Side,
+    /// A goal of either team ends the game.
+    pub end_on_goal: bool,
+    /// The ball going out (not a goal) ends the game.
+    pub end_on_out: bool,
+    /// A kick by the learner's opponent (the ball lost) ends the game.
+    pub end_on_lost: bool,
+}
+
+impl EpisodeConfig {
+    /// The paper's rule: the whistle only, the learner at home.
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// Some rule ends a game before the whistle.
+    pub fn ends_early(&self) -> bool {
+        self.end_on_goal || self.end_on_out || self.end_on_lost
+    }
+}
+
 /// Everything that defines a match. Same config, seed and actions: same game.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -242,6 +321,16 @@ pub struct MatchConfig {
     pub reward_mode: RewardMode,
     /// Shaping added to the rewards (not to the fitness); off by default.
     pub shaping: ShapingConfig,
+    /// Players of the away team when it differs from home's (`players_per_team`);
+    /// None, the default, is the paper's equal teams. Absent from the JSON when None.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub away_players_per_team: Option<usize>,
+    /// Start positions instead of the formation (None: the formation, ball at the centre).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start: Option<StartConfig>,
+    /// Early ends and the learner's side (default: the whistle only).
+    #[serde(skip_serializing_if = "EpisodeConfig::is_default")]
+    pub episode: EpisodeConfig,
 }
 
 impl Default for MatchConfig {
@@ -259,6 +348,9 @@ impl Default for MatchConfig {
             normalize: false,
             reward_mode: RewardMode::Fitness,
             shaping: ShapingConfig::default(),
+            away_players_per_team: None,
+            start: None,
+            episode: EpisodeConfig::default(),
         }
     }
 }
@@ -661,12 +753,89 @@ impl MatchConfig {
         ] {
             check_int(name, value as u64)?;
         }
+        self.validate_scenario_parts()
+    }
+
+    /// The away team's size, the start positions and the episode rules.
+    fn validate_scenario_parts(&self) -> Result<(), ConfigError> {
+        if let Some(away) = self.away_players_per_team {
+            if !(1..=MAX_PLAYERS_PER_TEAM).contains(&away) {
+                return Err(ConfigError::new(
+                    "away_players_per_team",
+                    away.to_string(),
+                    &format!(
+                        "an integer in 1..={MAX_PLAYERS_PER_TEAM} (players), or null for \
+                         as many as players_per_team"
+                    ),
+                ));
+            }
+        }
+        let Some(start) = &self.start else {
+            return Ok(());
+        };
+        let (hl, hw) = (self.field.half_length(), self.field.half_width());
+        let on_field = format!(
+            "a point (x, y) on the field: |x| <= {} and |y| <= {}",
+            show_f32(hl),
+            show_f32(hw)
+        );
+        let inside = |p: &[f32; 2]| {
+            p[0].is_finite() && p[1].is_finite() && p[0].abs() <= hl && p[1].abs() <= hw
+        };
+        let sizes = self.team_sizes();
+        for (name, spots, size, by) in [
+            ("start.home", &start.home, sizes[0], "players_per_team"),
+            ("start.away", &start.away, sizes[1], "away_players_per_team"),
+        ] {
+            if spots.len() != size {
+                return Err(ConfigError::new(
+                    name,
+                    format!("{} positions", spots.len()),
+                    &format!("one (x, y) per player: {size} (`{by}`)"),
+                ));
+            }
+            if let Some(k) = spots.iter().position(|p| !inside(p)) {
+                let p = spots[k];
+                return Err(ConfigError::new(
+                    &format!("{name}[{k}]"),
+                    format!("({}, {})", show_f32(p[0]), show_f32(p[1])),
+                    &on_field,
+                ));
+            }
+        }
+        if !inside(&start.ball) {
+            let p = start.ball;
+            return Err(ConfigError::new(
+                "start.ball",
+                format!("({}, {})", show_f32(p[0]), show_f32(p[1])),
+                &on_field,
+            ));
+        }
+        let jitter = start.ball_jitter;
+        if !(jitter.is_finite() && (0.0..=1_000.0).contains(&jitter)) {
+            return Err(ConfigError::new(
+                "start.ball_jitter",
+                show_f32(jitter),
+                "a number in [0, 1000] (m)",
+            ));
+        }
         Ok(())
     }
 
-    /// Number of players on the field (both teams).
+    /// Players of home and away: `players_per_team` each unless
+    /// `away_players_per_team` gives away another size.
+    pub fn team_sizes(&self) -> [usize; 2] {
+        [
+            self.players_per_team,
+            self.away_players_per_team.unwrap_or(self.players_per_team),
+        ]
+    }
+
+    /// Number of players on the field (both teams): home's come first, so
+    /// player i is home exactly when i < `players_per_team`.
     pub fn num_players(&self) -> usize {
-        2 * self.players_per_team
+        let [home, away] = self.team_sizes();
+        home + away
     }
 
     /// Name of player `index` in match order: `home_0..`, then `away_0..`.
@@ -875,5 +1044,61 @@ mod tests {
             };
             assert_eq!(c.validate().unwrap_err().option, "start_jitter");
         }
+    }
+
+    #[test]
+    fn the_default_json_has_no_scenario_keys() {
+        // The paper's config serializes exactly as before the scenarios existed.
+        let v: serde_json::Value = serde_json::from_str(&MatchConfig::default().to_json()).unwrap();
+        let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
+        assert_eq!(keys.len(), 12, "{keys:?}");
+        for k in ["away_players_per_team", "start", "episode"] {
+            assert!(v.get(k).is_none(), "{k}");
+        }
+    }
+
+    #[test]
+    fn scenario_parts_are_checked_with_what_is_allowed() {
+        let c = MatchConfig::from_json(r#"{"players_per_team": 3, "away_players_per_team": 1}"#)
+            .unwrap();
+        assert_eq!(c.team_sizes(), [3, 1]);
+        assert_eq!(c.num_players(), 4);
+        assert_eq!(MatchConfig::from_json(&c.to_json()).unwrap(), c);
+        let cases = [
+            (
+                r#"{"away_players_per_team": 0}"#,
+                "invalid config option `away_players_per_team` = 0: expected an integer in 1..=30 (players), or null for as many as players_per_team",
+            ),
+            (
+                r#"{"players_per_team": 2, "start": {"home": [[0, 0]], "away": [[1, 1], [2, 2]]}}"#,
+                "invalid config option `start.home` = 1 positions: expected one (x, y) per player: 2 (`players_per_team`)",
+            ),
+            (
+                r#"{"players_per_team": 1, "start": {"home": [[60, 0]], "away": [[1, 1]]}}"#,
+                "invalid config option `start.home[0]` = (60, 0): expected a point (x, y) on the field: |x| <= 52.5 and |y| <= 34",
+            ),
+            (
+                r#"{"players_per_team": 1, "start": {"home": [[0, 0]], "away": [[1, 1]], "ball": [0, -35]}}"#,
+                "invalid config option `start.ball` = (0, -35): expected a point (x, y) on the field: |x| <= 52.5 and |y| <= 34",
+            ),
+            (
+                r#"{"players_per_team": 1, "start": {"home": [[0, 0]], "away": [[1, 1]], "ball_jitter": -1}}"#,
+                "invalid config option `start.ball_jitter` = -1: expected a number in [0, 1000] (m)",
+            ),
+        ];
+        for (json, message) in cases {
+            assert_eq!(
+                MatchConfig::from_json(json).unwrap_err().to_string(),
+                message
+            );
+        }
+        // A typo inside the new sections is refused too.
+        let err = MatchConfig::from_json(r#"{"episode": {"end_on_gaol": true}}"#).unwrap_err();
+        assert!(err.to_string().contains("end_on_gaol"), "{err}");
+        let err = MatchConfig::from_json(r#"{"episode": {"learner": "left"}}"#).unwrap_err();
+        assert!(
+            err.to_string().contains("home") && err.to_string().contains("away"),
+            "{err}"
+        );
     }
 }

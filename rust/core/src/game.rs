@@ -13,7 +13,7 @@ use crate::physics::{self, Ball, Body};
 use crate::sensors;
 use crate::shaping;
 use crate::snapshot::{MatchSnapshot, RngState};
-pub use crate::state::{Event, GameResult, MatchState, AWAY, HOME};
+pub use crate::state::{EarlyEnd, Event, GameResult, MatchState, AWAY, HOME};
 use crate::units::{self, ACTION_NAMES, ACTION_SIZE, OBS_SIZE};
 
 /// Why a step was rejected. A rejected step changes nothing.
@@ -67,6 +67,8 @@ pub struct Match {
     /// Scratch: each player's heading as a unit vector after this cycle's
     /// turn, for the dash and the sensors (one sine and cosine a player).
     headings: Vec<Vec2>,
+    /// Why the game ended before the whistle (`episode` rules), if it did.
+    early_end: Option<EarlyEnd>,
 }
 
 /// Every position, velocity and direction of a state is finite (a NaN
@@ -100,6 +102,7 @@ impl Match {
             events: Vec::new(),
             kickers: Vec::with_capacity(n),
             headings: vec![Vec2::ZERO; n],
+            early_end: None,
             config,
         };
         m.reset(seed);
@@ -110,15 +113,32 @@ impl Match {
         &self.config
     }
 
-    /// Starts a new game: the formation (jittered when `start_jitter` > 0), ball at the centre.
+    /// Starts a new game: the formation (jittered when `start_jitter` > 0), ball
+    /// at the centre; or the config's `start`, jittered and kept on the field.
     pub fn reset(&mut self, seed: u64) {
         self.seed = seed;
         self.rng = ChaCha8Rng::seed_from_u64(seed);
-        let n = self.config.players_per_team;
-        let formation = home_formation(n, &self.config.field);
+        self.early_end = None;
+        if self.config.start.is_some() {
+            self.reset_to_start();
+        } else {
+            self.reset_to_formation();
+        }
+        self.state.cycle = 0;
+        self.state.score = [0, 0];
+        self.tracker = FitnessTracker::default();
+        self.rewards.fill(0.0);
+        self.events.clear();
+        self.observe();
+    }
+
+    /// The paper's start: the formation in each half, the ball at the centre.
+    fn reset_to_formation(&mut self) {
+        let [home, away] = self.config.team_sizes();
         let jitter = self.config.start_jitter;
         let players = &mut self.state.players;
-        for (team, sign) in [(0usize, 1.0f32), (1, -1.0)] {
+        for (team, size, sign) in [(0usize, home, 1.0f32), (1, away, -1.0)] {
+            let formation = home_formation(size, &self.config.field);
             for (k, spot) in formation.iter().enumerate() {
                 let mut pos = *spot * sign;
                 if jitter > 0.0 {
@@ -127,7 +147,7 @@ impl Match {
                         self.rng.random_range(-jitter..=jitter),
                     );
                 }
-                players[team * n + k] = Body {
+                players[team * home + k] = Body {
                     pos,
                     vel: Vec2::ZERO,
                     dir: if team == 0 { 0.0 } else { -180.0 },
@@ -135,12 +155,47 @@ impl Match {
             }
         }
         self.state.ball = Ball::default();
-        self.state.cycle = 0;
-        self.state.score = [0, 0];
-        self.tracker = FitnessTracker::default();
-        self.rewards.fill(0.0);
-        self.events.clear();
-        self.observe();
+    }
+
+    /// A scenario's start: its spots (home then away, then the ball), each
+    /// jittered (players by `start_jitter`, the ball by `ball_jitter`) and
+    /// clamped to the field.
+    fn reset_to_start(&mut self) {
+        let Some(start) = &self.config.start else {
+            return;
+        };
+        let (hl, hw) = (
+            self.config.field.half_length(),
+            self.config.field.half_width(),
+        );
+        let rng = &mut self.rng;
+        let mut place = |spot: [f32; 2], jitter: f32| {
+            let mut pos = Vec2::new(spot[0], spot[1]);
+            if jitter > 0.0 {
+                pos += Vec2::new(
+                    rng.random_range(-jitter..=jitter),
+                    rng.random_range(-jitter..=jitter),
+                );
+            }
+            Vec2::new(pos.x.clamp(-hl, hl), pos.y.clamp(-hw, hw))
+        };
+        let jitter = self.config.start_jitter;
+        let spots = start
+            .home
+            .iter()
+            .map(|s| (s, 0.0))
+            .chain(start.away.iter().map(|s| (s, -180.0)));
+        for (body, (spot, dir)) in self.state.players.iter_mut().zip(spots) {
+            *body = Body {
+                pos: place(*spot, jitter),
+                vel: Vec2::ZERO,
+                dir,
+            };
+        }
+        self.state.ball = Ball {
+            pos: place(start.ball, start.ball_jitter),
+            vel: Vec2::ZERO,
+        };
     }
 
     /// The seed of the current game.
@@ -162,7 +217,7 @@ impl Match {
                 "state.players",
                 state.players.len().to_string(),
                 &format!(
-                    "{} bodies (2 x players_per_team)",
+                    "{} bodies (home's players_per_team, then away's)",
                     self.config.num_players()
                 ),
             ));
@@ -188,6 +243,7 @@ impl Match {
             tracker: self.tracker.clone(),
             rewards: self.rewards.clone(),
             events: self.events.clone(),
+            early_end: self.early_end,
         }
     }
 
@@ -201,7 +257,7 @@ impl Match {
     ) -> Result<Self, ConfigError> {
         let mut m = Self::new(config, snapshot.seed)?;
         let n = m.config.num_players();
-        let bodies = format!("{n} bodies (2 x players_per_team)");
+        let bodies = format!("{n} bodies (home's players_per_team, then away's)");
         if snapshot.state.players.len() != n {
             let got = snapshot.state.players.len().to_string();
             return Err(ConfigError::new("snapshot.state.players", got, &bodies));
@@ -242,6 +298,7 @@ impl Match {
         m.tracker = snapshot.tracker;
         m.rewards = snapshot.rewards;
         m.events = snapshot.events;
+        m.early_end = snapshot.early_end;
         m.observe();
         Ok(m)
     }
@@ -265,9 +322,21 @@ impl Match {
         self.state.cycle
     }
 
-    /// The final whistle has blown.
+    /// The final whistle has blown, or an `episode` rule ended the game early.
     pub fn is_over(&self) -> bool {
-        self.state.cycle >= self.config.max_cycles
+        self.state.cycle >= self.config.max_cycles || self.early_end.is_some()
+    }
+
+    /// Why the game ended before the whistle (None: it did not, or goes on).
+    pub fn early_end(&self) -> Option<EarlyEnd> {
+        self.early_end
+    }
+
+    /// The learner (`episode.learner`) leads on goals: at the end of a game,
+    /// its success (a scenario won by a goal, or the whole game won on goals).
+    pub fn success(&self) -> bool {
+        let learner = self.config.episode.learner.team();
+        self.state.score[learner] > self.state.score[1 - learner]
     }
 
     pub fn result(&self) -> GameResult {
@@ -423,6 +492,9 @@ impl Match {
             }
         }
         self.state.cycle = cycle;
+        if cfg.episode.ends_early() {
+            self.early_end = self.early_end_of_cycle();
+        }
 
         // Fitness sampling.
         let w = &cfg.fitness;
@@ -490,6 +562,23 @@ impl Match {
             &self.state.ball,
             &mut self.observations,
         );
+    }
+
+    /// The `episode` rule this cycle's events trigger, first goal, then out, then lost.
+    fn early_end_of_cycle(&self) -> Option<EarlyEnd> {
+        let rules = &self.config.episode;
+        let opponent = rules.learner.other().team();
+        let goal = self.events.iter().any(|e| matches!(e, Event::Goal { .. }));
+        let out = self.events.iter().any(|e| matches!(e, Event::Out { .. }));
+        if rules.end_on_goal && goal {
+            Some(EarlyEnd::Goal)
+        } else if rules.end_on_out && out {
+            Some(EarlyEnd::Out)
+        } else if rules.end_on_lost && self.kickers.contains(&opponent) {
+            Some(EarlyEnd::Lost)
+        } else {
+            None
+        }
     }
 
     /// Home's shaping potential of the current state (`shaping.rs`).

@@ -32,6 +32,7 @@ pub mod policy;
 pub mod render;
 pub mod replay;
 pub mod rules;
+pub mod scenario;
 pub mod sensors;
 pub mod shaping;
 pub mod sincos;
@@ -43,14 +44,16 @@ pub mod viewer;
 pub use batch::{Autoreset, AutoresetBuffers, BatchError, MatchBatch};
 pub use bots::{Bot, BotKind, UnknownBot};
 pub use config::{
-    ConfigError, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode, ShapingConfig,
+    ConfigError, EpisodeConfig, FieldConfig, FitnessConfig, MatchConfig, PhysicsConfig, RewardMode,
+    ShapingConfig, Side, StartConfig,
 };
 pub use fitness::GuidelineCounts;
-pub use game::{Event, GameResult, Match, MatchState, StepError, AWAY, HOME};
+pub use game::{EarlyEnd, Event, GameResult, Match, MatchState, StepError, AWAY, HOME};
 pub use glam::Vec2;
 pub use physics::{Ball, Body};
 pub use policy::{play, play_observed, policy_seeds, Observer, PlayError, PolicyError, TeamPolicy};
 pub use render::{render_rgb, render_rgb_vec, RenderError};
 pub use replay::{Recorder, Replay, ReplayError, VerifyReport};
+pub use scenario::{Scenario, UnknownScenario};
 pub use snapshot::{BatchSnapshot, MatchSnapshot, RngState};
 pub use units::{UnitsError, ACTION_NAMES, ACTION_SIZE, OBS_NAMES, OBS_SIZE, RAW_ACTION_BOUNDS};

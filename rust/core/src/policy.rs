@@ -95,12 +95,13 @@ pub fn play_observed(
     observer: &mut dyn Observer,
 ) -> Result<GameResult, PlayError> {
     let p = game.config().players_per_team;
+    let players = game.config().num_players();
     let [home_seed, away_seed] = policy_seeds(seed);
     home.reset(home_seed);
     away.reset(away_seed);
     game.reset(seed);
     observer.started(game).map_err(PlayError::Observer)?;
-    let mut actions = vec![0.0f32; 2 * p * ACTION_SIZE];
+    let mut actions = vec![0.0f32; players * ACTION_SIZE];
     let (split_obs, split_act) = (p * OBS_SIZE, p * ACTION_SIZE);
     while !game.is_over() {
         let obs = game.observations();

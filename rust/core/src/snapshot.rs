@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::MatchConfig;
 use crate::fitness::FitnessTracker;
-use crate::state::{Event, GameResult, MatchState};
+use crate::state::{EarlyEnd, Event, GameResult, MatchState};
 
 /// Where a ChaCha8 stream stands: its key, stream number and word position.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -50,6 +50,9 @@ pub struct MatchSnapshot {
     /// Rewards and events of the last step (what `rewards()` and `events()` return).
     pub rewards: Vec<f32>,
     pub events: Vec<Event>,
+    /// Why the game ended before the whistle, if it did (absent when it did not).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub early_end: Option<EarlyEnd>,
 }
 
 /// A whole batch: the config, every match, and the last finished game of each

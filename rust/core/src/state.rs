@@ -53,3 +53,25 @@ impl GameResult {
         }
     }
 }
+
+/// Why a game ended before the whistle (a scenario's `episode` rules).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EarlyEnd {
+    /// A goal, of either team (`episode.end_on_goal`).
+    Goal,
+    /// The ball went out (`episode.end_on_out`).
+    Out,
+    /// The learner's opponent kicked the ball (`episode.end_on_lost`).
+    Lost,
+}
+
+impl EarlyEnd {
+    pub fn name(self) -> &'static str {
+        match self {
+            EarlyEnd::Goal => "goal",
+            EarlyEnd::Out => "out",
+            EarlyEnd::Lost => "lost",
+        }
+    }
+}

@@ -25,6 +25,7 @@ fn page_data(replay: &Replay) -> serde_json::Value {
         "config": {
             "field": c.field,
             "players_per_team": c.players_per_team,
+            "away_players_per_team": c.team_sizes()[1],
             "max_cycles": c.max_cycles,
             "cycle_ms": c.cycle_ms,
         },
