@@ -110,19 +110,29 @@ pub struct Record {
     pub counts: GuidelineCounts,
 }
 
-/// Plays `team` against every benchmark bot, both sides of every seed, on
-/// `executor` (whose match config must be [`BenchmarkConfig::match_config`]).
+/// Plays `team` against every benchmark bot, both sides of every seed (or
+/// on `learner_team`'s side only, a scenario's learner, from two seeds: the
+/// same number of games), on `executor` (whose match config must be [`BenchmarkConfig::match_config`]).
 pub fn run(
     config: &BenchmarkConfig,
     executor: &dyn Executor,
     team: &Genome,
+    learner_team: Option<usize>,
 ) -> Result<BTreeMap<String, Record>, EvalError> {
     let mut games = Vec::new();
     for b in 0..config.bots.len() {
         for k in 0..config.seeds {
             let seed = seeds::derive(BENCHMARK_SEED, &[k]) & !(1 << 63);
             for side in [0u64, 1] {
-                games.push(GameSpec::new(0, 1 + b, seed | (side << 63)));
+                let spec = match learner_team {
+                    None => seed | (side << 63),
+                    // Two seeds on the one side (the same seed would replay the same game).
+                    Some(t) => {
+                        (seeds::derive(BENCHMARK_SEED, &[k, side]) & !(1 << 63))
+                            | ((t as u64) << 63)
+                    }
+                };
+                games.push(GameSpec::new(0, 1 + b, spec));
             }
         }
     }
@@ -216,7 +226,7 @@ mod tests {
         let ex = LocalExecutor::new(game.clone(), 2).unwrap();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
         let team = GaConfig::default().random_genome(Shape::new(2).unwrap(), &mut rng);
-        let records = run(&config, &ex, &team).unwrap();
+        let records = run(&config, &ex, &team, None).unwrap();
         assert_eq!(records.len(), 2);
         for r in records.values() {
             assert_eq!(r.games, 6);
@@ -227,7 +237,7 @@ mod tests {
         assert_eq!(records["still"].goals_against, 0);
         // The same games give the same record on one thread.
         let one = LocalExecutor::new(game, 1).unwrap();
-        assert_eq!(run(&config, &one, &team).unwrap(), records);
+        assert_eq!(run(&config, &one, &team, None).unwrap(), records);
         assert_eq!(config.games(), 12);
         // By goals, game by game: against still a team can only win or draw.
         for r in records.values() {

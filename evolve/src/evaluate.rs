@@ -360,8 +360,8 @@ impl Player {
         away: Side<'_>,
         seed: u64,
     ) -> Result<GameResult, EvalError> {
-        let mut home = self.policy(home)?;
-        let mut away = self.policy(away)?;
+        let mut home = self.policy(home, 0)?;
+        let mut away = self.policy(away, 1)?;
         Ok(sos_soccer::play(
             &mut self.game,
             home.as_mut(),
@@ -370,11 +370,12 @@ impl Player {
         )?)
     }
 
-    fn policy(&self, side: Side<'_>) -> Result<Box<dyn TeamPolicy>, EvalError> {
+    /// The policy of `side` playing team `team` (0 home, 1 away; the sizes may differ).
+    fn policy(&self, side: Side<'_>, team: usize) -> Result<Box<dyn TeamPolicy>, EvalError> {
         let config = self.game.config();
         Ok(match side {
-            Side::Evolved(g) => Box::new(g.controller(config.players_per_team)?),
-            Side::Bot(kind) => Box::new(Bot::new(kind, config)),
+            Side::Evolved(g) => Box::new(g.controller(config.team_sizes()[team])?),
+            Side::Bot(kind) => Box::new(Bot::for_team(kind, config, team)),
         })
     }
 
@@ -385,8 +386,8 @@ impl Player {
         away: &mut TeamController,
         seed: u64,
     ) -> Result<GameResult, EvalError> {
-        let p = self.game.config().players_per_team;
-        for c in [&*home, &*away] {
+        let sizes = self.game.config().team_sizes();
+        for (c, p) in [&*home, &*away].into_iter().zip(sizes) {
             if c.players() != p {
                 return Err(EvalError::Shape(ShapeError::Players(c.players())));
             }

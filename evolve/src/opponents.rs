@@ -192,6 +192,9 @@ pub struct GenerationOpponents {
     pub bots: Vec<BotKind>,
     /// A name per opponent, in team-index order after the population (for logs).
     pub names: Vec<String>,
+    /// The team (0 home, 1 away) a candidate always plays, a scenario's learner
+    /// ([`sos_soccer::MatchConfig::learner_side`]); None: the sides alternate.
+    pub learner_team: Option<usize>,
 }
 
 impl GenerationOpponents {
@@ -235,6 +238,7 @@ impl GenerationOpponents {
             genomes,
             bots: config.bots.clone(),
             names,
+            learner_team: None,
         }
     }
 
@@ -248,7 +252,8 @@ impl GenerationOpponents {
 
     /// The games of every candidate against every opponent: candidate `c`,
     /// opponent `o`, game `k` is seeded by (run seed, generation, o, k) for
-    /// every candidate alike, and A plays home in even games.
+    /// every candidate alike, and A plays home in even games (or always
+    /// `learner_team`'s side).
     pub fn games(
         &self,
         population: usize,
@@ -280,8 +285,10 @@ impl GenerationOpponents {
                 for k in 0..games_each {
                     let seed =
                         seeds::derive(run_seed, &[seed_stream, generation, o as u64, k as u64]);
-                    // The top bit decides the sides (GameSpec): even games home.
-                    let seed = (seed & !(1 << 63)) | (((k % 2) as u64) << 63);
+                    // The top bit decides the sides (GameSpec): even games home,
+                    // or always the learner's side of a scenario.
+                    let away = self.learner_team.unwrap_or(k % 2) as u64;
+                    let seed = (seed & !(1 << 63)) | (away << 63);
                     specs.push(GameSpec::new(c, population + o, seed));
                 }
             }
@@ -499,6 +506,14 @@ mod tests {
             assert_eq!(mine[0].b, 3);
             assert_eq!(mine[2].b, 4);
         }
+        // A scenario's learner keeps its side: every game away for team 1.
+        let mut fixed = o.clone();
+        fixed.learner_team = Some(1);
+        let away = fixed.games(3, 2, 1, 5);
+        assert!(away.iter().all(|g| g.side_of_a() == 1));
+        // The seeds but the side bit are the same games.
+        let strip = |g: &GameSpec| (g.a, g.b, g.seed & !(1 << 63));
+        assert!(away.iter().map(strip).eq(games.iter().map(strip)));
     }
 
     #[test]

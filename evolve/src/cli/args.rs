@@ -79,6 +79,9 @@ pub struct TrainArgs {
     /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase on some seeds; `islands`, 800 generations of 4 games against chase and 4 against still a candidate, bred on 4 islands of 20 with mutation sigma 1, every 100 generations the worse two islands replaced by copies of the best (judged by 10 games against each bot): a team that scores against still and beats chase on more seeds than `chase` (6 of 10 fresh seeds measured).
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
+    /// Train on an academy scenario (docs/academy.md): its game (team sizes, field, start, length, early ends) and its opponent bot, every candidate on the learner's side, ranked by those games alone (no Swiss games); the other flags override it. One of penalty-empty-goal, empty-goal, run-to-score, 1v1-keeper, 3v1-keeper, counterattack, 5v5-half, full-game.
+    #[arg(long, value_name = "NAME")]
+    pub scenario: Option<String>,
     /// Opponents every candidate also plays each generation, comma-separated: bot names (still, random, chase, passing, positional), `hall-of-fame:K` (K past champions drawn each generation), genome files; `none` for the paper's closed population.
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub opponents: Option<Vec<String>>,

@@ -189,4 +189,43 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
         std::fs::remove_file(&cfg).unwrap();
     }
+
+    #[test]
+    fn train_on_a_scenario_keeps_its_game_and_refuses_unknown_names() {
+        let dir = std::env::temp_dir().join(format!("sos-cli-scenario-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let d = dir.to_str().unwrap();
+        let args = [
+            "train",
+            "--scenario",
+            "3v1-keeper",
+            "--population",
+            "4",
+            "--generations",
+            "2",
+            "--hidden",
+            "1",
+            "--benchmark-interval",
+            "1",
+            "--out",
+            d,
+            "--quiet",
+            "--threads",
+            "1",
+        ];
+        assert_eq!(run(&args), 0);
+        let game = crate::train::run_match_config(&dir).unwrap();
+        assert_eq!(
+            game,
+            sos_soccer::scenario::scenario("3v1-keeper").unwrap().config
+        );
+        let unknown = dir.with_extension("unknown");
+        let u = unknown.to_str().unwrap();
+        assert_eq!(
+            run(&["train", "--scenario", "3v1", "--out", u, "--quiet"]),
+            1
+        );
+        assert!(!unknown.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -44,9 +44,9 @@ pub(super) fn play(a: PlayArgs) -> Result<i32, String> {
         }
         Some(path) => {
             // The same game through the same loop, recorded cycle by cycle.
-            let p = config.players_per_team;
+            let [p, q] = config.team_sizes();
             let mut h = home.controller(p).map_err(|e| e.to_string())?;
-            let mut w = away.controller(p).map_err(|e| e.to_string())?;
+            let mut w = away.controller(q).map_err(|e| e.to_string())?;
             let mut game = sos_soccer::Match::new(config, a.seed).map_err(|e| e.to_string())?;
             let mut recording = Recording(None);
             let result =

@@ -68,6 +68,17 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
         (None, Some(Preset::Islands)) => TrainConfig::islands(),
         (None, _) => TrainConfig::default(),
     };
+    if let Some(name) = &a.scenario {
+        let s = sos_soccer::scenario::scenario(name).map_err(|e| format!("--scenario: {e}"))?;
+        config.game = s.config;
+        let o = &mut config.opponents;
+        o.bots = vec![s.opponent];
+        o.genomes.clear();
+        o.hall_of_fame = 0;
+        // The candidates meet the scenario's opponent only (their own games
+        // would pit the learner's side against the opponent's, unlike the task).
+        o.swiss_weight = 0.0;
+    }
     if let Some(list) = &a.opponents {
         let o = &mut config.opponents;
         o.bots.clear();
@@ -182,6 +193,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 || a.seed.is_some()
                 || a.config.is_some()
                 || a.preset.is_some()
+                || a.scenario.is_some()
                 || a.opponents.is_some()
                 || a.opponent_games.is_some()
                 || a.swiss_weight.is_some()

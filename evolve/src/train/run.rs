@@ -522,13 +522,15 @@ fn run(
     while !stopped && state.next_generation < config.generations {
         let g = state.next_generation;
         let t = Instant::now();
-        let opponents = GenerationOpponents::draw(
+        let mut opponents = GenerationOpponents::draw(
             &config.opponents,
             &state.archive,
             &fixed_opponents,
             config.seed,
             g,
         );
+        // A scenario's learner plays its own side in every opponent game.
+        opponents.learner_team = config.game.learner_side().map(|s| s.team());
         // With swiss_weight 0 the Swiss places could only break exact ties of
         // the opponent scores: the games are not played, generation order breaks them.
         let mut ranked = if opponents.is_empty() || config.opponents.plays_swiss() {
@@ -612,7 +614,8 @@ fn run(
             Some(played!(crate::benchmark::run(
                 &config.benchmark,
                 &bench_executor,
-                &state.population[top]
+                &state.population[top],
+                config.game.learner_side().map(|s| s.team()),
             )))
         } else {
             None

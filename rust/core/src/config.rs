@@ -822,6 +822,13 @@ impl MatchConfig {
         Ok(())
     }
 
+    /// The side a learner always plays: `episode.learner` once the episode
+    /// rules are not the paper's (a scenario); None in the paper's game, where
+    /// trainers alternate the sides.
+    pub fn learner_side(&self) -> Option<Side> {
+        (!self.episode.is_default()).then_some(self.episode.learner)
+    }
+
     /// Players of home and away: `players_per_team` each unless
     /// `away_players_per_team` gives away another size.
     pub fn team_sizes(&self) -> [usize; 2] {
