@@ -2,7 +2,8 @@
 
 ``parallel_env()`` is the PettingZoo ParallelEnv (22 agents), ``env()`` the AEC
 view, ``SoccerTeamEnv`` (gymnasium id ``sos_soccer_env/Team-v0``) one team
-as a single Gymnasium agent against a built-in or given opponent.
+as a single Gymnasium agent against a built-in or given opponent. Each takes
+``scenario=`` one of ``scenario_names()``, the academy's small games.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ try:
     import pettingzoo
 
     from sos_soccer_env import _core
+    from sos_soccer_env.envs.config import get_scenario, scenario_names
     from sos_soccer_env.envs.parallel import SoccerParallelEnv, env, parallel_env, raw_env
     from sos_soccer_env.envs.spaces import ACTION_NAMES, OBS_NAMES
     from sos_soccer_env.envs.team import SoccerTeamEnv
@@ -45,9 +47,11 @@ __all__ = [
     "StillBot",
     "agent_vector_env",
     "env",
+    "get_scenario",
     "make_bot",
     "parallel_env",
     "raw_env",
+    "scenario_names",
     "vector_env",
 ]
 

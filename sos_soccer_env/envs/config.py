@@ -35,7 +35,15 @@ _SCALARS: dict[str, tuple[type, ...]] = {
     "reward_mode": (str,),
 }
 _SECTIONS = ("field", "physics", "fitness", "shaping")
-OPTIONS = tuple(_SCALARS) + _SECTIONS
+#: The scenario parts of a MatchConfig (docs/academy.md): the away team's size
+#: (None: as many as home), the start positions and the episode rules. The
+#: simulator checks their values; here only their names.
+_SCENARIO_PARTS: dict[str, tuple[str, ...]] = {
+    "away_players_per_team": (),
+    "start": ("home", "away", "ball", "ball_jitter"),
+    "episode": ("learner", "end_on_goal", "end_on_out", "end_on_lost"),
+}
+OPTIONS = tuple(_SCALARS) + _SECTIONS + tuple(_SCENARIO_PARTS)
 
 
 def _section_kinds(default: Any) -> tuple[type, ...]:
@@ -83,6 +91,21 @@ def check_seed(seed: Any) -> int | None:
     )
 
 
+def learner_success(config: dict[str, Any], score: Any) -> bool:
+    """The learner (``episode.learner``, home by default) leads on goals in ``score``
+    (home, away): a scenario's success when its episode ends."""
+    learner = 1 if config.get("episode", {}).get("learner", "home") == "away" else 0
+    return int(score[learner]) > int(score[1 - learner])
+
+
+def team_sizes(config: dict[str, Any]) -> tuple[int, int]:
+    """Players of home and away in ``config`` (away: ``away_players_per_team``, or as
+    many as home)."""
+    home = int(config["players_per_team"])
+    away = config.get("away_players_per_team")
+    return home, home if away is None else int(away)
+
+
 def build_config(**options: Any) -> dict[str, Any]:
     """Returns the full, validated MatchConfig as a dict.
 
@@ -108,6 +131,8 @@ def build_config(**options: Any) -> dict[str, Any]:
                 key: _scalar(f"{name}[{key!r}]", v, _section_kinds(DEFAULTS[name][key]))
                 for key, v in value.items()
             }
+        elif name in _SCENARIO_PARTS:
+            config[name] = _scenario_part(name, value)
         else:
             raise ValueError(f"unknown option {name!r}; allowed: {', '.join(OPTIONS)}")
     if "reward_mode" in config and config["reward_mode"] not in ("fitness", "zero_sum", "goals"):
@@ -121,9 +146,67 @@ def build_config(**options: Any) -> dict[str, Any]:
         raise ValueError(str(err)) from None
 
 
-def build_env_config(**options: Any) -> dict[str, Any]:
-    """``build_config`` with the envs' defaults (``ENV_DEFAULTS``) under the options."""
-    return build_config(**{**ENV_DEFAULTS, **options})
+def _plain(value: Any) -> Any:
+    """``value`` with numpy arrays and scalars as Python lists and numbers (for JSON)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def _scenario_part(name: str, value: Any) -> Any:
+    """A scenario part as plain data, its keys checked (the simulator checks the values)."""
+    keys = _SCENARIO_PARTS[name]
+    if not keys:
+        if value is None:
+            return None
+        return _scalar(repr(name), value, (numbers.Integral,))
+    if value is None and name == "start":
+        return None
+    if not isinstance(value, dict):
+        raise ValueError(f"option {name!r} must be a dict with keys {list(keys)}, got {value!r}")
+    unknown = sorted(set(value) - set(keys))
+    if unknown:
+        raise ValueError(f"unknown {name} setting(s) {unknown}; allowed: {sorted(keys)}")
+    return _plain(value)
+
+
+def scenario_names() -> list[str]:
+    """The academy's scenarios, easiest first (docs/academy.md)."""
+    return list(_core.scenario_names())
+
+
+def get_scenario(name: str) -> dict[str, Any]:
+    """One scenario as plain data: ``name``, ``summary``, ``opponent`` (a bot name),
+    ``learner`` ("home" or "away") and ``config`` (its full MatchConfig)."""
+    if not isinstance(name, str):
+        raise ValueError(f"scenario must be a name (str), got {name!r}")
+    try:
+        s = json.loads(_core.scenario_json(name))
+    except ValueError as err:
+        raise ValueError(str(err)) from None
+    s["learner"] = s["config"].get("episode", {}).get("learner", "home")
+    return s
+
+
+def build_env_config(scenario: str | None = None, **options: Any) -> dict[str, Any]:
+    """``build_config`` with the envs' defaults (``ENV_DEFAULTS``) under the options; or,
+    given a ``scenario`` name, the scenario's config (its own jitter) under them, each
+    section option merged into the scenario's section."""
+    if scenario is None:
+        return build_config(**{**ENV_DEFAULTS, **options})
+    base = get_scenario(scenario)["config"]
+    for name, value in options.items():
+        if name in _SECTIONS and isinstance(value, dict) and isinstance(base.get(name), dict):
+            base[name] = {**base[name], **value}
+        else:
+            base[name] = value
+    return build_config(**base)
 
 
 def scoreboard(batch, index: int = 0) -> tuple[tuple[int, int], tuple[float, float], int]:

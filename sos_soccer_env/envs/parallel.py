@@ -17,8 +17,10 @@ from sos_soccer_env.envs.config import (
     build_config,
     build_env_config,
     check_seed,
+    learner_success,
     result_by_team,
     scoreboard,
+    team_sizes,
 )
 from sos_soccer_env.envs.guard import OneCallerAtATime
 from sos_soccer_env.teams.policies import Policy
@@ -73,6 +75,13 @@ class SoccerParallelEnv(ParallelEnv):
     defaults to ``start_jitter=1.0`` so that seeds matter; ``start_jitter=0.0``
     is the paper's game.
 
+    ``scenario`` (one of ``scenario_names()``, docs/academy.md) starts from that
+    scenario's config instead (its team sizes, field, start, length and early
+    ends; the other options change it). Its agents are ``home_0..`` and
+    ``away_0..`` of each side's size; an early end (a goal, the ball out or
+    lost) terminates every agent, and the infos add ``success`` (1 when the
+    learner, ``env.learner``, leads on goals).
+
     Infos hold numbers and arrays only, the same keys every step (so that
     tensor libraries such as TorchRL can stack them): ``team`` (0 home, 1 away),
     ``score`` (int64, home and away), ``fitness`` (float64, home and away) and
@@ -97,6 +106,8 @@ class SoccerParallelEnv(ParallelEnv):
         self.render_size = soccer_render.DEFAULT_SIZE
         self._window = None
         self._guard = OneCallerAtATime()
+        #: The scenario's name, or None for a game built from options alone.
+        self.scenario = options.get("scenario")
         self._build(build_env_config(**options))
         # Real-time playback follows the config's cycle length; "human" is listed
         # only where pygame is installed (see render.available_render_modes).
@@ -112,9 +123,15 @@ class SoccerParallelEnv(ParallelEnv):
 
     def _build(self, config: dict[str, Any]) -> None:
         self.config = config
-        n = config["players_per_team"]
+        n, away = team_sizes(config)
         self.players_per_team = n
-        self.possible_agents = [f"home_{i}" for i in range(n)] + [f"away_{i}" for i in range(n)]
+        #: Players of home and away (equal unless ``away_players_per_team`` is set).
+        self.team_sizes = (n, away)
+        #: The side the learner plays (``episode.learner``): "home" unless a scenario says.
+        self.learner = config.get("episode", {}).get("learner", "home")
+        self.possible_agents = [f"home_{i}" for i in range(n)] + [
+            f"away_{i}" for i in range(away)
+        ]
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         # 0 home, 1 away: the team index of the simulator's results and events.
         self._team = {a: int(i >= n) for i, a in enumerate(self.possible_agents)}
@@ -125,7 +142,7 @@ class SoccerParallelEnv(ParallelEnv):
         # One space object per agent, created once (seeding an agent's space is per agent).
         self.observation_spaces = {a: _copy_box(obs_space) for a in self.possible_agents}
         self.action_spaces = {a: _copy_box(act_space) for a in self.possible_agents}
-        players = 2 * n
+        players = n + away
         self.state_space = gym_spaces.Box(
             -np.inf, np.inf, (players * STATE_PER_PLAYER + 4 + 3,), np.float32
         )
@@ -242,6 +259,13 @@ class SoccerParallelEnv(ParallelEnv):
         """The infos of a step: plain numbers and tuples, the same keys every step, the
         last included. The agents of one step share its score and fitness tuples."""
         score, fitness, cycles = scoreboard(self._batch)
+        if self.scenario is not None:
+            success = int(learner_success(self.config, score))
+            return {
+                a: {"team": self._team[a], "score": score, "fitness": fitness,
+                    "cycles": cycles, "success": success}  # fmt: skip
+                for a in agents
+            }
         return {
             a: {"team": self._team[a], "score": score, "fitness": fitness, "cycles": cycles}
             for a in agents
@@ -288,7 +312,8 @@ def _copy_box(box: gym_spaces.Box) -> gym_spaces.Box:
 
 
 def parallel_env(render_mode: str | None = None, **options: Any) -> SoccerParallelEnv:
-    """The ParallelEnv (see SoccerParallelEnv for the options)."""
+    """The ParallelEnv (see SoccerParallelEnv for the options; ``scenario="3v1-keeper"``
+    plays a scenario of docs/academy.md)."""
     return SoccerParallelEnv(render_mode=render_mode, **options)
 
 
@@ -348,7 +373,7 @@ def play_game(home: Policy, away: Policy, seed: int = 0, **options) -> dict:
     score, fitness, guidelines, cycles, by team). ``options`` are the env options, with
     the simulator's defaults (the paper's game: no start jitter, unlike the envs); the
     policies are reset with the seeds ``_core.policy_seeds(seed)`` (home, away)."""
-    config = build_config(**options)
+    config = build_env_config(**options) if "scenario" in options else build_config(**options)
     played = _core.play_game(_rust_team(home), _rust_team(away), int(seed), json.dumps(config))
     return {"team": "home", **result_by_team(played)}
 

@@ -12,7 +12,15 @@ import numpy as np
 from sos_soccer_env import _core
 from sos_soccer_env.envs import render as soccer_render
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_env_config, check_seed, result_by_team, scoreboard
+from sos_soccer_env.envs.config import (
+    build_env_config,
+    check_seed,
+    get_scenario,
+    learner_success,
+    result_by_team,
+    scoreboard,
+    team_sizes,
+)
 from sos_soccer_env.envs.guard import OneCallerAtATime
 from sos_soccer_env.teams.bots import BOTS, Bot, make_bot
 
@@ -22,8 +30,8 @@ TEAMS = ("home", "away")
 class SoccerTeamEnv(gym.Env):
     """The learner controls all players of one team; ``opponent`` plays the other.
 
-    Observation: (players_per_team, 13) float32, the team's players in order.
-    Action: (players_per_team, 4) float32. Reward: the team's reward of the
+    Observation: (players, 13) float32, the team's players in order.
+    Action: (players, 4) float32 (players: the team's size). Reward: the team's reward of the
     cycle (``reward_mode``), the same for every player, given once. The game
     ends (terminated) at the final whistle.
 
@@ -37,18 +45,31 @@ class SoccerTeamEnv(gym.Env):
     (int64, home and away), ``fitness`` (float64) and ``cycles``; ``result()`` has
     the full summary. The env pickles and deep-copies mid-game (a bot opponent
     included): the copy plays on the same game.
+
+    ``scenario`` (docs/academy.md) plays one of ``scenario_names()``: the learner's
+    team and the opponent default to the scenario's, the teams may differ in size,
+    an early end terminates the episode and the infos add ``success`` (1 when the
+    learner leads on goals).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 5}
 
     def __init__(
         self,
-        opponent: Any = "chase",
-        team: str = "home",
+        opponent: Any = None,
+        team: str | None = None,
         render_mode: str | None = None,
         **options: Any,
     ):
         soccer_render.check_render_mode(render_mode, self.metadata["render_modes"])
+        #: The scenario's name, or None for a game built from options alone.
+        self.scenario = options.get("scenario")
+        if self.scenario is not None:
+            played = get_scenario(self.scenario)
+            opponent = played["opponent"] if opponent is None else opponent
+            team = played["learner"] if team is None else team
+        opponent = "chase" if opponent is None else opponent
+        team = "home" if team is None else team
         if team not in TEAMS:
             raise ValueError(f"team must be 'home' or 'away', got {team!r}")
         self.render_mode = render_mode
@@ -77,18 +98,22 @@ class SoccerTeamEnv(gym.Env):
             )
         self.opponent = opponent
         self.team = team
-        n = self.config["players_per_team"]
-        self.players_per_team = n
-        self._mine = slice(0, n) if team == "home" else slice(n, 2 * n)
-        self._theirs = slice(n, 2 * n) if team == "home" else slice(0, n)
+        home, away = team_sizes(self.config)
+        players = home + away
+        #: Players of the learner's team and of the opponent's.
+        mine, theirs = (home, away) if team == "home" else (away, home)
+        self.players_per_team = mine
+        self.opponent_players = theirs
+        self._mine = slice(0, home) if team == "home" else slice(home, players)
+        self._theirs = slice(home, players) if team == "home" else slice(0, home)
         self._batch = _core.Batch(json.dumps(self.config), [0])
         self.observation_space = soccer_spaces.observation_space(
-            normalize, self.config["max_distance"], shape=(n,)
+            normalize, self.config["max_distance"], shape=(mine,)
         )
-        self.action_space = soccer_spaces.action_space(normalize, shape=(n,))
-        self._actions = np.zeros((1, 2 * n, 4), dtype=np.float32)
-        self._obs = np.zeros((1, 2 * n, soccer_spaces.OBS_SIZE), dtype=np.float32)
-        self._rewards = np.zeros((1, 2 * n), dtype=np.float32)
+        self.action_space = soccer_spaces.action_space(normalize, shape=(mine,))
+        self._actions = np.zeros((1, players, 4), dtype=np.float32)
+        self._obs = np.zeros((1, players, soccer_spaces.OBS_SIZE), dtype=np.float32)
+        self._rewards = np.zeros((1, players), dtype=np.float32)
         self._over = np.zeros(1, dtype=bool)
         self._started = False
 
@@ -141,9 +166,10 @@ class SoccerTeamEnv(gym.Env):
                 "actions must be finite numbers"
             )
         theirs = np.asarray(self.opponent.act(self._obs[0, self._theirs]), dtype=np.float32)
-        if theirs.shape != (n, 4):
+        m = self.opponent_players
+        if theirs.shape != (m, 4):
             raise ValueError(
-                f"opponent {self.opponent!r} returned shape {theirs.shape}, expected ({n}, 4)"
+                f"opponent {self.opponent!r} returned shape {theirs.shape}, expected ({m}, 4)"
             )
         self._actions[0, self._mine] = a
         self._actions[0, self._theirs] = theirs
@@ -160,8 +186,13 @@ class SoccerTeamEnv(gym.Env):
     def _info(self) -> dict[str, Any]:
         """Plain numbers and tuples, the same keys every step, the last included."""
         score, fitness, cycles = scoreboard(self._batch)
-        return {"team": TEAMS.index(self.team), "score": score, "fitness": fitness,
+        info = {"team": TEAMS.index(self.team), "score": score, "fitness": fitness,
                 "cycles": cycles}  # fmt: skip
+        if self.scenario is not None:
+            # The learner here is the team this env plays.
+            learner = {**self.config, "episode": {"learner": self.team}}
+            info["success"] = int(learner_success(learner, score))
+        return info
 
     def result(self) -> dict[str, Any]:
         """Score, fitness and guideline counts of the game so far, by team (after the

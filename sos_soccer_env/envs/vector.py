@@ -29,7 +29,7 @@ from gymnasium.vector.utils import batch_space
 
 from sos_soccer_env import _core
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_env_config, check_seed
+from sos_soccer_env.envs.config import build_env_config, check_seed, learner_success, team_sizes
 from sos_soccer_env.envs.guard import OneCallerAtATime
 
 _MODES = {
@@ -64,7 +64,8 @@ class SoccerVectorEnv:
     is seeded by a SplitMix64 step of its last seed, so a run is reproducible.
 
     When a game ends, ``infos["game"]`` holds ``score`` and ``fitness``
-    (num_envs, 2: home, away) and ``cycles``, masked by ``infos["_game"]``;
+    (num_envs, 2: home, away) and ``cycles``, masked by ``infos["_game"]``
+    (with a ``scenario``, also ``success``: the learner led on goals);
     ``last_result(i)`` has match i's last finished game with guideline counts.
 
     The options are the ParallelEnv's, with the same defaults (``start_jitter=1.0``).
@@ -98,10 +99,16 @@ class SoccerVectorEnv:
         self.num_envs = num_envs
         self.copy = copy
         self.render_mode = None
-        n = self.config["players_per_team"]
+        n, away = team_sizes(self.config)
         self.players_per_team = n
-        players = 2 * n
-        self.possible_agents = [f"home_{i}" for i in range(n)] + [f"away_{i}" for i in range(n)]
+        #: Players of home and away (equal unless ``away_players_per_team`` is set).
+        self.team_sizes = (n, away)
+        #: The scenario's name, or None for a game built from options alone.
+        self.scenario = options.get("scenario")
+        players = n + away
+        self.possible_agents = [f"home_{i}" for i in range(n)] + [
+            f"away_{i}" for i in range(away)
+        ]
         normalize = self.config["normalize"]
         self.single_observation_space = soccer_spaces.observation_space(
             normalize, self.config["max_distance"], shape=(players,)
@@ -199,6 +206,10 @@ class SoccerVectorEnv:
                 r = json.loads(self._batch.last_result_json(int(i)))
                 score[i], fitness[i], cycles[i] = r["score"], r["fitness"], r["cycles"]
             infos["game"] = {"score": score, "fitness": fitness, "cycles": cycles}
+            if self.scenario is not None:
+                infos["game"]["success"] = np.array(
+                    [learner_success(self.config, s) for s in score]
+                ) & self._terminated
             infos["_game"] = self._terminated.copy()
             if self.autoreset_mode == AutoresetMode.SAME_STEP:
                 infos["final_obs"] = self._final_obs.copy()

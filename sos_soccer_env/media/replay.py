@@ -353,12 +353,12 @@ def record_game(
     **options: Any,
 ) -> Replay:
     """Plays one whole game between two bots (names or objects with ``act``) and
-    records it to ``path``. ``options`` are the env's config options."""
+    records it to ``path``. ``options`` are the env's config options (``scenario=``
+    included: a scenario's game, its early end the replay's last cycle)."""
     from sos_soccer_env.envs.parallel import parallel_env
     from sos_soccer_env.teams.bots import make_bot
 
     env = parallel_env(**options)
-    n = env.players_per_team
     teams = {}
     labels = {}
     for side, bot in (("home", home), ("away", away)):
@@ -380,7 +380,7 @@ def record_game(
     while env.agents:
         actions = {}
         for side, bot in teams.items():
-            names = [f"{side}_{i}" for i in range(n)]
+            names = [a for a in env.possible_agents if a.startswith(side)]
             act = np.asarray(bot.act(np.stack([obs[a] for a in names])), dtype=np.float32)
             actions.update(zip(names, act))
         obs, *_ = rec.step(actions)
@@ -414,6 +414,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--max-cycles", type=int, default=None)
     r.add_argument("--players-per-team", type=int, default=None)
+    r.add_argument("--scenario", default=None, help="an academy scenario (docs/academy.md)")
     v = sub.add_parser("verify", help="re-simulate a replay and check it bit for bit")
     v.add_argument("file")
     i = sub.add_parser("info", help="print what a replay holds")
@@ -436,6 +437,8 @@ def main(argv: list[str] | None = None) -> int:
                 opts["max_cycles"] = a.max_cycles
             if a.players_per_team is not None:
                 opts["players_per_team"] = a.players_per_team
+            if a.scenario is not None:
+                opts["scenario"] = a.scenario
             rep = record_game(a.out, a.home, a.away, seed=a.seed, **opts)
             print(f"wrote {a.out}: {rep!r}")
         elif a.command == "verify":

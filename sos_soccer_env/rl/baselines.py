@@ -439,7 +439,11 @@ def train(args) -> dict:
                 sep = ""
             if not sep:
                 raise ValueError(f"--{section} takes KEY=NUMBER, got {item!r}")
-    options = {**TRAIN_OPTIONS, "normalize": True, "max_cycles": args.max_cycles, **rewards}
+    if args.scenario is not None:
+        # The scenario's game (its own start jitter and length), noise on as in training.
+        options = {"scenario": args.scenario, "noise": True, "normalize": True, **rewards}
+    else:
+        options = {**TRAIN_OPTIONS, "normalize": True, "max_cycles": args.max_cycles, **rewards}
     schedule = build_schedule(args)
     out.mkdir(parents=True, exist_ok=True)
     with files.lock_directory(out, "sos-baselines"):
@@ -461,6 +465,7 @@ def _train_locked(args, out: Path, options: dict, schedule) -> dict:
     evaluator = Evaluator(
         out, [s for s in args.eval_opponents.split(",") if s], args.eval_seeds, args.max_cycles,
         keep_until=None if restored is None else restored["timesteps"],
+        scenario=args.scenario, side=args.side,
     )  # fmt: skip
     if restored is not None:
         evaluator.best = restored["best"]
@@ -481,6 +486,7 @@ def _train_locked(args, out: Path, options: dict, schedule) -> dict:
         "stopped_by_time_budget": result["timesteps"] < args.timesteps,
         "num_matches": args.num_matches,
         "learner_side": args.side,
+        "scenario": args.scenario,
         "env_options": options,
         "schedule": schedule.state(),
         "best_eval_score": round(evaluator.best, 4),

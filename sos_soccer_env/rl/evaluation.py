@@ -35,7 +35,8 @@ class Evaluator:
     the curves (``curves.jsonl``) and the best model's score."""
 
     def __init__(self, out: Path, opponents: list[str], seeds: int, max_cycles: int,
-                 keep_until: int | None = None):  # fmt: skip
+                 keep_until: int | None = None, scenario: str | None = None,
+                 side: str = "both"):  # fmt: skip
         from sos_soccer_env.study.league import parse_participant
         from sos_soccer_env.teams.policies import load_policy
 
@@ -45,6 +46,9 @@ class Evaluator:
         ]
         self.seeds = [EVAL_FIRST_SEED + i for i in range(seeds)]
         self.max_cycles = max_cycles
+        #: A scenario's games instead of the league's (docs/academy.md), on ``side``.
+        self.scenario = scenario
+        self.sides = ("home", "away") if side == "both" else (side,)
         self.best = -1.0
         self.seconds = 0.0  # wall time of all evaluations
         self.path = out / "curves.jsonl"
@@ -69,7 +73,8 @@ class Evaluator:
             }
             # The run's own torch threads (--threads), set for its whole process.
             for name, record in against_opponents(
-                learner, self.opponents, self.seeds, self.max_cycles, threads=None
+                learner, self.opponents, self.seeds, self.max_cycles, threads=None,
+                scenario=self.scenario, sides=self.sides,
             ).items()
         }
         # The whole file again, atomically: a kill leaves the curves before or after.
@@ -95,24 +100,34 @@ class Evaluator:
 
 def against_opponents(
     team, opponents: list[tuple[str, Any]], seeds: list[int], max_cycles: int,
-    threads: int | None = INFERENCE_THREADS,
+    threads: int | None = INFERENCE_THREADS, scenario: str | None = None,
+    sides: tuple[str, ...] = ("home", "away"),
 ) -> dict[str, dict]:  # fmt: skip
     """``team`` against each (name, policy) of ``opponents`` on ``seeds`` from both sides
     with the evaluation's options: per opponent the games, win and draw rates by goals
     and by fitness (the paper's rule), goals for and against per game, W/D/L by each.
     The baselines' evaluations and ``sos-study``'s of evolved checkpoints are these
-    games. ``threads``: torch's threads for them (``teams.threads``; None: the caller's)."""
+    games. ``threads``: torch's threads for them (``teams.threads``; None: the caller's).
+    ``scenario``: that scenario's game instead (noise on, its own jitter and length),
+    played from ``sides``; its ``success_rate`` is the win rate by goals (the learner
+    leads when the episode ends)."""
     from sos_soccer_env.study.league import play_games
 
+    if scenario is None:
+        options = {"max_cycles": max_cycles, **TRAIN_OPTIONS}
+    else:
+        options = {"scenario": scenario, "noise": True}
     records = {}
     for name, opponent in opponents:
-        games = [(team, opponent, s) for s in seeds]
-        games += [(opponent, team, s) for s in seeds]
-        results = play_games(games, max_cycles=max_cycles, threads=threads, **TRAIN_OPTIONS)
-        half = len(seeds)
+        games, mine = [], []
+        for side in sides:
+            games += [(team, opponent, s) if side == "home" else (opponent, team, s)
+                      for s in seeds]  # fmt: skip
+            mine += [0 if side == "home" else 1] * len(seeds)
+        results = play_games(games, threads=threads, **options)
         wins = draws = fitness_wins = fitness_draws = goals_for = goals_against = 0
-        for k, r in enumerate(results):
-            me, them = (0, 1) if k < half else (1, 0)
+        for me, r in zip(mine, results):
+            them = 1 - me
             gf, ga = r["score"][me], r["score"][them]
             wins += gf > ga
             draws += gf == ga
@@ -135,6 +150,8 @@ def against_opponents(
             "by_fitness": {"won": fitness_wins, "drawn": fitness_draws,
                            "lost": n - fitness_wins - fitness_draws},
         }  # fmt: skip
+        if scenario is not None:
+            records[name]["success_rate"] = wins / n
     return records
 
 

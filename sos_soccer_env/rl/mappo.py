@@ -168,16 +168,19 @@ def advantages(loss_module, data) -> None:
 
 
 def transition(observations: np.ndarray, rewards: np.ndarray, dones: np.ndarray,
-               states: np.ndarray, whistle: str):  # fmt: skip
+               states: np.ndarray, whistle: str, early: np.ndarray | None = None):  # fmt: skip
     """A rollout step's ``next``: the observations (M, n, 13) and states (M, S) at the
     step's end (a finished game's at its whistle: ``final_observations``,
     ``final_states``), rewards and dones (M, n). A whistle is ``done``; ``terminated``
-    too only with ``whistle="termination"``, else it is ``truncated``."""
+    too only with ``whistle="termination"``, else it is ``truncated``; a game a
+    scenario's rule ended early (``early``, (M,) bool) is always ``terminated``."""
     from tensordict import TensorDict
 
     m, n = dones.shape
     done = torch.from_numpy(np.ascontiguousarray(dones).reshape(m, n, 1))
     terminated = done.clone() if whistle == "termination" else torch.zeros_like(done)
+    if early is not None and early.any():
+        terminated |= torch.from_numpy(np.repeat(early, n).reshape(m, n, 1)) & done
     return TensorDict(
         {"players": {"observation": torch.from_numpy(observations),
                      "reward": torch.from_numpy(rewards.reshape(m, n, 1)),
@@ -385,12 +388,13 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
                 next_state = env.states()
                 # The step's end: at a whistle the game's last state, not the kick-off
                 # after the autoreset (GAE bootstraps it when the whistle is a truncation).
-                end_obs, end_state = next_obs, next_state
+                end_obs, end_state, early = next_obs, next_state, None
                 if dones.any():
                     end_obs = env.final_observations().reshape(m, n, -1)
                     end_state = env.final_states()
+                    early = env.early_ended
                 td["next"] = transition(end_obs, rewards, dones.reshape(m, n), end_state,
-                                        args.whistle)  # fmt: skip
+                                        args.whistle, early)  # fmt: skip
                 frames.append(td)
                 obs, state = next_obs, next_state
         data = torch.stack(frames, dim=1)  # [matches, time]

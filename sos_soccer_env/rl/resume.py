@@ -40,7 +40,7 @@ def added_later(stored: dict[str, Any]) -> dict[str, Any]:
     """The options added after ``stored`` (a run's arguments) may have been written
     without them, at the values such a run had: the whistle a termination, MAPPO's
     critic the team's."""
-    return {"whistle": "termination",
+    return {"whistle": "termination", "scenario": None,
             "critic": "team" if stored.get("algo") == "mappo" else "player"}  # fmt: skip
 
 

@@ -45,7 +45,7 @@ except ImportError as err:  # pragma: no cover - exercised without the extra
 
 from sos_soccer_env import _core
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.envs.config import build_config, build_env_config, team_sizes
 from sos_soccer_env.envs.parallel import SoccerParallelEnv
 from sos_soccer_env.teams.policies import PolicyBatch, load_policy
 
@@ -113,6 +113,9 @@ class SharedTeamVecEnv(VecEnv):
     ``home``, ``away`` or ``both`` (even matches home, odd away). ``seed``: match i's
     first game has seed + i, later games follow by the Rust batch's seed sequence.
     Options go to the MatchConfig; ``normalize`` defaults to True here (for learning).
+    ``scenario=`` (docs/academy.md) plays a scenario: its teams may differ in size
+    (``learner_side`` then ``home`` or ``away``, ``players_per_team`` the learner's
+    team), and an early end is a termination, never a truncation.
     """
 
     def __init__(
@@ -132,9 +135,25 @@ class SharedTeamVecEnv(VecEnv):
             raise ValueError(f"whistle must be one of {WHISTLES}, got {whistle!r}")
         self.whistle = whistle
         options.setdefault("normalize", True)
-        self.config = build_config(**options)
-        n = self.config["players_per_team"]
+        scenario = "scenario" in options
+        self.config = build_env_config(**options) if scenario else build_config(**options)
+        sizes = team_sizes(self.config)
+        #: Players of home and away (equal unless a scenario or option says otherwise).
+        self.team_sizes = sizes
+        if sizes[0] != sizes[1] and learner_side == "both":
+            raise ValueError(
+                f"learner_side 'both' needs teams of one size, but this game is "
+                f"{sizes[0]} v {sizes[1]}: choose 'home' or 'away'"
+            )
+        learner = 1 if learner_side == "away" else 0
+        n = sizes[learner]
+        #: Players of the learner's team, and of the opponent's.
         self.players_per_team = n
+        self.opponent_players = sizes[1 - learner]
+        players = sum(sizes)
+        self._equal = sizes[0] == sizes[1]
+        # Each team's players in a per-player array (home first).
+        self._slices = (slice(0, sizes[0]), slice(sizes[0], players))
         self.num_matches = num_matches
         self.learner_side = learner_side
         normalize = self.config["normalize"]
@@ -154,15 +173,15 @@ class SharedTeamVecEnv(VecEnv):
         self._matches = np.arange(num_matches)
         self._learner_team = np.where(home, 0, 1)
         self._batch = _core.Batch(json.dumps(self.config), list(range(num_matches)))
-        self._obs = np.zeros((num_matches, 2 * n, soccer_spaces.OBS_SIZE), np.float32)
+        self._obs = np.zeros((num_matches, players, soccer_spaces.OBS_SIZE), np.float32)
         self._final_obs = np.zeros_like(self._obs)
-        self._rewards = np.zeros((num_matches, 2 * n), np.float32)
+        self._rewards = np.zeros((num_matches, players), np.float32)
         self._terminated = np.zeros(num_matches, bool)
         self._reset_flags = np.zeros(num_matches, bool)
-        self._full_actions = np.zeros((num_matches, 2 * n, 4), np.float32)
+        self._full_actions = np.zeros((num_matches, players, 4), np.float32)
         self._opponents = PolicyBatch(num_matches)
         self._drawn: list = [None] * num_matches  # each match's OpponentSchedule draw
-        self._raw_state = np.zeros((num_matches, 2 * n * 5 + 4), np.float32)
+        self._raw_state = np.zeros((num_matches, players * 5 + 4), np.float32)
         # The raw state at the last step's end, before the autoreset (final_states).
         self._raw_final_state = np.zeros_like(self._raw_state)
         self._cycles = np.zeros(num_matches, np.int64)
@@ -182,7 +201,7 @@ class SharedTeamVecEnv(VecEnv):
 
     def _as_opponent(self, opponent):
         if isinstance(opponent, str):
-            return load_policy(opponent, self.players_per_team, normalize=self.config["normalize"])
+            return load_policy(opponent, self.opponent_players, normalize=self.config["normalize"])
         if isinstance(opponent, OpponentPool) or any(
             callable(getattr(opponent, method, None)) for method in ("act", "draw")
         ):
@@ -255,9 +274,14 @@ class SharedTeamVecEnv(VecEnv):
                 "one row per learner player (num_matches * players)"
             )
         theirs = self._opponents.act(self._teams(self._obs, learner=False))
-        full = self._full_actions.reshape(m, 2, n, 4)
-        full[self._matches, self._learner_team] = a.reshape(m, n, 4)
-        full[self._matches, 1 - self._learner_team] = theirs
+        if self._equal:
+            full = self._full_actions.reshape(m, 2, n, 4)
+            full[self._matches, self._learner_team] = a.reshape(m, n, 4)
+            full[self._matches, 1 - self._learner_team] = theirs
+        else:  # one learner side for every match (checked in __init__)
+            team = int(self._learner_team[0])
+            self._full_actions[:, self._slices[team]] = a.reshape(m, n, 4)
+            self._full_actions[:, self._slices[1 - team]] = theirs
         ending = self._cycles + 1 >= self.config["max_cycles"]
         if ending.any():
             # The whistle's state is gone after the autoreset: a copy of the batch plays
@@ -279,6 +303,9 @@ class SharedTeamVecEnv(VecEnv):
         self.steps += self.num_envs
         self._final_cycles = self._cycles + 1
         self._cycles = np.where(self._terminated, 0, self._cycles + 1)
+        #: Matches whose game a scenario's rule ended before the whistle this step: a
+        #: termination even when the whistle is a truncation.
+        self.early_ended = self._terminated & (self._final_cycles < self.config["max_cycles"])
         obs = self._learner(self._obs)
         rewards = self._teams(self._rewards).reshape(-1)
         dones = np.repeat(self._terminated, n)
@@ -288,11 +315,12 @@ class SharedTeamVecEnv(VecEnv):
         for i in np.flatnonzero(self._terminated):
             i = int(i)
             team = self._learner_team[i]
-            final = self._final_obs[i, team * n : (team + 1) * n]
+            final = self._final_obs[i, self._slices[team]]
+            truncated = self.whistle == "truncation" and not self.early_ended[i]
             for j in range(n):
                 infos[i * n + j] = {
                     "terminal_observation": final[j].copy(),
-                    "TimeLimit.truncated": self.whistle == "truncation",
+                    "TimeLimit.truncated": truncated,
                 }
             game = self._game_info(i)
             if self._drawn[i] is not None:
@@ -322,7 +350,7 @@ class SharedTeamVecEnv(VecEnv):
     @property
     def state_size(self) -> int:
         """Length of a row of ``states()``: 6 per player, 4 for the ball, 1 for the clock."""
-        return 2 * self.players_per_team * 6 + 4 + 1
+        return sum(self.team_sizes) * 6 + 4 + 1
 
     def states(self) -> np.ndarray:
         """``(num_matches, state_size)`` float32: each match's state seen from the
@@ -351,9 +379,9 @@ class SharedTeamVecEnv(VecEnv):
         return self._learner(raw)
 
     def _state_rows(self, raw: np.ndarray, cycles: np.ndarray) -> np.ndarray:
-        m, n = self.num_matches, self.players_per_team
-        players = raw[:, : 2 * n * 5].reshape(m, 2 * n, 5).astype(np.float64)
-        ball = raw[:, 2 * n * 5 :].astype(np.float64)
+        m, p = self.num_matches, sum(self.team_sizes)
+        players = raw[:, : p * 5].reshape(m, p, 5).astype(np.float64)
+        ball = raw[:, p * 5 :].astype(np.float64)
         away = ~self.learner_is_home
         # Mirror the away learner's matches through the centre spot: it attacks +x too.
         players[away, :, :4] *= -1.0
@@ -389,6 +417,8 @@ class SharedTeamVecEnv(VecEnv):
         players (or its opponent's)."""
         m, n = self.num_matches, self.players_per_team
         team = self._learner_team if learner else 1 - self._learner_team
+        if not self._equal:  # one learner side for every match (checked in __init__)
+            return array[:, self._slices[int(team[0])]].copy()
         return array.reshape(m, 2, n, *array.shape[2:])[self._matches, team]
 
     def close(self) -> None:

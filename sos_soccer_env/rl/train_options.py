@@ -67,6 +67,12 @@ class DefaultsHelpFormatter(argparse.HelpFormatter):
 def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", choices=ALGOS, default="ippo", help="ippo (SB3) or mappo (TorchRL)")
     p.add_argument(
+        "--scenario", default=None, metavar="NAME",
+        help="train on an academy scenario (docs/academy.md): its game (team sizes, field, "
+        "start, length, early ends; --max-cycles does not apply), its opponent as --opponent "
+        "and as --eval-opponents unless given, --side both meaning its learner's side",
+    )  # fmt: skip
+    p.add_argument(
         "--reward", choices=tuple(REWARD_PRESETS), default="scoring",
         help="reward preset (rl/rewards.py); --shaping/--fitness KEY=VALUE change one option",
     )  # fmt: skip
@@ -194,6 +200,31 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--verbose", type=int, default=0, help="SB3's verbosity (IPPO; 0: quiet)")
 
 
+def apply_scenario(args) -> str | None:
+    """``--scenario``'s opponent as ``--opponent`` and ``--eval-opponents`` where not
+    given, and ``--side both`` as its learner's side where its rules fix one (an error
+    message for an unknown name). Idempotent: a resumed run's stored args stay."""
+    name = getattr(args, "scenario", None)
+    if name is None:
+        return None
+    from sos_soccer_env.envs.config import get_scenario
+
+    try:
+        played = get_scenario(name)
+    except ValueError as err:
+        return f"--scenario: {err}"
+    if args.warm_start:
+        # The warm start's teacher games are whole games of max_cycles (rl/imitation.py).
+        return "--warm-start does not go with --scenario (its episodes may end early)"
+    if args.opponent is None:
+        args.opponent = played["opponent"]
+    if args.eval_opponents == ",".join(LADDER):
+        args.eval_opponents = played["opponent"]
+    if args.side == "both" and played["config"].get("episode"):
+        args.side = played["learner"]
+    return None
+
+
 _POSITIVE = (
     "timesteps", "num_matches", "n_steps", "batch_size", "n_epochs", "snapshot_every",
     "checkpoint_every", "eval_every", "eval_seeds", "promote_window", "hidden", "max_cycles",
@@ -210,7 +241,11 @@ def ladder_specs(args) -> tuple[list[str], bool]:
 
 
 def check_train_args(args) -> str | None:
-    """The first bad value among the train options, as a message (None: all good)."""
+    """The first bad value among the train options, as a message (None: all good). A
+    ``--scenario`` fills in its opponent, evaluation opponents and learner side."""
+    error = apply_scenario(args)
+    if error:
+        return error
     for name in _POSITIVE:
         if getattr(args, name) < 1:
             return f"--{name.replace('_', '-')} must be >= 1"

@@ -48,7 +48,7 @@ import numpy as np
 
 from sos_soccer_env import _core, console
 from sos_soccer_env.envs import spaces as soccer_spaces
-from sos_soccer_env.envs.config import build_config
+from sos_soccer_env.envs.config import build_config, build_env_config, team_sizes
 from sos_soccer_env.teams.policies import PolicyBatch, load_policy
 from sos_soccer_env.teams.threads import INFERENCE_THREADS, check_threads, torch_threads
 
@@ -111,45 +111,62 @@ def play_games(
 
 
 def _play_games(games, batch_size: int, details: bool, **options) -> list[dict]:
-    config = build_config(**options)
-    n = config["players_per_team"]
+    config = build_env_config(**options) if "scenario" in options else build_config(**options)
+    n, away = team_sizes(config)
+    players = n + away
+    # A scenario's episode rules end games at different cycles: the batch then
+    # autoresets each finished match and its first game's result is kept.
+    early = bool(config.get("episode"))
     half_length, half_width = config["field"]["length"] / 2, config["field"]["width"] / 2
-    state = np.zeros(2 * n * 5 + 4, np.float32)
+    state = np.zeros(players * 5 + 4, np.float32)
     results: list[dict] = []
     for start in range(0, len(games), batch_size):
         chunk = games[start : start + batch_size]
         m = len(chunk)
         seeds = [int(seed) & 0xFFFF_FFFF_FFFF_FFFF for _, _, seed in chunk]
         batch = _core.Batch(json.dumps(config), seeds)
-        home, away = PolicyBatch(m), PolicyBatch(m)
+        home, away_team = PolicyBatch(m), PolicyBatch(m)
         for i, (h, a, seed) in enumerate(chunk):
             # The same policy seeds as play_game (the one Rust loop).
             home_seed, away_seed = _core.policy_seeds(int(seed) & 0xFFFF_FFFF_FFFF_FFFF)
             home.assign(i, h, seed=home_seed)
-            away.assign(i, a, seed=away_seed)
-        obs = np.zeros((m, 2 * n, soccer_spaces.OBS_SIZE), np.float32)
-        rewards = np.zeros((m, 2 * n), np.float32)
+            away_team.assign(i, a, seed=away_seed)
+        obs = np.zeros((m, players, soccer_spaces.OBS_SIZE), np.float32)
+        rewards = np.zeros((m, players), np.float32)
         over = np.zeros(m, bool)
-        actions = np.zeros((m, 2 * n, 4), np.float32)
+        ended = np.zeros(m, bool)
+        reset = np.zeros(m, bool)
+        final_obs = np.zeros_like(obs)
+        finished: list[dict | None] = [None] * m
+        actions = np.zeros((m, players, 4), np.float32)
         outside = np.zeros((m, 2))  # player-cycles outside the lines, per team
         batch.observations_into(obs)
         while not over.all():
             live = np.flatnonzero(~over)
             actions[:, :n] = home.act(obs[:, :n])
-            actions[:, n:] = away.act(obs[:, n:])
-            batch.step(actions, obs, rewards, over)
+            actions[:, n:] = away_team.act(obs[:, n:])
+            if early:
+                batch.step_autoreset(actions, "next_step", obs, rewards, ended, reset, final_obs)
+                for i in np.flatnonzero(ended & ~over):
+                    finished[i] = json.loads(batch.last_result_json(int(i)))
+            else:
+                batch.step(actions, obs, rewards, ended)
             if details:
                 for i in live:
+                    # (next_step: a match that just ended keeps its last state until the
+                    # next call resets it)
                     batch.state_into(int(i), state)
-                    xy = state[: 2 * n * 5].reshape(2 * n, 5)[:, :2]
+                    xy = state[: players * 5].reshape(players, 5)[:, :2]
                     out = (np.abs(xy[:, 0]) > half_length) | (np.abs(xy[:, 1]) > half_width)
                     outside[i] += out[:n].sum(), out[n:].sum()
+            over |= ended
         for i in range(m):
-            r = json.loads(batch.result_json(i))
+            r = finished[i] or json.loads(batch.result_json(i))
             result = {"score": r["score"], "fitness": r["fitness"], "cycles": r["cycles"]}
             if details:
                 result["counts"] = r["counts"]
-                result["outside_share"] = (outside[i] / max(1, r["cycles"] * n)).tolist()
+                cycles = max(1, r["cycles"])
+                result["outside_share"] = (outside[i] / [cycles * n, cycles * away]).tolist()
             results.append(result)
     return results
 

@@ -330,6 +330,12 @@ impl Batch {
     fn cycle(&self, index: usize) -> PyResult<u32> {
         Ok(self.match_at(index)?.cycle())
     }
+
+    /// Why match `index`'s game ended before the whistle: "goal", "out", "lost",
+    /// or None (it did not, or goes on).
+    fn early_end(&self, index: usize) -> PyResult<Option<&'static str>> {
+        Ok(self.match_at(index)?.early_end().map(|e| e.name()))
+    }
 }
 
 impl Batch {
@@ -341,6 +347,19 @@ impl Batch {
             ))
         })
     }
+}
+
+/// The academy's scenario names, easiest first (`sos_soccer::scenario`).
+#[pyfunction]
+fn scenario_names() -> Vec<&'static str> {
+    sos_soccer::scenario::NAMES.to_vec()
+}
+
+/// A scenario as JSON: name, summary, opponent and its full MatchConfig.
+#[pyfunction]
+fn scenario_json(name: &str) -> PyResult<String> {
+    let s = sos_soccer::scenario::scenario(name).map_err(value_error)?;
+    serde_json::to_string(&s).map_err(value_error)
 }
 
 /// The default MatchConfig as JSON: the single source of every default.
@@ -478,6 +497,8 @@ fn write_state(s: &sos_soccer::state::MatchState, out: &mut [f32]) {
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Batch>()?;
     m.add_function(wrap_pyfunction!(default_config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_names, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_json, m)?)?;
     m.add_function(wrap_pyfunction!(validate_config_json, m)?)?;
     m.add_function(wrap_pyfunction!(observation_bounds, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_observation, m)?)?;

@@ -194,7 +194,14 @@ enum Side<'py> {
 }
 
 impl<'py> Side<'py> {
-    fn of(policy: &Bound<'py, PyAny>, other: Option<&Side<'_>>, players: usize) -> Self {
+    /// The side playing team `team` (0 home, 1 away) of a game of `config`.
+    fn of(
+        policy: &Bound<'py, PyAny>,
+        other: Option<&Side<'_>>,
+        config: &MatchConfig,
+        team: usize,
+    ) -> Self {
+        let players = config.team_sizes()[team];
         if let Ok(net) = policy.downcast::<EvolvedNetwork>() {
             return match (net.try_borrow_mut(), other) {
                 (Ok(net), _) => Side::Evolved(net),
@@ -204,7 +211,13 @@ impl<'py> Side<'py> {
                 (Err(_), _) => Side::OwnedEvolved(Box::new(net.borrow().fresh_controller())),
             };
         }
-        if let Ok(team) = policy.downcast::<ScriptedTeam>() {
+        if let Ok(scripted) = policy.downcast::<ScriptedTeam>() {
+            if scripted.borrow().players != players {
+                // Built for another team size (the sides differ): the same bot for this side.
+                let kind = scripted.borrow().bot.kind();
+                return Side::OwnedScripted(Box::new(Bot::for_team(kind, config, team)));
+            }
+            let team = scripted;
             return match (team.try_borrow_mut(), other) {
                 (Ok(team), _) => Side::Scripted(team),
                 (Err(_), Some(Side::Scripted(first))) => {
@@ -252,10 +265,9 @@ fn play_game(
 ) -> PyResult<String> {
     guarded("play_game", || {
         let config = MatchConfig::from_json(config_json).map_err(value_error)?;
-        let players = config.players_per_team;
-        let mut game = Match::new(config, seed).map_err(value_error)?;
-        let mut h = Side::of(home, None, players);
-        let mut a = Side::of(away, Some(&h), players);
+        let mut game = Match::new(config.clone(), seed).map_err(value_error)?;
+        let mut h = Side::of(home, None, &config, 0);
+        let mut a = Side::of(away, Some(&h), &config, 1);
         let result = sos_soccer::play(&mut game, h.policy(), a.policy(), seed);
         if let Some(e) = h.take_error().or_else(|| a.take_error()) {
             return Err(e);
