@@ -26,6 +26,7 @@ def _python_blocks(page: str, section: str) -> list[str]:
         ("docs/envs.md", "Quick example", 1),
         ("docs/envs.md", "Quick example", 3),
         ("docs/seeing-the-game.md", "In Python", 0),
+        ("docs/academy.md", "Quick example", 0),
     ],
 )
 def test_block_runs_as_pasted(page, section, index, tmp_path, monkeypatch):

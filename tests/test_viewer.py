@@ -161,3 +161,18 @@ def test_the_controls_are_on_screen_on_a_laptop_window(page, size):
     height = int(size.split(",")[1])
     assert 0 < state["window_height"] <= height
     assert state["controls_bottom"] <= state["window_height"], state
+
+
+def test_a_scenario_with_unequal_teams_shows_each_side_and_ends_early(tmp_path):
+    # 3 v 2 (3v1-keeper): three home agents, two away, numbered in each team.
+    replay = record_game(tmp_path / "academy.json", home="chase", away="positional", seed=1,
+                         scenario="3v1-keeper")  # fmt: skip
+    path = replay.write_html(tmp_path / "academy.html")
+    state, dom, console = _dump(f"{path.as_uri()}#cycle={replay.cycles}")
+    assert console == [] and state["errors"] == []
+    assert [p["agent"] for p in state["players"]] == [
+        "home_0", "home_1", "home_2", "away_0", "away_1"
+    ]
+    assert [p["number"] for p in state["players"]] == [0, 1, 2, 0, 1]
+    assert state["cycles"] == replay.cycles < 150  # the early end is the last frame
+    assert "3 v 2" in dom
