@@ -1,6 +1,7 @@
 """The academy's scenarios (docs/academy.md) in every env: agents, spaces, early ends,
 success, determinism, and PettingZoo's and Gymnasium's own checks on each."""
 
+import copy
 import json
 import warnings
 
@@ -73,6 +74,11 @@ def test_a_goal_by_the_learner_ends_the_penalty_as_a_success():
     assert infos["home_0"]["score"] == (1, 0) and infos["home_0"]["success"] == 1
     assert rew["home_0"] >= 1.0  # a goal is worth 1.0 in the fitness reward
     assert env.agents == [] and env._batch.early_end(0) == "goal"
+    with pytest.raises(ValueError, match=r"the game is over \(ended early: goal\)"):
+        env.step({"home_0": np.zeros(4), "away_0": np.zeros(4)})
+    # A copy keeps the early end (the match's snapshot holds it).
+    twin = copy.deepcopy(env)
+    assert twin._batch.early_end(0) == "goal" and twin.result()["score"]["home"] == 1
 
 
 def test_the_team_env_plays_the_learner_against_the_scenario_bot():
@@ -99,6 +105,8 @@ def test_standing_still_in_the_keeper_duel_loses_the_ball():
             break
     assert terminated and info["success"] == 0 and info["cycles"] < 100
     assert env._batch.early_end(0) == "lost"
+    with pytest.raises(ValueError, match=r"game is over \(ended early: lost\)"):
+        env.step(np.zeros((1, 4), np.float32))
 
 
 def test_vector_envs_autoreset_after_an_early_end_and_report_success():

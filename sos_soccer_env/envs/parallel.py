@@ -213,7 +213,9 @@ class SoccerParallelEnv(ParallelEnv):
         if not self._started:
             raise ValueError("step() called before reset(): call reset(seed=...) first")
         if not self.agents:
-            raise ValueError("the game is over (final whistle): call reset() before stepping again")
+            raise ValueError(
+                f"the game is over ({self._ending()}): call reset() before stepping again"
+            )
         if not isinstance(actions, dict):
             raise ValueError(
                 f"actions must be a dict of agent name -> action, got {type(actions).__name__}"
@@ -251,6 +253,11 @@ class SoccerParallelEnv(ParallelEnv):
         if self.render_mode == "human":
             self.render()
         return obs_d, rew_d, term_d, trunc_d, info_d
+
+    def _ending(self) -> str:
+        """How the last game ended: the final whistle, or a scenario's early end."""
+        early = self._batch.early_end(0)
+        return "final whistle" if early is None else f"ended early: {early}"
 
     def _obs_dict(self, obs: np.ndarray) -> dict[str, np.ndarray]:
         return dict(zip(self.possible_agents, obs))

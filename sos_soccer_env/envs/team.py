@@ -148,7 +148,9 @@ class SoccerTeamEnv(gym.Env):
         if not self._started:
             raise ValueError("step() called before reset(): call reset(seed=...) first")
         if self._over[0]:
-            raise ValueError("the game is over (final whistle): call reset() before stepping again")
+            raise ValueError(
+                f"the game is over ({self._ending()}): call reset() before stepping again"
+            )
         n = self.players_per_team
         try:
             a = np.asarray(action, dtype=np.float32)
@@ -182,6 +184,11 @@ class SoccerTeamEnv(gym.Env):
         if self.render_mode == "human":
             self.render()
         return obs[0, self._mine].copy(), reward, terminated, False, info
+
+    def _ending(self) -> str:
+        """How the last game ended: the final whistle, or a scenario's early end."""
+        early = self._batch.early_end(0)
+        return "final whistle" if early is None else f"ended early: {early}"
 
     def _info(self) -> dict[str, Any]:
         """Plain numbers and tuples, the same keys every step, the last included."""
