@@ -395,4 +395,66 @@ mod tests {
         }
         assert_eq!(batch.matches()[0].cycle(), 0);
     }
+
+    #[test]
+    fn the_inputs_of_a_3_v_2_start_are_the_hand_computed_ones() {
+        // 3v1-keeper without jitter. SPEC 2: an empty sector reads D_MAX (140).
+        use crate::units::index::*;
+        let mut s = scenario("3v1-keeper").unwrap();
+        s.config.start_jitter = 0.0;
+        s.config.start.as_mut().unwrap().ball_jitter = 0.0;
+        let game = Match::new(s.config.clone(), 0).unwrap();
+        let obs = game.observations();
+        let row = |i: usize| &obs[i * OBS_SIZE..(i + 1) * OBS_SIZE];
+        let near = |got: f32, want: f32| (got - want).abs() < 1e-4;
+        let wing = (26.0f32 * 26.0 + 12.0 * 12.0).sqrt(); // (25, +-12) from (51, 0)
+                                                          // home_1 at (28, 0) facing +x: the ball 2 m ahead, both defenders straight
+                                                          // ahead (the nearer 12 m), its two teammates behind it (outside every sector).
+        let h = row(1);
+        let want = [
+            (BALL_DISTANCE, 2.0),
+            (BALL_DIRECTION, 0.0),
+            (TEAMMATE_SECTOR_1, 140.0),
+            (TEAMMATE_SECTOR_2, 140.0),
+            (TEAMMATE_SECTOR_3, 140.0),
+            (OPPONENT_SECTOR_1, 140.0),
+            (OPPONENT_SECTOR_2, 12.0),
+            (OPPONENT_SECTOR_3, 140.0),
+            (BORDERS_SEEN, 1.0),
+            (BORDER_DISTANCE, 24.5),
+            (OWN_GOAL_DISTANCE, 80.5),
+            (OPPONENT_GOAL_DISTANCE, 24.5),
+            (OPPONENT_GOAL_DIRECTION, 0.0),
+        ];
+        for (k, v) in want {
+            assert!(near(h[k], v), "home_1 input {k}: {} vs {v}", h[k]);
+        }
+        // away_0, the keeper at (51, 0) facing -x: its defender 11 m ahead, the
+        // attackers on the wings 24.8 degrees to each side, home_1 23 m ahead.
+        let k = row(3);
+        let want = [
+            (BALL_DISTANCE, 21.0),
+            (BALL_DIRECTION, 0.0),
+            (TEAMMATE_SECTOR_2, 11.0),
+            (TEAMMATE_SECTOR_1, 140.0),
+            (OPPONENT_SECTOR_1, wing),
+            (OPPONENT_SECTOR_2, 23.0),
+            (OPPONENT_SECTOR_3, wing),
+            (BORDERS_SEEN, 1.0),
+            (BORDER_DISTANCE, 103.5),
+            (OWN_GOAL_DISTANCE, 1.5),
+            (OPPONENT_GOAL_DISTANCE, 103.5),
+            (OPPONENT_GOAL_DIRECTION, 0.0),
+        ];
+        for (i, v) in want {
+            assert!(near(k[i], v), "away_0 input {i}: {} vs {v}", k[i]);
+        }
+        // The one-player team of penalty-empty-goal sees no teammate anywhere.
+        let mut p = scenario("penalty-empty-goal").unwrap();
+        p.config.start_jitter = 0.0;
+        let game = Match::new(p.config, 0).unwrap();
+        let o = &game.observations()[..OBS_SIZE];
+        assert_eq!(o[TEAMMATE_SECTOR_1..=OPPONENT_SECTOR_3], [140.0; 6]);
+        assert!(near(o[OPPONENT_GOAL_DISTANCE], 14.0));
+    }
 }
