@@ -259,3 +259,17 @@ def test_the_scenario_parts_are_options_of_every_env_too():
         sos_soccer_env.parallel_env(
             players_per_team=1, start={"home": [[0, 0]], "away": [[5, 5]], "ball": [0, 40]}
         )
+
+
+def test_the_picklable_env_of_a_scenario_copies_as_that_scenario():
+    pytest.importorskip("stable_baselines3")
+    import pickle
+
+    from sos_soccer_env.rl.sb3 import picklable_parallel_env
+
+    env = picklable_parallel_env(scenario="3v1-keeper")
+    twin = pickle.loads(pickle.dumps(env))
+    assert twin.possible_agents == env.possible_agents and twin.scenario == "3v1-keeper"
+    assert twin.config == env.config
+    _, infos = twin.reset(seed=0)
+    assert infos["away_1"]["success"] == 0

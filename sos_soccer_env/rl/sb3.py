@@ -475,15 +475,17 @@ class SharedTeamVecMonitor(VecMonitor):
         return obs, rewards, dones, infos
 
 
-def _rebuild_parallel(render_mode, config):
-    return PicklableParallelEnv(render_mode=render_mode, **config)
+def _rebuild_parallel(render_mode, config, scenario=None):
+    env = PicklableParallelEnv(render_mode=render_mode, **config)
+    env.scenario = scenario  # the config is the scenario's already; its infos add success
+    return env
 
 
 class PicklableParallelEnv(SoccerParallelEnv):
     """``SoccerParallelEnv`` that pickles to its config (a copy is a fresh, un-reset env)."""
 
     def __reduce__(self):
-        return (_rebuild_parallel, (self.render_mode, dict(self.config)))
+        return (_rebuild_parallel, (self.render_mode, dict(self.config), self.scenario))
 
 
 def picklable_parallel_env(render_mode: str | None = None, **options: Any) -> PicklableParallelEnv:
