@@ -3,7 +3,8 @@
     .venv/bin/python benchmarks/ablation.py --out runs/ablation [--seeds 2000 2001 2002]
 
 Trains the preset and one variant per ingredient switched off alone, on each training
-seed (a run whose champion.json exists is reused, so a killed sitting loses one run),
+seed (a finished run is reused and a cut one resumed from its checkpoint, so a killed
+sitting loses at most a checkpoint's work),
 then plays every champion against chase, still and positional on the same held-out
 games: seeds 50 000.. (never used by a training run), both sides, noise on, 1 m jitter.
 Prints the table for docs/sos-evolve.md (mean over the training seeds with a 95%
@@ -22,6 +23,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+import tomllib
 
 from sos_soccer_env.study.evolved_vs_rl import t_interval
 from sos_soccer_env.study.league import LEAGUE_OPTIONS, load_team, play_games
@@ -47,14 +50,28 @@ def sos_evolve() -> str:
     return found
 
 
+def finished(run: Path) -> bool:
+    """The run did all the generations its config asks for (champion.json is written at
+    every checkpoint, so its presence alone says nothing)."""
+    if not (run / "config.toml").exists() or not (run / "log.jsonl").exists():
+        return False
+    generations = tomllib.loads((run / "config.toml").read_text())["generations"]
+    with open(run / "log.jsonl") as log:
+        return sum(1 for _ in log) >= generations
+
+
 def train(run: Path, flags: list[str], seed: int, generations: int | None) -> float:
-    """Trains one run unless its champion is there; returns its CPU seconds (0 if reused)."""
-    if (run / "champion.json").exists():
+    """Trains one run, resumes it from its checkpoint if a sitting was cut, or reuses it
+    if it is finished; returns the CPU seconds this sitting spent on it."""
+    if finished(run):
         return 0.0
-    command = [sos_evolve(), "train", "--preset", "islands", *flags, "--seed", str(seed),
-               "--out", str(run), "--force", "--threads", "1", "--quiet"]  # fmt: skip
-    if generations is not None:
-        command += ["--generations", str(generations)]
+    if (run / "checkpoint.json").exists():
+        command = [sos_evolve(), "train", "--resume", str(run), "--threads", "1", "--quiet"]
+    else:
+        command = [sos_evolve(), "train", "--preset", "islands", *flags, "--seed", str(seed),
+                   "--out", str(run), "--force", "--threads", "1", "--quiet"]  # fmt: skip
+        if generations is not None:
+            command += ["--generations", str(generations)]
     before = os.times()
     subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
     after = os.times()
