@@ -442,5 +442,11 @@ fn hints_name_the_command_as_invoked() {
         text.contains(&format!("rank them with: {bin} tournament {d}")),
         "{text}"
     );
+    // One generation done: the hall of fame holds generation 0's champion alone.
+    assert_eq!(
+        std::fs::read_dir(out.join("hall_of_fame")).unwrap().count(),
+        1
+    );
+    assert!(text.contains("(1 champion; rank them"), "{text}");
     std::fs::remove_dir_all(&out).unwrap();
 }

@@ -252,8 +252,9 @@ fn print_outcome(o: &TrainOutcome, program: &str) {
     }
     outln!("champion:     {}", o.champion_path().display());
     outln!("log:          {}", o.log_path().display());
+    let champions = if hof == 1 { "champion" } else { "champions" };
     outln!(
-        "hall of fame: {} ({hof} champions; rank them with: {program} tournament {})",
+        "hall of fame: {} ({hof} {champions}; rank them with: {program} tournament {})",
         o.hall_of_fame_dir().display(),
         o.run_dir.display()
     );
