@@ -967,18 +967,10 @@ pub(super) mod tests {
         full.benchmark.every = 2;
         full.benchmark.seeds = 2;
         let whole = train(full.clone(), RunOptions::default()).unwrap();
-        let mut one = full.clone();
-        one.threads = 1;
-        one.out_dir = tmp("opp-one");
-        let single = train(one.clone(), RunOptions::default()).unwrap();
-        assert_eq!(bits(&single.champion), bits(&whole.champion));
         // Swiss games plus 7 candidates x (2 bots + the hall of fame once it holds a champion) x 2.
         let swiss = swiss::games(7) as u64;
         assert_eq!(whole.games_total, 6 * swiss + 7 * 2 * 2 + 5 * 7 * 3 * 2);
-        let mut part = full.clone();
-        part.out_dir = tmp("opp-part");
-        let second = stopped_then_resumed(&part, 3);
-        assert_eq!(bits(&second.champion), bits(&whole.champion));
+        let second = same_on_one_thread_and_resumed(&full, &whole, "opp");
         let lines = log_without_timings(&second.log_path());
         assert_eq!(lines, log_without_timings(&whole.log_path()));
         // The log names the opponents and holds the benchmark every 2 generations.
@@ -989,7 +981,7 @@ pub(super) mod tests {
             .collect();
         assert_eq!(benchmarked, vec![1, 3, 5]);
         assert_eq!(lines[1]["benchmark"]["chase"]["games"], 4);
-        for d in [&full.out_dir, &one.out_dir, &part.out_dir] {
+        for d in [&full.out_dir, &second.run_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
     }
@@ -1001,17 +993,7 @@ pub(super) mod tests {
         full.ga.islands = 2;
         full.ga.migration_interval = 2;
         let whole = train(full.clone(), RunOptions::default()).unwrap();
-        let mut one = full.clone();
-        one.threads = 1;
-        one.out_dir = tmp("islands-one");
-        assert_eq!(
-            bits(&train(one.clone(), RunOptions::default()).unwrap().champion),
-            bits(&whole.champion)
-        );
-        let mut part = full.clone();
-        part.out_dir = tmp("islands-part");
-        let resumed = stopped_then_resumed(&part, 3);
-        assert_eq!(bits(&resumed.champion), bits(&whole.champion));
+        let resumed = same_on_one_thread_and_resumed(&full, &whole, "islands");
         // One island is not two: the breeding differs.
         let mut single = full.clone();
         single.ga.islands = 1;
@@ -1023,7 +1005,7 @@ pub(super) mod tests {
         bad.ga.islands = 3;
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("ga.islands") && e.contains("divisor"), "{e}");
-        for d in [&full.out_dir, &one.out_dir, &part.out_dir, &single.out_dir] {
+        for d in [&full.out_dir, &resumed.run_dir, &single.out_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
     }
@@ -1076,17 +1058,7 @@ pub(super) mod tests {
                 assert_eq!(scores.len(), 2);
             }
         }
-        let mut one = full.clone();
-        one.threads = 1;
-        one.out_dir = tmp("recolonize-one");
-        assert_eq!(
-            bits(&train(one.clone(), RunOptions::default()).unwrap().champion),
-            bits(&whole.champion)
-        );
-        let mut part = full.clone();
-        part.out_dir = tmp("recolonize-part");
-        let resumed = stopped_then_resumed(&part, 3);
-        assert_eq!(bits(&resumed.champion), bits(&whole.champion));
+        let resumed = same_on_one_thread_and_resumed(&full, &whole, "recolonize");
         // Without the judges the population differs from generation 2 on (the
         // worse island is not replaced), the first generations not at all.
         let mut never = full.clone();
@@ -1105,7 +1077,7 @@ pub(super) mod tests {
         bad.opponents.bots.clear();
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("ga.recolonize_interval"), "{e}");
-        for d in [&full.out_dir, &one.out_dir, &part.out_dir, &never.out_dir] {
+        for d in [&full.out_dir, &resumed.run_dir, &never.out_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
     }
@@ -1247,6 +1219,27 @@ pub(super) mod tests {
     }
 
     /// Trains `c` until it stops after `at` generations, then resumes it to the end.
+    /// `config` on one thread, and stopped after generation 3 then resumed, ends
+    /// with `whole`'s champion (results depend on neither); returns the resumed
+    /// run, kept in `NAME-part`.
+    fn same_on_one_thread_and_resumed(
+        config: &TrainConfig,
+        whole: &TrainOutcome,
+        name: &str,
+    ) -> TrainOutcome {
+        let mut one = config.clone();
+        one.threads = 1;
+        one.out_dir = tmp(&format!("{name}-one"));
+        let single = train(one.clone(), RunOptions::default()).unwrap();
+        assert_eq!(bits(&single.champion), bits(&whole.champion));
+        std::fs::remove_dir_all(&one.out_dir).unwrap();
+        let mut part = config.clone();
+        part.out_dir = tmp(&format!("{name}-part"));
+        let resumed = stopped_then_resumed(&part, 3);
+        assert_eq!(bits(&resumed.champion), bits(&whole.champion));
+        resumed
+    }
+
     fn stopped_then_resumed(c: &TrainConfig, at: u64) -> TrainOutcome {
         let stop = RunOptions {
             stop_after: Some(at),
