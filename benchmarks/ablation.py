@@ -1,4 +1,4 @@
-"""What each ingredient of `sos-evolve train --preset islands` buys (issue 36, item 7).
+"""What each ingredient of `sos-evolve train --preset restarts` buys (issue 36, item 7).
 
     .venv/bin/python benchmarks/ablation.py --out runs/ablation [--seeds 2000 2001 2002]
 
@@ -29,12 +29,19 @@ import tomllib
 from sos_soccer_env.study.evolved_vs_rl import t_interval
 from sos_soccer_env.study.league import LEAGUE_OPTIONS, load_team, play_games
 
-# Each ingredient switched off alone: the flags that undo it on top of the preset.
+# The README's preset, and each of its ingredients switched off alone: the flags that
+# undo it on top of the preset. Runs live in OUT/<preset>-v<k>-s<seed>, so a run of
+# another preset's table is never taken for one of this one.
+PRESET = "restarts"
 VARIANTS = {
     "preset": [],
-    "one population (no islands, no judging)": ["--islands", "1", "--recolonize-interval", "0"],
-    "mutation sigma 0.3 (the chase preset's)": ["--mutation-sigma", "0.3"],
-    "chase alone (no games against still)": ["--opponents", "chase"],
+    "restarts (one start of 2 400 generations)": ["--restart-after", "0"],
+    "the weakest matchup (ranked by the mean margin)": ["--opponent-score", "mean"],
+    "islands (one population: no judging, no restarts)": (
+        "--islands 1 --recolonize-interval 0 --restart-after 0".split()
+    ),
+    "mutation sigma 1 (the chase preset's 0.3)": ["--mutation-sigma", "0.3"],
+    "games against still (chase alone)": ["--opponents", "chase"],
 }
 BOTS = ["chase", "still", "positional"]
 FIRST_EVAL_SEED = 50_000
@@ -68,7 +75,7 @@ def train(run: Path, flags: list[str], seed: int, generations: int | None) -> fl
     if (run / "checkpoint.json").exists():
         command = [sos_evolve(), "train", "--resume", str(run), "--threads", "1", "--quiet"]
     else:
-        command = [sos_evolve(), "train", "--preset", "islands", *flags, "--seed", str(seed),
+        command = [sos_evolve(), "train", "--preset", PRESET, *flags, "--seed", str(seed),
                    "--out", str(run), "--force", "--threads", "1", "--quiet"]  # fmt: skip
         if generations is not None:
             command += ["--generations", str(generations)]
@@ -171,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     for v, (name, flags) in enumerate(VARIANTS.items()):
         results[name] = {}
         for seed in seeds:
-            run = args.out / f"variant{v}-s{seed}"
+            run = args.out / f"{PRESET}-v{v}-s{seed}"
             start = time.perf_counter()
             cpu = train(run, flags, seed, generations)
             evaluation = evaluate(run / "champion.json", eval_seeds)

@@ -83,6 +83,20 @@ pub struct GaConfig {
     /// Games each island's best plays against each opponent to judge its island
     /// (sides alternating; the same seeds for every island).
     pub recolonize_games: usize,
+    /// Restart: at a judging, a run none of whose islands has reached a
+    /// weakest-matchup score (an island best's mean margin in goals against
+    /// the opponent it does worst against) of `restart_margin` in the
+    /// `restart_after` generations since it (re)started draws a fresh
+    /// population and starts again; 0: never. A run settles in its basin
+    /// within a few hundred generations, and one that beats every opponent
+    /// shows it by then, so a failed start costs `restart_after` generations
+    /// instead of the whole run. Needs `recolonize_interval` (the judging games).
+    pub restart_after: u64,
+    /// The weakest-matchup score (goals a game) that keeps a start from a
+    /// restart once an island reaches it at a judging. Default 1: a start
+    /// whose best beats chase by a few tenths of a goal a game (it wins about
+    /// half its games) is restarted too.
+    pub restart_margin: f64,
 }
 
 impl Default for GaConfig {
@@ -105,6 +119,8 @@ impl Default for GaConfig {
             migration_interval: 50,
             recolonize_interval: 0,
             recolonize_games: 10,
+            restart_after: 0,
+            restart_margin: 1.0,
         }
     }
 }
@@ -209,6 +225,13 @@ impl GaConfig {
                     allowed: "a finite number > 0",
                 });
             }
+        }
+        if !(self.restart_margin.is_finite() && self.restart_margin.abs() < 1e6) {
+            return Err(GaConfigError {
+                option: "restart_margin",
+                value: self.restart_margin.to_string(),
+                allowed: "a finite number of goals, -1e6 < m < 1e6",
+            });
         }
         if !(1..=1024).contains(&self.islands) {
             return Err(GaConfigError {

@@ -20,6 +20,8 @@ pub mod stream {
     pub const STRATEGY: u64 = 9;
     /// Seeds of the games that judge the islands (`ga.recolonize_interval`).
     pub const ISLAND_GAME: u64 = 10;
+    /// The fresh population of a restart (`ga.restart_after`), per generation.
+    pub const RESTART: u64 = 11;
 }
 
 /// SplitMix64's finalizer: a bijective mix of 64 bits.

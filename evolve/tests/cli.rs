@@ -133,6 +133,9 @@ fn help_is_complete_for_every_subcommand() {
                 "--quiet",
                 "--plot",
                 "--executor",
+                "--restart-after",
+                "--restart-margin",
+                "restarts",
                 "--address",
                 "--games-per-task",
                 "local",
@@ -199,6 +202,43 @@ fn help_is_complete_for_every_subcommand() {
     }
     // The hidden test option stays hidden.
     assert!(!stdout(&sos_evolve(&["train", "--help"])).contains("--stop-after"));
+}
+
+#[test]
+fn the_summary_counts_the_restarts() {
+    // Small, unjudgeable teams in 10 generations: no island reaches a goal a
+    // game against chase, so every judging 4 or more generations into a start
+    // restarts it (generations 3, 7; the start at 8 is 2 old at generation 9).
+    let out = tmp("restarts-summary");
+    let d = out.to_str().unwrap();
+    let o = sos_evolve(&[
+        "train",
+        "--preset",
+        "restarts",
+        "--population",
+        "16",
+        "--generations",
+        "10",
+        "--recolonize-interval",
+        "2",
+        "--restart-after",
+        "4",
+        "--benchmark-interval",
+        "0",
+        "--out",
+        d,
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("trained 10 generations (") && stdout(&o).contains("; 2 restarts)"),
+        "{}",
+        stdout(&o)
+    );
+    let o = sos_evolve(&["train", "--restart-after", "5", "--out", d, "--force"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("ga.restart_after"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&out).unwrap();
 }
 
 #[test]

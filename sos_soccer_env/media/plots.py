@@ -12,7 +12,8 @@ From a run directory (``sos-evolve train --out RUN_DIR``):
 - ``benchmark.png``: the champion's win rate and goals per game against each
   opponent of the fixed benchmark (the bot ladder, both sides, fixed seeds,
   noise on) every k generations: progress that does not depend on the run's
-  own population. Reads the ``benchmark`` records of ``RUN_DIR/log.jsonl``.
+  own population; a dashed line marks each restart. Reads the ``benchmark``
+  records of ``RUN_DIR/log.jsonl``.
 - ``games.png``: games per generation of the Swiss system against a round
   robin over population sizes (the paper's Figure 5), with the run's own
   population marked, and the run's cumulative games against the round-robin
@@ -284,6 +285,13 @@ def plot_benchmark(log: list[dict[str, Any]] | str | Path, out: str | Path) -> P
         games = [max(1, b["games"]) for _, b in points]
         diff = [(b["goals_for"] - b["goals_against"]) / n for (_, b), n in zip(points, games)]
         ax2.plot(gens, diff, marker=".", label=name)
+    # A restart (`ga.restart_after`): the population after this generation is fresh.
+    restarts = [line["generation"] + 1 for line in log if line.get("restarted")]
+    for g in restarts:
+        for axis in (ax, ax2):
+            axis.axvline(g, color="#777777", ls="--", lw=0.9)
+    if restarts:
+        ax.text(restarts[-1], 101, " restart", fontsize=7, color="#555555", va="top")
     ax.set_ylabel("champion's win rate (%)")
     ax.set_ylim(-3, 103)
     ax.set_title("Progress against fixed opponents (both sides, fixed seeds, noise on)")

@@ -69,6 +69,8 @@ pub enum Preset {
     Chase,
     /// The chase preset with games against still too, bred on 4 islands of 20 (mutation sigma 1), the worse two islands replaced by the best every 100 generations: a team that scores against still and beats chase on more seeds (6 of 10 fresh seeds measured).
     Islands,
+    /// The islands preset ranked by each candidate's weakest matchup, for 2 400 generations, starting again from a fresh population when no island has beaten both bots by a goal a game at a judging within 400 generations of its start.
+    Restarts,
 }
 
 #[derive(Args, Debug)]
@@ -76,7 +78,7 @@ pub struct TrainArgs {
     /// A TOML config (keys as the flags, with `_`; tables [ga], [cmaes], [openai_es], [match], [opponents] and [benchmark]); flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase on some seeds; `islands`, 800 generations of 4 games against chase and 4 against still a candidate, bred on 4 islands of 20 with mutation sigma 1, every 100 generations the worse two islands replaced by copies of the best (judged by 10 games against each bot): a team that scores against still and beats chase on more seeds than `chase` (6 of 10 fresh seeds measured).
+    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase on some seeds; `islands`, 800 generations of 4 games against chase and 4 against still a candidate, bred on 4 islands of 20 with mutation sigma 1, every 100 generations the worse two islands replaced by copies of the best (judged by 10 games against each bot): a team that scores against still and beats chase on more seeds than `chase` (6 of 10 fresh seeds measured); `restarts`, `islands` ranked by the weakest matchup for 2 400 generations, started again from a fresh population when no island has beaten both bots by a goal a game (judged by 10 games against each) within 400 generations of its start.
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Train on an academy scenario (docs/academy.md): its game (team sizes, field, start, length, early ends) and its opponent bot, every candidate on the learner's side, ranked by those games alone (no Swiss games); the other flags override it. One of penalty-empty-goal, empty-goal, run-to-score, 1v1-keeper, 3v1-keeper, counterattack, 5v5-half, full-game.
@@ -112,6 +114,12 @@ pub struct TrainArgs {
     /// Every k generations each island's best plays the opponents and the worse half of the islands are replaced by copies of the best (TOML `ga.recolonize_interval`; 0: never; needs --islands 2 or more and opponents) [default: 0].
     #[arg(long, allow_negative_numbers = true, value_parser = any_u64())]
     pub recolonize_interval: Option<u64>,
+    /// Start again from a fresh population when no island's best has beaten every opponent by --restart-margin goals a game (its weakest-matchup score) at a judging within k generations of the run's (re)start (TOML `ga.restart_after`; 0: never; needs --recolonize-interval) [default: 0].
+    #[arg(long, allow_negative_numbers = true, value_parser = any_u64())]
+    pub restart_after: Option<u64>,
+    /// The weakest-matchup score (goals a game, against the opponent it does worst against) an island's best must reach at a judging to keep its start from a restart (TOML `ga.restart_margin`) [default: 1].
+    #[arg(long, allow_negative_numbers = true, value_name = "GOALS")]
+    pub restart_margin: Option<f64>,
     /// Standard deviation of the Gaussian added to a mutated weight (TOML `ga.mutation_sigma`) [default: 0.3].
     #[arg(long, allow_negative_numbers = true, value_name = "SIGMA")]
     pub mutation_sigma: Option<f64>,

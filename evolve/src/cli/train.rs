@@ -66,6 +66,7 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
         ),
         (None, Some(Preset::Chase)) => TrainConfig::chase(),
         (None, Some(Preset::Islands)) => TrainConfig::islands(),
+        (None, Some(Preset::Restarts)) => TrainConfig::restarts(),
         (None, _) => TrainConfig::default(),
     };
     if let Some(name) = &a.scenario {
@@ -132,6 +133,12 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     if let Some(v) = a.recolonize_interval {
         config.ga.recolonize_interval = v;
     }
+    if let Some(v) = a.restart_after {
+        config.ga.restart_after = v;
+    }
+    if let Some(v) = a.restart_margin {
+        config.ga.restart_margin = v;
+    }
     if let Some(v) = a.mutation_sigma {
         config.ga.mutation_sigma = v;
     }
@@ -187,6 +194,8 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 || a.hidden.is_some()
                 || a.islands.is_some()
                 || a.recolonize_interval.is_some()
+                || a.restart_after.is_some()
+                || a.restart_margin.is_some()
                 || a.mutation_sigma.is_some()
                 || a.ranking.is_some()
                 || a.strategy.is_some()
@@ -232,6 +241,15 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
     Ok(0)
 }
 
+/// "; 2 restarts" (nothing without restarts).
+fn restarts_note(o: &TrainOutcome) -> String {
+    match o.restarts {
+        0 => String::new(),
+        1 => "; 1 restart".into(),
+        n => format!("; {n} restarts"),
+    }
+}
+
 fn print_outcome(o: &TrainOutcome, program: &str) {
     let hof = train::hall_of_fame(&o.run_dir).map_or(0, |h| h.len());
     if o.stopped {
@@ -244,10 +262,11 @@ fn print_outcome(o: &TrainOutcome, program: &str) {
         );
     } else {
         outln!(
-            "trained {} generations ({} games, {:.1} s)",
+            "trained {} generations ({} games, {:.1} s{})",
             o.generations_done,
             o.games_total,
-            o.wall_s
+            o.wall_s,
+            restarts_note(o)
         );
     }
     outln!("champion:     {}", o.champion_path().display());

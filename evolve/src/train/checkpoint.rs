@@ -62,6 +62,10 @@ struct Checkpoint {
     /// of an older build).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     opponent_files: Vec<OpponentFile>,
+    /// The run's current start (`ga.restart_after`; absent: the first, not
+    /// yet judged, or a checkpoint of an older build).
+    #[serde(default, skip_serializing_if = "Attempt::is_first")]
+    attempt: Attempt,
     /// `sha256:` and the hex SHA-256 of [`content_bytes`] (version 2; written last).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     checksum: Option<String>,
@@ -105,6 +109,23 @@ impl OpponentFile {
     }
 }
 
+/// A run's current start, for `ga.restart_after`: the generation it began at,
+/// whether one of its islands has beaten every opponent at a judging since,
+/// and how many starts came before it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct Attempt {
+    pub(crate) start: u64,
+    pub(crate) found: bool,
+    pub(crate) restarts: u64,
+}
+
+impl Attempt {
+    fn is_first(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// What a run carries from one generation to the next (and a checkpoint saves).
 pub(crate) struct RunState {
     pub(crate) next_generation: u64,
@@ -120,6 +141,7 @@ pub(crate) struct RunState {
     pub(crate) strategy: Option<StrategyState>,
     /// The opponent genome files the run plays, as it first read them.
     pub(crate) opponent_files: Vec<OpponentFile>,
+    pub(crate) attempt: Attempt,
 }
 
 /// Writes the checkpoint of `state` (keeping the one it replaces as
@@ -156,6 +178,7 @@ pub(crate) fn write_checkpoint(
         archive: state.archive.iter().map(Genome::to_value).collect(),
         strategy: state.strategy.clone(),
         opponent_files: state.opponent_files.clone(),
+        attempt: state.attempt,
         checksum: None,
     };
     // The checksum covers the document as it will be read back: parsed from
@@ -259,6 +282,7 @@ impl Loaded {
             archive: self.archive,
             strategy: cp.strategy,
             opponent_files: cp.opponent_files,
+            attempt: cp.attempt,
         };
         (cp.config, state)
     }
@@ -421,6 +445,7 @@ fn parse_checkpoint(
             archive: vec![],
             strategy: None,
             opponent_files: vec![],
+            attempt: Attempt::default(),
             checksum: None,
         })
         .expect("a checkpoint always serializes");

@@ -156,6 +156,37 @@ impl TrainConfig {
     }
 }
 
+impl TrainConfig {
+    /// The `restarts` preset: the `islands` preset ranked by each
+    /// candidate's weakest matchup (`opponents.score = "worst"`), which wins
+    /// big where an island finds a team that beats both bots and collapses
+    /// where none does (every candidate's weakest matchup is then chase, the
+    /// games against still stop counting and the players never learn to
+    /// score). A run shows which within a few hundred generations: in the
+    /// runs measured, every start that ended beating chase had an island
+    /// beating both bots by more than a goal a game at a judging by generation
+    /// 400, and none that failed had. So a start with no such island within
+    /// 400 generations is dropped for a fresh population
+    /// (`ga.restart_after = 400`, `ga.restart_margin = 1`). About one start
+    /// in three has such an island by then, so 2 400 generations give up to
+    /// six starts, the last 400 generations long.
+    pub fn restarts() -> Self {
+        let islands = Self::islands();
+        Self {
+            generations: 2400,
+            opponents: OpponentsConfig {
+                score: crate::opponents::ScoreRule::Worst,
+                ..islands.opponents.clone()
+            },
+            ga: GaConfig {
+                restart_after: 400,
+                ..islands.ga.clone()
+            },
+            ..islands
+        }
+    }
+}
+
 fn bad(option: &str, value: impl ToString, allowed: &str) -> TrainError {
     TrainError::Option {
         option: option.into(),
@@ -258,6 +289,14 @@ impl TrainConfig {
                  against them)",
             ));
         }
+        if self.ga.restart_after > 0 && self.ga.recolonize_interval == 0 {
+            return Err(bad(
+                "ga.restart_after",
+                self.ga.restart_after,
+                "0 (never), or with ga.recolonize_interval > 0 (a restart is decided at the \
+                 islands' judging)",
+            ));
+        }
         self.game.validate()?;
         if self.game.normalize {
             return Err(bad(
@@ -289,6 +328,13 @@ mod tests {
         let mut c = TrainConfig::default();
         c.game.normalize = true;
         assert!(c.validate().unwrap_err().to_string().contains("normalize"));
+        let mut c = TrainConfig::default();
+        c.ga.restart_margin = f64::NAN;
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("ga.restart_margin"));
         let e = toml::from_str::<TrainConfig>("populaton = 3").unwrap_err();
         assert!(e.to_string().contains("populaton"), "{e}");
         let c: TrainConfig = toml::from_str("population = 30\nranking = \"round-robin\"\n[ga]\nmutation_rate = 0.1\n[match]\nplayers_per_team = 5\n").unwrap();
@@ -331,6 +377,26 @@ mod tests {
         // Its TOML file reads back (every key a user can set).
         let read: TrainConfig = toml::from_str(&islands.to_toml()).unwrap();
         assert_eq!(read, islands);
+    }
+
+    #[test]
+    fn the_restarts_preset_is_the_islands_preset_by_the_weakest_matchup_with_restarts() {
+        let (restarts, islands) = (TrainConfig::restarts(), TrainConfig::islands());
+        restarts.validate().unwrap();
+        assert_eq!(restarts.generations, 2400);
+        assert_eq!(restarts.ga.restart_after, 400);
+        assert_eq!(restarts.ga.restart_margin, 1.0);
+        assert_eq!(restarts.opponents.score, crate::opponents::ScoreRule::Worst);
+        let mut back = restarts.clone();
+        back.generations = islands.generations;
+        back.ga.restart_after = 0;
+        back.opponents.score = islands.opponents.score;
+        assert_eq!(back, islands);
+        let read: TrainConfig = toml::from_str(&restarts.to_toml()).unwrap();
+        assert_eq!(read, restarts);
+        // The islands preset and the paper's never restart.
+        assert_eq!(islands.ga.restart_after, 0);
+        assert_eq!(TrainConfig::default().ga.restart_after, 0);
     }
 
     #[test]

@@ -93,6 +93,15 @@ pub struct LogLine {
     /// each island best's mean fitness margin in goals against the opponents.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub islands: Option<Vec<f64>>,
+    /// With `ga.restart_after` and a judging rule other than the weakest
+    /// matchup: each island best's mean margin against the opponent it does
+    /// worst against (what decides a restart).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub islands_weakest: Option<Vec<f64>>,
+    /// After this generation the run starts again from a fresh population
+    /// (`ga.restart_after`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub restarted: bool,
 }
 
 /// What a resume keeps of `log.jsonl`, and what it had to drop.
@@ -205,6 +214,8 @@ mod tests {
             opponents: vec![],
             benchmark: None,
             islands: None,
+            islands_weakest: None,
+            restarted: false,
         };
         serde_json::to_string(&l).unwrap() + "\n"
     }

@@ -9,7 +9,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::checkpoint::{
-    load_checkpoint, restore_previous_checkpoint, write_checkpoint, OpponentFile, RunState,
+    load_checkpoint, restore_previous_checkpoint, write_checkpoint, Attempt, OpponentFile, RunState,
 };
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
@@ -24,7 +24,7 @@ use crate::evaluate::{EvalError, Executor, LocalExecutor, Stoppable};
 use crate::files::{atomic_write, remove_stale_temps, size};
 use crate::ga::GaConfig;
 use crate::genome::{Genome, Provenance};
-use crate::opponents::GenerationOpponents;
+use crate::opponents::{GenerationOpponents, ScoreRule};
 use crate::ranking::{round_robin, RankedGeneration, RankingMethod};
 use crate::seeds::{self, stream};
 use crate::strategy::{Standing, StrategyKind};
@@ -43,6 +43,8 @@ pub struct TrainOutcome {
     pub champion: Genome,
     pub games_total: u64,
     pub wall_s: f64,
+    /// Fresh starts so far (`ga.restart_after`).
+    pub restarts: u64,
 }
 
 impl TrainOutcome {
@@ -420,6 +422,7 @@ pub fn train_with(
         archive: vec![],
         strategy,
         opponent_files,
+        attempt: Default::default(),
     };
     run(
         config,
@@ -568,7 +571,7 @@ fn run(
         }
         // The islands' judges: each island's best against the generation's
         // opponents on seeds of their own (not counted as ranking games).
-        let island_scores = if config.strategy == StrategyKind::Ga && config.ga.recolonizes(g) {
+        let judged = if config.strategy == StrategyKind::Ga && config.ga.recolonizes(g) {
             let m = state.population.len() / config.ga.islands;
             let bests: Vec<Genome> = (0..config.ga.islands)
                 .map(|i| state.population[island_best(&ranked.order, m, i)].clone())
@@ -585,16 +588,45 @@ fn run(
             teams.extend(opponents.genomes.iter().cloned());
             let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
             let played: Vec<_> = specs.into_iter().zip(results).collect();
-            Some(crate::opponents::scores_by(
-                config.opponents.score.judge(),
-                islands,
-                islands,
-                &played,
-                config.game.fitness.goal_weight,
-            ))
+            let by = |rule| {
+                crate::opponents::scores_by(
+                    rule,
+                    islands,
+                    islands,
+                    &played,
+                    config.game.fitness.goal_weight,
+                )
+            };
+            let weakest = (config.ga.restart_after > 0).then(|| by(ScoreRule::Worst));
+            Some((by(config.opponents.score.judge()), weakest))
         } else {
             None
         };
+        let island_scores = judged.as_ref().map(|(scores, _)| scores.clone());
+        let weakest = judged.and_then(|(_, weakest)| weakest);
+        // A restart: no island of this start has beaten every opponent by
+        // `restart_margin` at a judging, `restart_after` generations since it began.
+        let attempt = match &weakest {
+            Some(w) => {
+                let found = state.attempt.found || w.iter().any(|&s| s >= config.ga.restart_margin);
+                // Decided on the last generation too, so that a run resumed
+                // with more generations is the run started with them.
+                let restart = !found && g + 1 - state.attempt.start >= config.ga.restart_after;
+                match restart {
+                    true => Attempt {
+                        start: g + 1,
+                        found: false,
+                        restarts: state.attempt.restarts + 1,
+                    },
+                    false => Attempt {
+                        found,
+                        ..state.attempt
+                    },
+                }
+            }
+            None => state.attempt,
+        };
+        let restarted = attempt.restarts > state.attempt.restarts;
         // A judged generation's champion is the best island's best: 10 games a
         // bot on fresh seeds decide between the islands' bests more surely than
         // the ranking's few games decide among all candidates.
@@ -646,6 +678,8 @@ fn run(
             opponents: opponents.names,
             benchmark,
             islands: island_scores.clone(),
+            islands_weakest: weakest.filter(|_| config.opponents.score.judge() != ScoreRule::Worst),
+            restarted,
         };
         if let Some(b) = &line.benchmark {
             latest_benchmark = crate::benchmark::summary(b);
@@ -692,6 +726,12 @@ fn run(
             let ranked_refs: Vec<&Genome> =
                 ranked.order.iter().map(|&i| &state.population[i]).collect();
             config.ga.next_generation(&ranked_refs, &mut rng)
+        } else if restarted {
+            let mut rng =
+                ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::RESTART, g]));
+            (0..config.population)
+                .map(|_| config.ga.random_genome(config.shape(), &mut rng))
+                .collect()
         } else {
             let mut rngs: Vec<ChaCha8Rng> = (0..config.ga.islands as u64)
                 .map(|i| ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::GA, g, i])))
@@ -706,6 +746,7 @@ fn run(
             next
         };
         state.champion = champion;
+        state.attempt = attempt;
         state.next_generation = g + 1;
         on_disk = false;
         reporter.report(&line, config.generations, &latest_benchmark);
@@ -750,6 +791,7 @@ fn run(
         champion: state.champion,
         games_total: state.games_total,
         wall_s: wall(&start, state.wall_before),
+        restarts: state.attempt.restarts,
     })
 }
 
@@ -1078,6 +1120,118 @@ pub(super) mod tests {
         let e = bad.validate().unwrap_err().to_string();
         assert!(e.contains("ga.recolonize_interval"), "{e}");
         for d in [&full.out_dir, &resumed.run_dir, &never.out_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    /// The restart rule replayed from the log: a second implementation of
+    /// `ga.restart_after` and `ga.restart_margin`.
+    fn replay_restarts(
+        lines: &[serde_json::Value],
+        key: &str,
+        after: u64,
+        margin: f64,
+    ) -> (u64, u64) {
+        let (mut start, mut found, mut restarts, mut founds) = (0u64, false, 0u64, 0u64);
+        for (g, line) in lines.iter().enumerate() {
+            let g = g as u64;
+            let restarted = line.get("restarted").is_some_and(|v| v == true);
+            let Some(weakest) = line.get(key).and_then(|v| v.as_array()) else {
+                assert!(!restarted, "generation {g} restarted unjudged");
+                continue;
+            };
+            if !found && weakest.iter().any(|w| w.as_f64().unwrap() >= margin) {
+                found = true;
+                founds += 1;
+            }
+            let expected = !found && g + 1 - start >= after;
+            assert_eq!(restarted, expected, "generation {g}: {line}");
+            if expected {
+                (start, found, restarts) = (g + 1, false, restarts + 1);
+            }
+        }
+        (restarts, founds)
+    }
+
+    #[test]
+    fn a_start_without_an_island_that_beats_every_opponent_is_restarted() {
+        let mut full = small("restart-full", 2);
+        full.population = 8;
+        full.generations = 12;
+        full.ga.islands = 2;
+        full.ga.migration_interval = 0;
+        full.ga.recolonize_interval = 2;
+        full.ga.recolonize_games = 2;
+        full.ga.restart_after = 3;
+        full.opponents.bots = vec![sos_soccer::BotKind::Chase, sos_soccer::BotKind::Still];
+        full.opponents.swiss_weight = 0.0;
+        let whole = train(full.clone(), RunOptions::default()).unwrap();
+        let lines = log_without_timings(&whole.log_path());
+        // Judged by the mean, so the weakest matchups are logged beside.
+        let (restarts, _) = replay_restarts(&lines, "islands_weakest", 3, 1.0);
+        assert!(restarts >= 1, "no restart to check: {lines:?}");
+        // The generation after a restart is a fresh draw of its own stream.
+        let g = lines
+            .iter()
+            .position(|l| l.get("restarted").is_some())
+            .unwrap() as u64;
+        let mut cut = full.clone();
+        cut.out_dir = tmp("restart-cut");
+        let stop = RunOptions {
+            stop_after: Some(g + 1),
+            ..Default::default()
+        };
+        train(cut.clone(), stop).unwrap();
+        let (_, state) = load_checkpoint(&cut.out_dir).unwrap().into_run();
+        let mut rng = ChaCha8Rng::seed_from_u64(seeds::derive(42, &[stream::RESTART, g]));
+        for genome in &state.population {
+            let fresh = full.ga.random_genome(full.shape(), &mut rng);
+            assert_eq!(bits(genome), bits(&fresh));
+        }
+        assert_eq!((state.attempt.start, state.attempt.restarts), (g + 1, 1));
+        // Same on one thread, and after a stop and resume (the checkpoint
+        // keeps the start), whatever generation the stop falls on.
+        let resumed = same_on_one_thread_and_resumed(&full, &whole, "restart");
+        let mut later = full.clone();
+        later.out_dir = tmp("restart-later");
+        assert_eq!(
+            bits(&stopped_then_resumed(&later, g + 2).champion),
+            bits(&whole.champion)
+        );
+        // Judged by the weakest matchup: the log's own scores decide, and a
+        // start whose island beat both bots once is never restarted.
+        let mut worst = full.clone();
+        worst.opponents.bots = vec![sos_soccer::BotKind::Still];
+        worst.opponents.score = crate::opponents::ScoreRule::Worst;
+        worst.out_dir = tmp("restart-worst");
+        // (A margin these small teams reach: no goals in 60 cycles, only the
+        // lower guidelines, a few 1e-4 goals.)
+        worst.ga.restart_margin = 2e-4;
+        let w = train(worst.clone(), RunOptions::default()).unwrap();
+        let lines = log_without_timings(&w.log_path());
+        assert!(lines.iter().all(|l| l.get("islands_weakest").is_none()));
+        let (_, founds) = replay_restarts(&lines, "islands", 3, 2e-4);
+        assert!(founds >= 1, "no start found a team to check: {lines:?}");
+        let mut high = worst.clone();
+        high.ga.restart_margin = 1e5;
+        high.out_dir = tmp("restart-high");
+        let h = train(high.clone(), RunOptions::default()).unwrap();
+        let lines = log_without_timings(&h.log_path());
+        let (restarts, founds) = replay_restarts(&lines, "islands", 3, 1e5);
+        assert!(restarts >= 1 && founds == 0, "{lines:?}");
+        // Without judging there is nothing to decide a restart by.
+        let mut bad = full.clone();
+        bad.ga.recolonize_interval = 0;
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("ga.restart_after"), "{e}");
+        for d in [
+            &full.out_dir,
+            &cut.out_dir,
+            &resumed.run_dir,
+            &later.out_dir,
+            &worst.out_dir,
+            &high.out_dir,
+        ] {
             std::fs::remove_dir_all(d).unwrap();
         }
     }
