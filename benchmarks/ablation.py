@@ -29,7 +29,7 @@ import tomllib
 from sos_soccer_env.study.evolved_vs_rl import t_interval
 from sos_soccer_env.study.league import LEAGUE_OPTIONS, load_team, play_games
 
-# The README's preset, and each of its ingredients switched off alone: the flags that
+# The restarts preset, and each of its ingredients switched off alone: the flags that
 # undo it on top of the preset. Runs live in OUT/<preset>-v<k>-s<seed>, so a run of
 # another preset's table is never taken for one of this one.
 PRESET = "restarts"

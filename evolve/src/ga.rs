@@ -83,14 +83,15 @@ pub struct GaConfig {
     /// Games each island's best plays against each opponent to judge its island
     /// (sides alternating; the same seeds for every island).
     pub recolonize_games: usize,
-    /// Restart: at a judging, a run none of whose islands has reached a
+    /// Restart: at the first judging `restart_after` or more generations
+    /// after the run (re)started, a run none of whose islands has reached a
     /// weakest-matchup score (an island best's mean margin in goals against
-    /// the opponent it does worst against) of `restart_margin` in the
-    /// `restart_after` generations since it (re)started draws a fresh
-    /// population and starts again; 0: never. A run settles in its basin
-    /// within a few hundred generations, and one that beats every opponent
-    /// shows it by then, so a failed start costs `restart_after` generations
-    /// instead of the whole run. Needs `recolonize_interval` (the judging games).
+    /// the opponent it does worst against) of `restart_margin` at a judging
+    /// since draws a fresh population and starts again; 0: never. A run
+    /// settles in its basin within a few hundred generations, and one that
+    /// beats every opponent shows it by then, so a failed start costs about
+    /// `restart_after` generations instead of the whole run. Needs the GA and
+    /// `recolonize_interval` (the judging games).
     pub restart_after: u64,
     /// The weakest-matchup score (goals a game) that keeps a start from a
     /// restart once an island reaches it at a judging. Default 1: a start

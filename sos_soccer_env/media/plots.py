@@ -286,7 +286,10 @@ def plot_benchmark(log: list[dict[str, Any]] | str | Path, out: str | Path) -> P
         diff = [(b["goals_for"] - b["goals_against"]) / n for (_, b), n in zip(points, games)]
         ax2.plot(gens, diff, marker=".", label=name)
     # A restart (`ga.restart_after`): the population after this generation is fresh.
+    # (One decided on the last generation bred a start that never ran.)
+    last = max(line["generation"] for line in log)
     restarts = [line["generation"] + 1 for line in log if line.get("restarted")]
+    restarts = [g for g in restarts if g <= last]
     for g in restarts:
         for axis in (ax, ax2):
             axis.axvline(g, color="#777777", ls="--", lw=0.9)

@@ -114,7 +114,7 @@ pub struct TrainArgs {
     /// Every k generations each island's best plays the opponents and the worse half of the islands are replaced by copies of the best (TOML `ga.recolonize_interval`; 0: never; needs --islands 2 or more and opponents) [default: 0].
     #[arg(long, allow_negative_numbers = true, value_parser = any_u64())]
     pub recolonize_interval: Option<u64>,
-    /// Start again from a fresh population when no island's best has beaten every opponent by --restart-margin goals a game (its weakest-matchup score) at a judging within k generations of the run's (re)start (TOML `ga.restart_after`; 0: never; needs --recolonize-interval) [default: 0].
+    /// Start again from a fresh population at the first judging k or more generations after the run's (re)start when no island's best has beaten every opponent by --restart-margin goals a game (its weakest-matchup score) at a judging since (TOML `ga.restart_after`; 0: never; needs the GA and --recolonize-interval) [default: 0].
     #[arg(long, allow_negative_numbers = true, value_parser = any_u64())]
     pub restart_after: Option<u64>,
     /// The weakest-matchup score (goals a game, against the opponent it does worst against) an island's best must reach at a judging to keep its start from a restart (TOML `ga.restart_margin`) [default: 1].

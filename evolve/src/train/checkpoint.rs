@@ -487,6 +487,17 @@ fn parse_checkpoint(
             ),
         });
     }
+    // A start begins at a generation already bred, and each restart is one.
+    if cp.attempt.start > cp.next_generation || cp.attempt.restarts > cp.attempt.start {
+        return Err(TrainError::Checkpoint {
+            path: path.clone(),
+            message: format!(
+                "damaged checkpoint: `attempt` starts at generation {} after {} restarts, at \
+                 next_generation {} (a start is at most next_generation, restarts at most its start)",
+                cp.attempt.start, cp.attempt.restarts, cp.next_generation
+            ),
+        });
+    }
     let shape = cp.config.shape();
     let strategy_problem = match (&cp.strategy, cp.config.strategy) {
         (None, StrategyKind::Ga) => None,

@@ -289,12 +289,14 @@ impl TrainConfig {
                  against them)",
             ));
         }
-        if self.ga.restart_after > 0 && self.ga.recolonize_interval == 0 {
+        if self.ga.restart_after > 0
+            && (self.ga.recolonize_interval == 0 || self.strategy != StrategyKind::Ga)
+        {
             return Err(bad(
                 "ga.restart_after",
                 self.ga.restart_after,
-                "0 (never), or with ga.recolonize_interval > 0 (a restart is decided at the \
-                 islands' judging)",
+                "0 (never), or with strategy = \"ga\" and ga.recolonize_interval > 0 (a restart \
+                 is decided at the GA islands' judging)",
             ));
         }
         self.game.validate()?;
@@ -328,6 +330,13 @@ mod tests {
         let mut c = TrainConfig::default();
         c.game.normalize = true;
         assert!(c.validate().unwrap_err().to_string().contains("normalize"));
+        let mut c = TrainConfig::restarts();
+        c.strategy = StrategyKind::Cmaes;
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("ga.restart_after"));
         let mut c = TrainConfig::default();
         c.ga.restart_margin = f64::NAN;
         assert!(c

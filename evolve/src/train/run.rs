@@ -43,7 +43,7 @@ pub struct TrainOutcome {
     pub champion: Genome,
     pub games_total: u64,
     pub wall_s: f64,
-    /// Fresh starts so far (`ga.restart_after`).
+    /// Fresh starts that have ranked a generation (`ga.restart_after`).
     pub restarts: u64,
 }
 
@@ -611,12 +611,13 @@ fn run(
                 let found = state.attempt.found || w.iter().any(|&s| s >= config.ga.restart_margin);
                 // Decided on the last generation too, so that a run resumed
                 // with more generations is the run started with them.
-                let restart = !found && g + 1 - state.attempt.start >= config.ga.restart_after;
+                let restart = !found
+                    && (g + 1).saturating_sub(state.attempt.start) >= config.ga.restart_after;
                 match restart {
                     true => Attempt {
                         start: g + 1,
                         found: false,
-                        restarts: state.attempt.restarts + 1,
+                        restarts: state.attempt.restarts.saturating_add(1),
                     },
                     false => Attempt {
                         found,
@@ -791,7 +792,9 @@ fn run(
         champion: state.champion,
         games_total: state.games_total,
         wall_s: wall(&start, state.wall_before),
-        restarts: state.attempt.restarts,
+        // A restart decided on the last generation bred a start that never ran.
+        restarts: state.attempt.restarts
+            - u64::from(state.attempt.restarts > 0 && state.attempt.start >= state.next_generation),
     })
 }
 
@@ -1167,7 +1170,21 @@ pub(super) mod tests {
         full.opponents.swiss_weight = 0.0;
         let whole = train(full.clone(), RunOptions::default()).unwrap();
         let lines = log_without_timings(&whole.log_path());
-        // Judged by the mean, so the weakest matchups are logged beside.
+        // Judged by the mean, so the weakest matchups are logged beside: never
+        // above the mean of the two bots' margins, and below it unless equal.
+        for line in &lines {
+            if let (Some(mean), Some(weakest)) = (line.get("islands"), line.get("islands_weakest"))
+            {
+                for (m, w) in mean
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .zip(weakest.as_array().unwrap())
+                {
+                    assert!(w.as_f64().unwrap() <= m.as_f64().unwrap() + 1e-12, "{line}");
+                }
+            }
+        }
         let (restarts, _) = replay_restarts(&lines, "islands_weakest", 3, 1.0);
         assert!(restarts >= 1, "no restart to check: {lines:?}");
         // The generation after a restart is a fresh draw of its own stream.
@@ -1198,8 +1215,9 @@ pub(super) mod tests {
             bits(&stopped_then_resumed(&later, g + 2).champion),
             bits(&whole.champion)
         );
-        // Judged by the weakest matchup: the log's own scores decide, and a
-        // start whose island beat both bots once is never restarted.
+        // Judged by the weakest matchup (one bot here, so it is the mean): the
+        // log's own scores decide, and a start whose island reached the
+        // margin once is never restarted.
         let mut worst = full.clone();
         worst.opponents.bots = vec![sos_soccer::BotKind::Still];
         worst.opponents.score = crate::opponents::ScoreRule::Worst;
@@ -1597,6 +1615,16 @@ pub(super) mod tests {
         edit(&|v| v["games_total"] = serde_json::json!(7));
         let e = resume_plain(&c.out_dir).unwrap_err().to_string();
         assert!(e.contains("the checkpoint says 7"), "{e}");
+        // A start past the generation bred, or more restarts than generations
+        // (the age of a start would underflow).
+        for attempt in [
+            serde_json::json!({"start": 5, "found": false, "restarts": 1}),
+            serde_json::json!({"start": 3, "found": false, "restarts": 4}),
+        ] {
+            edit(&|v| v["attempt"] = attempt.clone());
+            let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+            assert!(e.contains("damaged checkpoint: `attempt` starts at"), "{e}");
+        }
         // Nothing was changed by the refusals.
         std::fs::write(&cp_path, &good).unwrap();
         let log_before = std::fs::read(c.out_dir.join(LOG_FILE)).unwrap();
