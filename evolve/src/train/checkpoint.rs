@@ -23,6 +23,7 @@ use super::run_dir::{
     CHAMPION_FILE, CHECKPOINT_FILE, DAMAGED_CHECKPOINT_FILE, PREV_CHECKPOINT_FILE,
 };
 use crate::files::{atomic_write, bad_field, read_bounded, size, BoundedReadError};
+use crate::ga::GaConfig;
 use crate::genome::{max_genome_bytes, Genome};
 use crate::strategy::{StrategyKind, StrategyState};
 
@@ -123,6 +124,25 @@ pub(crate) struct Attempt {
 impl Attempt {
     fn is_first(&self) -> bool {
         *self == Self::default()
+    }
+
+    /// The start after a judging of generation `g` whose island bests scored
+    /// `weakest` against their weakest matchups: found once one reaches
+    /// `ga.restart_margin`; restarted (a start at `g + 1`) when none has by
+    /// `ga.restart_after` generations into it. Decided on the last
+    /// generation too, so that a run resumed with more generations is the run
+    /// started with them.
+    pub(crate) fn judged(self, weakest: &[f64], g: u64, ga: &GaConfig) -> Self {
+        let found = self.found || weakest.iter().any(|&s| s >= ga.restart_margin);
+        if !found && (g + 1).saturating_sub(self.start) >= ga.restart_after {
+            Self {
+                start: g + 1,
+                found: false,
+                restarts: self.restarts.saturating_add(1),
+            }
+        } else {
+            Self { found, ..self }
+        }
     }
 }
 

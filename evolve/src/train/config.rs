@@ -167,9 +167,9 @@ impl TrainConfig {
     /// beating both bots by more than a goal a game at a judging by generation
     /// 400, and none that failed had. So a start with no such island within
     /// 400 generations is dropped for a fresh population
-    /// (`ga.restart_after = 400`, `ga.restart_margin = 1`). About one start
-    /// in three has such an island by then, so 2 400 generations give up to
-    /// six starts, the last 400 generations long.
+    /// (`ga.restart_after = 400`, `ga.restart_margin = 1`). 2 400 generations
+    /// give up to six starts, the last 400 generations long (about one start
+    /// in four has such an island by then: docs/sos-evolve.md).
     pub fn restarts() -> Self {
         let islands = Self::islands();
         Self {

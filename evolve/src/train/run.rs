@@ -9,7 +9,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::checkpoint::{
-    load_checkpoint, restore_previous_checkpoint, write_checkpoint, Attempt, OpponentFile, RunState,
+    load_checkpoint, restore_previous_checkpoint, write_checkpoint, OpponentFile, RunState,
 };
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
@@ -395,12 +395,8 @@ pub fn train_with(
             return Err(TrainError::NotARun { path: dir, files });
         }
     }
-    let mut rng =
-        ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::INITIAL_POPULATION]));
     let shape = config.shape();
-    let mut population: Vec<Genome> = (0..config.population)
-        .map(|_| config.ga.random_genome(shape, &mut rng))
-        .collect();
+    let mut population = fresh_population(&config, &[stream::INITIAL_POPULATION]);
     // A strategy starts its distribution at the GA's first fresh genome, so
     // every strategy starts from the same network, and samples generation 0.
     let strategy = config.settings().start(&population[0]);
@@ -433,6 +429,14 @@ pub fn train_with(
         executor,
         lock,
     )
+}
+
+/// A population of fresh genomes drawn from the run's random stream at `position`.
+fn fresh_population(config: &TrainConfig, position: &[u64]) -> Vec<Genome> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, position));
+    (0..config.population)
+        .map(|_| config.ga.random_genome(config.shape(), &mut rng))
+        .collect()
 }
 
 /// The random stream of a strategy's samples of generation `g`.
@@ -602,29 +606,12 @@ fn run(
         } else {
             None
         };
-        let island_scores = judged.as_ref().map(|(scores, _)| scores.clone());
-        let weakest = judged.and_then(|(_, weakest)| weakest);
-        // A restart: no island of this start has beaten every opponent by
-        // `restart_margin` at a judging, `restart_after` generations since it began.
+        let (island_scores, weakest) = match judged {
+            Some((scores, weakest)) => (Some(scores), weakest),
+            None => (None, None),
+        };
         let attempt = match &weakest {
-            Some(w) => {
-                let found = state.attempt.found || w.iter().any(|&s| s >= config.ga.restart_margin);
-                // Decided on the last generation too, so that a run resumed
-                // with more generations is the run started with them.
-                let restart = !found
-                    && (g + 1).saturating_sub(state.attempt.start) >= config.ga.restart_after;
-                match restart {
-                    true => Attempt {
-                        start: g + 1,
-                        found: false,
-                        restarts: state.attempt.restarts.saturating_add(1),
-                    },
-                    false => Attempt {
-                        found,
-                        ..state.attempt
-                    },
-                }
-            }
+            Some(w) => state.attempt.judged(w, g, &config.ga),
             None => state.attempt,
         };
         let restarted = attempt.restarts > state.attempt.restarts;
@@ -728,11 +715,7 @@ fn run(
                 ranked.order.iter().map(|&i| &state.population[i]).collect();
             config.ga.next_generation(&ranked_refs, &mut rng)
         } else if restarted {
-            let mut rng =
-                ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::RESTART, g]));
-            (0..config.population)
-                .map(|_| config.ga.random_genome(config.shape(), &mut rng))
-                .collect()
+            fresh_population(&config, &[stream::RESTART, g])
         } else {
             let mut rngs: Vec<ChaCha8Rng> = (0..config.ga.islands as u64)
                 .map(|i| ChaCha8Rng::seed_from_u64(seeds::derive(config.seed, &[stream::GA, g, i])))
