@@ -98,6 +98,14 @@ pub struct GaConfig {
     /// whose best beats chase by a few tenths of a goal a game (it wins about
     /// half its games) is restarted too.
     pub restart_margin: f64,
+    /// An earlier way out: from half of `restart_after` generations into a
+    /// start, a judging at which no island's best reaches this
+    /// weakest-matchup score (goals a game) restarts it then. The starts that
+    /// end beating every opponent are rarely far behind at half time, and the
+    /// ones that fail mostly are, so most failed starts cost half as much.
+    /// None (the default): no early restart.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restart_early_margin: Option<f64>,
 }
 
 impl Default for GaConfig {
@@ -122,6 +130,7 @@ impl Default for GaConfig {
             recolonize_games: 10,
             restart_after: 0,
             restart_margin: 1.0,
+            restart_early_margin: None,
         }
     }
 }
@@ -233,6 +242,15 @@ impl GaConfig {
                 value: self.restart_margin.to_string(),
                 allowed: "a finite number of goals, -1e6 < m < 1e6",
             });
+        }
+        if let Some(m) = self.restart_early_margin {
+            if !(m.is_finite() && m.abs() < 1e6) {
+                return Err(GaConfigError {
+                    option: "restart_early_margin",
+                    value: m.to_string(),
+                    allowed: "a finite number of goals, -1e6 < m < 1e6",
+                });
+            }
         }
         if !(1..=1024).contains(&self.islands) {
             return Err(GaConfigError {

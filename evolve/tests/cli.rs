@@ -135,6 +135,7 @@ fn help_is_complete_for_every_subcommand() {
                 "--executor",
                 "--restart-after",
                 "--restart-margin",
+                "--restart-early-margin",
                 "restarts",
                 "--address",
                 "--games-per-task",
@@ -238,6 +239,20 @@ fn the_summary_counts_the_restarts() {
     let o = sos_evolve(&["train", "--restart-after", "5", "--out", d, "--force"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("ga.restart_after"), "{}", stderr(&o));
+    let o = sos_evolve(&[
+        "train",
+        "--restart-early-margin",
+        "-0.5",
+        "--out",
+        d,
+        "--force",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("ga.restart_early_margin") && stderr(&o).contains("restart_after > 0"),
+        "{}",
+        stderr(&o)
+    );
     std::fs::remove_dir_all(&out).unwrap();
 }
 

@@ -120,6 +120,9 @@ pub struct TrainArgs {
     /// The weakest-matchup score (goals a game, against the opponent it does worst against) an island's best must reach at a judging to keep its start from a restart (TOML `ga.restart_margin`) [default: 1].
     #[arg(long, allow_negative_numbers = true, value_name = "GOALS")]
     pub restart_margin: Option<f64>,
+    /// From half of --restart-after generations into a start, restart it at a judging where no island's best reaches this weakest-matchup score (goals a game) (TOML `ga.restart_early_margin`; needs --restart-after) [default: none].
+    #[arg(long, allow_negative_numbers = true, value_name = "GOALS")]
+    pub restart_early_margin: Option<f64>,
     /// Standard deviation of the Gaussian added to a mutated weight (TOML `ga.mutation_sigma`) [default: 0.3].
     #[arg(long, allow_negative_numbers = true, value_name = "SIGMA")]
     pub mutation_sigma: Option<f64>,

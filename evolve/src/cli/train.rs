@@ -139,6 +139,9 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     if let Some(v) = a.restart_margin {
         config.ga.restart_margin = v;
     }
+    if let Some(v) = a.restart_early_margin {
+        config.ga.restart_early_margin = Some(v);
+    }
     if let Some(v) = a.mutation_sigma {
         config.ga.mutation_sigma = v;
     }
@@ -196,6 +199,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 || a.recolonize_interval.is_some()
                 || a.restart_after.is_some()
                 || a.restart_margin.is_some()
+                || a.restart_early_margin.is_some()
                 || a.mutation_sigma.is_some()
                 || a.ranking.is_some()
                 || a.strategy.is_some()

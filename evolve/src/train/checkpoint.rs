@@ -129,12 +129,17 @@ impl Attempt {
     /// The start after a judging of generation `g` whose island bests scored
     /// `weakest` against their weakest matchups: found once one reaches
     /// `ga.restart_margin`; restarted (a start at `g + 1`) when none has by
-    /// `ga.restart_after` generations into it. Decided on the last
+    /// `ga.restart_after` generations into it, or from half that when none
+    /// reaches `ga.restart_early_margin` at this judging. Decided on the last
     /// generation too, so that a run resumed with more generations is the run
     /// started with them.
     pub(crate) fn judged(self, weakest: &[f64], g: u64, ga: &GaConfig) -> Self {
         let found = self.found || weakest.iter().any(|&s| s >= ga.restart_margin);
-        if !found && (g + 1).saturating_sub(self.start) >= ga.restart_after {
+        let age = (g + 1).saturating_sub(self.start);
+        let behind = ga.restart_early_margin.is_some_and(|early| {
+            age.saturating_mul(2) >= ga.restart_after && weakest.iter().all(|&s| s < early)
+        });
+        if !found && (age >= ga.restart_after || behind) {
             Self {
                 start: g + 1,
                 found: false,
@@ -641,4 +646,57 @@ pub(crate) fn restore_previous_checkpoint(
         }
     ));
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn attempt(start: u64, found: bool, restarts: u64) -> Attempt {
+        Attempt {
+            start,
+            found,
+            restarts,
+        }
+    }
+
+    #[test]
+    fn a_start_is_restarted_at_its_age_limit_or_early_when_far_behind() {
+        // The restarts preset's numbers with an early margin of -0.5: judged
+        // every 100 generations, so generation 199 is 200 into a start at 0.
+        let ga = GaConfig {
+            restart_after: 400,
+            restart_margin: 1.0,
+            restart_early_margin: Some(-0.5),
+            ..GaConfig::default()
+        };
+        let first = Attempt::default();
+        // 100 generations in: too young for either check.
+        assert_eq!(first.judged(&[-2.0, -3.0], 99, &ga), first);
+        // 200 in (half of 400): every island below -0.5, restarted at 200.
+        assert_eq!(
+            first.judged(&[-0.6, -0.51], 199, &ga),
+            attempt(200, false, 1)
+        );
+        // One island at -0.5 is not behind; 300 in, -0.7 everywhere is.
+        assert_eq!(first.judged(&[-0.9, -0.5], 199, &ga), first);
+        assert_eq!(first.judged(&[-0.7], 299, &ga), attempt(300, false, 1));
+        // 400 in, above the early margin but short of 1: the age limit.
+        assert_eq!(first.judged(&[0.99], 399, &ga), attempt(400, false, 1));
+        // A start that reached 1 once is kept whatever comes after.
+        let found = first.judged(&[1.0, -4.0], 199, &ga);
+        assert_eq!(found, attempt(0, true, 0));
+        assert_eq!(found.judged(&[-4.0], 999, &ga), found);
+        // A later start counts from its own first generation: 1 200 + 200.
+        let later = attempt(1200, false, 3);
+        assert_eq!(later.judged(&[-1.0], 1299, &ga), later);
+        assert_eq!(later.judged(&[-1.0], 1399, &ga), attempt(1400, false, 4));
+        // No early margin: only the age limit.
+        let plain = GaConfig {
+            restart_early_margin: None,
+            ..ga
+        };
+        assert_eq!(first.judged(&[-9.0], 299, &plain), first);
+        assert_eq!(first.judged(&[-9.0], 399, &plain), attempt(400, false, 1));
+    }
 }

@@ -299,6 +299,13 @@ impl TrainConfig {
                  is decided at the GA islands' judging)",
             ));
         }
+        if let (Some(m), 0) = (self.ga.restart_early_margin, self.ga.restart_after) {
+            return Err(bad(
+                "ga.restart_early_margin",
+                m,
+                "unset, or with ga.restart_after > 0 (the early check runs from half of it)",
+            ));
+        }
         self.game.validate()?;
         if self.game.normalize {
             return Err(bad(

@@ -1111,12 +1111,13 @@ pub(super) mod tests {
     }
 
     /// The restart rule replayed from the log: a second implementation of
-    /// `ga.restart_after` and `ga.restart_margin`.
+    /// `ga.restart_after`, `ga.restart_margin` and `ga.restart_early_margin`.
     fn replay_restarts(
         lines: &[serde_json::Value],
         key: &str,
         after: u64,
         margin: f64,
+        early: Option<f64>,
     ) -> (u64, u64) {
         let (mut start, mut found, mut restarts, mut founds) = (0u64, false, 0u64, 0u64);
         for (g, line) in lines.iter().enumerate() {
@@ -1130,7 +1131,11 @@ pub(super) mod tests {
                 found = true;
                 founds += 1;
             }
-            let expected = !found && g + 1 - start >= after;
+            let age = g + 1 - start;
+            let behind = early.is_some_and(|e| {
+                2 * age >= after && weakest.iter().all(|w| w.as_f64().unwrap() < e)
+            });
+            let expected = !found && (age >= after || behind);
             assert_eq!(restarted, expected, "generation {g}: {line}");
             if expected {
                 (start, found, restarts) = (g + 1, false, restarts + 1);
@@ -1168,7 +1173,7 @@ pub(super) mod tests {
                 }
             }
         }
-        let (restarts, _) = replay_restarts(&lines, "islands_weakest", 3, 1.0);
+        let (restarts, _) = replay_restarts(&lines, "islands_weakest", 3, 1.0, None);
         assert!(restarts >= 1, "no restart to check: {lines:?}");
         // The generation after a restart is a fresh draw of its own stream.
         let g = lines
@@ -1211,15 +1216,30 @@ pub(super) mod tests {
         let w = train(worst.clone(), RunOptions::default()).unwrap();
         let lines = log_without_timings(&w.log_path());
         assert!(lines.iter().all(|l| l.get("islands_weakest").is_none()));
-        let (_, founds) = replay_restarts(&lines, "islands", 3, 2e-4);
+        let (_, founds) = replay_restarts(&lines, "islands", 3, 2e-4, None);
         assert!(founds >= 1, "no start found a team to check: {lines:?}");
         let mut high = worst.clone();
         high.ga.restart_margin = 1e5;
         high.out_dir = tmp("restart-high");
         let h = train(high.clone(), RunOptions::default()).unwrap();
         let lines = log_without_timings(&h.log_path());
-        let (restarts, founds) = replay_restarts(&lines, "islands", 3, 1e5);
+        let (restarts, founds) = replay_restarts(&lines, "islands", 3, 1e5, None);
         assert!(restarts >= 1 && founds == 0, "{lines:?}");
+        // An early margin no team reaches: every start ends at its first
+        // judging from half of restart_after (2 generations in), sooner than
+        // the age limit (4, the first judging from 3).
+        let mut early = high.clone();
+        early.ga.restart_early_margin = Some(1e5);
+        early.out_dir = tmp("restart-early");
+        let run = train(early.clone(), RunOptions::default()).unwrap();
+        let lines = log_without_timings(&run.log_path());
+        let (early_restarts, _) = replay_restarts(&lines, "islands", 3, 1e5, Some(1e5));
+        assert_eq!(early_restarts, 6, "a restart at every judging: {lines:?}");
+        assert!(early_restarts > restarts);
+        let mut bad = early.clone();
+        bad.ga.restart_after = 0;
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("ga.restart_early_margin"), "{e}");
         // Without judging there is nothing to decide a restart by.
         let mut bad = full.clone();
         bad.ga.recolonize_interval = 0;
@@ -1232,6 +1252,7 @@ pub(super) mod tests {
             &later.out_dir,
             &worst.out_dir,
             &high.out_dir,
+            &early.out_dir,
         ] {
             std::fs::remove_dir_all(d).unwrap();
         }
