@@ -105,7 +105,7 @@ fn main() {
     let mut times = Vec::new();
     let mut games = 0;
     for g in 0..5 {
-        let opponents = GenerationOpponents::draw(&config.opponents, &[], &[], 1, g);
+        let opponents = GenerationOpponents::draw(&config.opponents, &[], &[], 0, 1, g);
         let specs = opponents.games(lambda, config.opponents.games, 1, g);
         games = specs.len();
         let t = Instant::now();

@@ -58,6 +58,15 @@ pub struct OpponentsConfig {
     /// goals a game against still then cannot outrank one that beats chase),
     /// or `mixed`, the islands alternating between the two.
     pub score: ScoreRule,
+    /// Bots that join `bots` one at a time, in this order: a rung is climbed
+    /// at a judging of the islands (`ga.recolonize_interval`) where an
+    /// island's best beats every opponent of the time by `ladder_margin`
+    /// goals a game (its weakest matchup). The bots below stay, so nothing
+    /// learned against them is lost.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub ladder: Vec<BotKind>,
+    /// The weakest-matchup score (goals a game) that climbs the next rung.
+    pub ladder_margin: f64,
 }
 
 /// How the opponent games of a candidate make its score.
@@ -105,6 +114,8 @@ impl Default for OpponentsConfig {
             games: 2,
             swiss_weight: 0.5,
             score: ScoreRule::Mean,
+            ladder: vec![],
+            ladder_margin: 1.0,
         }
     }
 }
@@ -171,6 +182,23 @@ impl OpponentsConfig {
                 "each bot at most once",
             ));
         }
+        let mut both = [self.bots.clone(), self.ladder.clone()].concat();
+        both.sort_by_key(|b| b.name());
+        both.dedup();
+        if both.len() != self.bots.len() + self.ladder.len() || self.ladder.len() > MAX_OPPONENTS {
+            return Some((
+                "opponents.ladder",
+                format!("{:?}", self.ladder),
+                "at most 64 bots, each once and none of opponents.bots",
+            ));
+        }
+        if !(self.ladder_margin.is_finite() && self.ladder_margin.abs() < 1e6) {
+            return Some((
+                "opponents.ladder_margin",
+                self.ladder_margin.to_string(),
+                "a finite number of goals, -1e6 < m < 1e6",
+            ));
+        }
         None
     }
 
@@ -200,11 +228,12 @@ pub struct GenerationOpponents {
 impl GenerationOpponents {
     /// The opponents of generation `generation`: `hall_of_fame` entries of the
     /// archive drawn without replacement (all of them while it is smaller),
-    /// then the fixed genomes, then the bots.
+    /// then the fixed genomes, then the bots and the first `rungs` of the ladder.
     pub fn draw(
         config: &OpponentsConfig,
         archive: &[Genome],
         fixed: &[Genome],
+        rungs: usize,
         run_seed: u64,
         generation: u64,
     ) -> Self {
@@ -233,10 +262,15 @@ impl GenerationOpponents {
             names.push(format!("genome:{}", path.display()));
             genomes.push(g.clone());
         }
-        names.extend(config.bots.iter().map(|b| b.name().to_string()));
+        let bots = [
+            &config.bots[..],
+            &config.ladder[..rungs.min(config.ladder.len())],
+        ]
+        .concat();
+        names.extend(bots.iter().map(|b| b.name().to_string()));
         Self {
             genomes,
-            bots: config.bots.clone(),
+            bots,
             names,
             learner_team: None,
         }
@@ -490,7 +524,7 @@ mod tests {
             bots: vec![BotKind::Chase, BotKind::Still],
             ..Default::default()
         };
-        let o = GenerationOpponents::draw(&config, &[], &[], 1, 5);
+        let o = GenerationOpponents::draw(&config, &[], &[], 0, 1, 5);
         assert_eq!(o.names, vec!["chase", "still"]);
         let games = o.games(3, 2, 1, 5);
         assert_eq!(games.len(), 3 * 2 * 2);
@@ -531,15 +565,15 @@ mod tests {
             hall_of_fame: 3,
             ..Default::default()
         };
-        let a = GenerationOpponents::draw(&config, &archive, &[], 7, 40);
-        let b = GenerationOpponents::draw(&config, &archive, &[], 7, 40);
+        let a = GenerationOpponents::draw(&config, &archive, &[], 0, 7, 40);
+        let b = GenerationOpponents::draw(&config, &archive, &[], 0, 7, 40);
         assert_eq!(a.names, b.names);
         assert_eq!(a.genomes.len(), 3);
         let mut names = a.names.clone();
         names.dedup();
         assert_eq!(names.len(), 3);
         // A small archive: all of it.
-        let c = GenerationOpponents::draw(&config, &archive[..2], &[], 7, 40);
+        let c = GenerationOpponents::draw(&config, &archive[..2], &[], 0, 7, 40);
         assert_eq!(c.names, vec!["hall-of-fame:0", "hall-of-fame:10"]);
         assert_eq!(config.opponents(2), 2);
         assert_eq!(config.opponents(10), 3);

@@ -136,6 +136,8 @@ fn help_is_complete_for_every_subcommand() {
                 "--restart-after",
                 "--restart-margin",
                 "--restart-early-margin",
+                "--ladder",
+                "--ladder-margin",
                 "restarts",
                 "--address",
                 "--games-per-task",

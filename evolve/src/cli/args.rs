@@ -87,6 +87,12 @@ pub struct TrainArgs {
     /// Opponents every candidate also plays each generation, comma-separated: bot names (still, random, chase, passing, positional), `hall-of-fame:K` (K past champions drawn each generation), genome files; `none` for the paper's closed population.
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub opponents: Option<Vec<String>>,
+    /// Bots that join the opponents one at a time, comma-separated, once an island's best beats every opponent of the time by --ladder-margin goals a game at a judging (TOML `opponents.ladder`; needs the GA and --recolonize-interval) [default: none].
+    #[arg(long, value_delimiter = ',', value_name = "BOTS")]
+    pub ladder: Option<Vec<String>>,
+    /// The weakest-matchup score (goals a game) an island's best must reach at a judging to climb the ladder's next rung (TOML `opponents.ladder_margin`) [default: 1].
+    #[arg(long, allow_negative_numbers = true, value_name = "GOALS")]
+    pub ladder_margin: Option<f64>,
     /// Games against each opponent per candidate and generation, sides alternating [default: 2].
     #[arg(long, allow_negative_numbers = true, value_parser = int_in(1, 64))]
     pub opponent_games: Option<u64>,

@@ -106,6 +106,23 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
             }
         }
     }
+    if let Some(list) = &a.ladder {
+        config.opponents.ladder = list
+            .iter()
+            .map(|s| s.trim())
+            .filter(|s| *s != "none")
+            .map(|item| {
+                sos_soccer::BotKind::from_name(item).map_err(|_| {
+                    format!(
+                        "--ladder {item}: expected bots (still, random, chase, passing, positional) or none"
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?;
+    }
+    if let Some(v) = a.ladder_margin {
+        config.opponents.ladder_margin = v;
+    }
     if let Some(v) = a.opponent_games {
         config.opponents.games = v as usize;
     }
@@ -209,6 +226,8 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 || a.scenario.is_some()
                 || a.opponents.is_some()
                 || a.opponent_games.is_some()
+                || a.ladder.is_some()
+                || a.ladder_margin.is_some()
                 || a.swiss_weight.is_some()
                 || a.opponent_score.is_some()
                 || a.benchmark_interval.is_some();

@@ -25,6 +25,7 @@ use super::run_dir::{
 use crate::files::{atomic_write, bad_field, read_bounded, size, BoundedReadError};
 use crate::ga::GaConfig;
 use crate::genome::{max_genome_bytes, Genome};
+use crate::opponents::OpponentsConfig;
 use crate::strategy::{StrategyKind, StrategyState};
 
 /// Format tag and version of `checkpoint.json`.
@@ -112,13 +113,20 @@ impl OpponentFile {
 
 /// A run's current start, for `ga.restart_after`: the generation it began at,
 /// whether one of its islands has beaten every opponent at a judging since,
-/// and how many starts came before it.
+/// and how many starts came before it; and the rungs of `opponents.ladder`
+/// climbed so far.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Attempt {
     pub(crate) start: u64,
     pub(crate) found: bool,
     pub(crate) restarts: u64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub(crate) rungs: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 impl Attempt {
@@ -132,21 +140,35 @@ impl Attempt {
     /// `ga.restart_after` generations into it, or from half that when none
     /// reaches `ga.restart_early_margin` at this judging. Decided on the last
     /// generation too, so that a run resumed with more generations is the run
-    /// started with them.
-    pub(crate) fn judged(self, weakest: &[f64], g: u64, ga: &GaConfig) -> Self {
+    /// started with them. A start that is not restarted climbs a rung of a
+    /// ladder of `ladder` bots when one reaches `opponents.ladder_margin`.
+    pub(crate) fn judged(
+        self,
+        weakest: &[f64],
+        g: u64,
+        ga: &GaConfig,
+        opponents: &OpponentsConfig,
+    ) -> Self {
         let found = self.found || weakest.iter().any(|&s| s >= ga.restart_margin);
         let age = (g + 1).saturating_sub(self.start);
         let behind = ga.restart_early_margin.is_some_and(|early| {
             age.saturating_mul(2) >= ga.restart_after && weakest.iter().all(|&s| s < early)
         });
-        if !found && (age >= ga.restart_after || behind) {
-            Self {
+        if ga.restart_after > 0 && !found && (age >= ga.restart_after || behind) {
+            return Self {
                 start: g + 1,
                 found: false,
                 restarts: self.restarts.saturating_add(1),
-            }
-        } else {
-            Self { found, ..self }
+                // A fresh population starts at the foot of the ladder.
+                rungs: 0,
+            };
+        }
+        let climbs = (self.rungs as usize) < opponents.ladder.len()
+            && weakest.iter().any(|&s| s >= opponents.ladder_margin);
+        Self {
+            found,
+            rungs: self.rungs + u64::from(climbs),
+            ..self
         }
     }
 }
@@ -523,6 +545,16 @@ fn parse_checkpoint(
             ),
         });
     }
+    if cp.attempt.rungs as usize > cp.config.opponents.ladder.len() {
+        return Err(TrainError::Checkpoint {
+            path: path.clone(),
+            message: format!(
+                "damaged checkpoint: `attempt` has climbed {} rungs of a ladder of {}",
+                cp.attempt.rungs,
+                cp.config.opponents.ladder.len()
+            ),
+        });
+    }
     let shape = cp.config.shape();
     let strategy_problem = match (&cp.strategy, cp.config.strategy) {
         (None, StrategyKind::Ga) => None,
@@ -657,6 +689,7 @@ mod tests {
             start,
             found,
             restarts,
+            rungs: 0,
         }
     }
 
@@ -670,33 +703,93 @@ mod tests {
             restart_early_margin: Some(-0.5),
             ..GaConfig::default()
         };
+        let none = OpponentsConfig::default();
         let first = Attempt::default();
         // 100 generations in: too young for either check.
-        assert_eq!(first.judged(&[-2.0, -3.0], 99, &ga), first);
+        assert_eq!(first.judged(&[-2.0, -3.0], 99, &ga, &none), first);
         // 200 in (half of 400): every island below -0.5, restarted at 200.
         assert_eq!(
-            first.judged(&[-0.6, -0.51], 199, &ga),
+            first.judged(&[-0.6, -0.51], 199, &ga, &none),
             attempt(200, false, 1)
         );
         // One island at -0.5 is not behind; 300 in, -0.7 everywhere is.
-        assert_eq!(first.judged(&[-0.9, -0.5], 199, &ga), first);
-        assert_eq!(first.judged(&[-0.7], 299, &ga), attempt(300, false, 1));
+        assert_eq!(first.judged(&[-0.9, -0.5], 199, &ga, &none), first);
+        assert_eq!(
+            first.judged(&[-0.7], 299, &ga, &none),
+            attempt(300, false, 1)
+        );
         // 400 in, above the early margin but short of 1: the age limit.
-        assert_eq!(first.judged(&[0.99], 399, &ga), attempt(400, false, 1));
+        assert_eq!(
+            first.judged(&[0.99], 399, &ga, &none),
+            attempt(400, false, 1)
+        );
         // A start that reached 1 once is kept whatever comes after.
-        let found = first.judged(&[1.0, -4.0], 199, &ga);
+        let found = first.judged(&[1.0, -4.0], 199, &ga, &none);
         assert_eq!(found, attempt(0, true, 0));
-        assert_eq!(found.judged(&[-4.0], 999, &ga), found);
+        assert_eq!(found.judged(&[-4.0], 999, &ga, &none), found);
         // A later start counts from its own first generation: 1 200 + 200.
         let later = attempt(1200, false, 3);
-        assert_eq!(later.judged(&[-1.0], 1299, &ga), later);
-        assert_eq!(later.judged(&[-1.0], 1399, &ga), attempt(1400, false, 4));
+        assert_eq!(later.judged(&[-1.0], 1299, &ga, &none), later);
+        assert_eq!(
+            later.judged(&[-1.0], 1399, &ga, &none),
+            attempt(1400, false, 4)
+        );
         // No early margin: only the age limit.
         let plain = GaConfig {
             restart_early_margin: None,
             ..ga
         };
-        assert_eq!(first.judged(&[-9.0], 299, &plain), first);
-        assert_eq!(first.judged(&[-9.0], 399, &plain), attempt(400, false, 1));
+        assert_eq!(first.judged(&[-9.0], 299, &plain, &none), first);
+        assert_eq!(
+            first.judged(&[-9.0], 399, &plain, &none),
+            attempt(400, false, 1)
+        );
+    }
+
+    #[test]
+    fn a_rung_is_climbed_at_each_judging_that_beats_every_opponent_by_the_margin() {
+        let ga = GaConfig {
+            restart_after: 400,
+            ..GaConfig::default()
+        };
+        let ladder = OpponentsConfig {
+            ladder: vec![
+                sos_soccer::BotKind::Passing,
+                sos_soccer::BotKind::Positional,
+            ],
+            ladder_margin: 1.5,
+            ..OpponentsConfig::default()
+        };
+        let at = |rungs, found| Attempt {
+            rungs,
+            ..attempt(0, found, 0)
+        };
+        // 1.2 finds the start (restart margin 1) but is short of the rung's 1.5.
+        let one = Attempt::default().judged(&[1.2, 0.0], 99, &ga, &ladder);
+        assert_eq!(one, at(0, true));
+        let two = one.judged(&[-1.0, 1.5], 199, &ga, &ladder);
+        assert_eq!(two, at(1, true));
+        // Against the new rung too, one more; then the ladder's top holds.
+        let three = two.judged(&[2.0], 299, &ga, &ladder);
+        assert_eq!(three, at(2, true));
+        assert_eq!(three.judged(&[9.0], 399, &ga, &ladder), three);
+        // A start that climbed without being found (a rung's margin below the
+        // restart's) and is restarted begins at the foot of the ladder.
+        let low = OpponentsConfig {
+            ladder_margin: 0.5,
+            ..ladder
+        };
+        let climbed = Attempt::default().judged(&[0.6], 99, &ga, &low);
+        assert_eq!(climbed, at(1, false));
+        assert_eq!(
+            climbed.judged(&[0.0], 399, &ga, &low),
+            attempt(400, false, 1)
+        );
+        // Without restarts (restart_after 0) nothing is ever restarted.
+        let plain = GaConfig::default();
+        assert_eq!(
+            Attempt::default().judged(&[-9.0], 999, &plain, &low),
+            Attempt::default()
+        );
     }
 }

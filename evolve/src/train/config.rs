@@ -299,6 +299,16 @@ impl TrainConfig {
                  is decided at the GA islands' judging)",
             ));
         }
+        if !self.opponents.ladder.is_empty()
+            && (self.ga.recolonize_interval == 0 || self.strategy != StrategyKind::Ga)
+        {
+            return Err(bad(
+                "opponents.ladder",
+                format!("{:?}", self.opponents.ladder),
+                "empty, or with strategy = \"ga\" and ga.recolonize_interval > 0 (a rung is \
+                 climbed at the GA islands' judging)",
+            ));
+        }
         if let (Some(m), 0) = (self.ga.restart_early_margin, self.ga.restart_after) {
             return Err(bad(
                 "ga.restart_early_margin",

@@ -102,6 +102,10 @@ pub struct LogLine {
     /// (`ga.restart_after`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub restarted: bool,
+    /// After this generation the next bot of `opponents.ladder` joins the
+    /// opponents.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub climbed: bool,
 }
 
 /// What a resume keeps of `log.jsonl`, and what it had to drop.
@@ -216,6 +220,7 @@ mod tests {
             islands: None,
             islands_weakest: None,
             restarted: false,
+            climbed: false,
         };
         serde_json::to_string(&l).unwrap() + "\n"
     }

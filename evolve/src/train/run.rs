@@ -533,6 +533,7 @@ fn run(
             &config.opponents,
             &state.archive,
             &fixed_opponents,
+            state.attempt.rungs as usize,
             config.seed,
             g,
         );
@@ -601,7 +602,8 @@ fn run(
                     config.game.fitness.goal_weight,
                 )
             };
-            let weakest = (config.ga.restart_after > 0).then(|| by(ScoreRule::Worst));
+            let weakest = (config.ga.restart_after > 0 || !config.opponents.ladder.is_empty())
+                .then(|| by(ScoreRule::Worst));
             Some((by(config.opponents.score.judge()), weakest))
         } else {
             None
@@ -611,10 +613,11 @@ fn run(
             None => (None, None),
         };
         let attempt = match &weakest {
-            Some(w) => state.attempt.judged(w, g, &config.ga),
+            Some(w) => state.attempt.judged(w, g, &config.ga, &config.opponents),
             None => state.attempt,
         };
         let restarted = attempt.restarts > state.attempt.restarts;
+        let climbed = attempt.rungs > state.attempt.rungs;
         // A judged generation's champion is the best island's best: 10 games a
         // bot on fresh seeds decide between the islands' bests more surely than
         // the ranking's few games decide among all candidates.
@@ -668,6 +671,7 @@ fn run(
             islands: island_scores.clone(),
             islands_weakest: weakest.filter(|_| config.opponents.score.judge() != ScoreRule::Worst),
             restarted,
+            climbed,
         };
         if let Some(b) = &line.benchmark {
             latest_benchmark = crate::benchmark::summary(b);
@@ -1254,6 +1258,81 @@ pub(super) mod tests {
             &high.out_dir,
             &early.out_dir,
         ] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
+    #[test]
+    fn the_ladder_adds_its_bots_one_at_a_time_when_every_opponent_is_beaten() {
+        let mut c = small("ladder", 2);
+        c.population = 8;
+        c.generations = 12;
+        c.ga.islands = 2;
+        c.ga.migration_interval = 0;
+        c.ga.recolonize_interval = 2;
+        c.ga.recolonize_games = 2;
+        c.opponents.bots = vec![sos_soccer::BotKind::Still];
+        c.opponents.swiss_weight = 0.0;
+        c.opponents.score = crate::opponents::ScoreRule::Worst;
+        c.opponents.ladder = vec![sos_soccer::BotKind::Random, sos_soccer::BotKind::Chase];
+        // A margin these small teams reach against still (the lower
+        // guidelines, a few 1e-4 goals), as in the restarts test.
+        c.opponents.ladder_margin = 2e-4;
+        let whole = train(c.clone(), RunOptions::default()).unwrap();
+        let lines = log_without_timings(&whole.log_path());
+        // Replayed from the log: a generation's opponents are still and the
+        // rungs climbed before it; a rung is climbed after a judging whose
+        // best weakest matchup (`islands`, judged by the worst rule) reaches
+        // the margin, while the ladder has one left.
+        let ladder = ["random", "chase"];
+        let mut rungs = 0;
+        for (g, line) in lines.iter().enumerate() {
+            let mut expected = vec!["still"];
+            expected.extend(&ladder[..rungs]);
+            assert_eq!(
+                line["opponents"],
+                serde_json::json!(expected),
+                "generation {g}"
+            );
+            let climbed = line.get("climbed").is_some_and(|v| v == true);
+            let reached = line
+                .get("islands")
+                .and_then(|v| v.as_array())
+                .is_some_and(|a| a.iter().any(|s| s.as_f64().unwrap() >= 2e-4));
+            assert_eq!(
+                climbed,
+                reached && rungs < ladder.len(),
+                "generation {g}: {line}"
+            );
+            rungs += usize::from(climbed);
+        }
+        assert!(rungs >= 1, "no rung climbed to check: {lines:?}");
+        // The rungs are in the checkpoint: one thread, and a stop and resume,
+        // give the same champion.
+        let resumed = same_on_one_thread_and_resumed(&c, &whole, "ladder");
+        // A ladder needs the islands' judging, and its bots once each.
+        let mut bad = c.clone();
+        bad.ga.recolonize_interval = 0;
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("opponents.ladder"));
+        let mut bad = c.clone();
+        bad.opponents.ladder = vec![sos_soccer::BotKind::Still];
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("opponents.ladder"));
+        bad.opponents.ladder = vec![];
+        bad.opponents.ladder_margin = f64::INFINITY;
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("opponents.ladder_margin"));
+        for d in [&c.out_dir, &resumed.run_dir] {
             std::fs::remove_dir_all(d).unwrap();
         }
     }
