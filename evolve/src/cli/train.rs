@@ -264,12 +264,16 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
     Ok(0)
 }
 
-/// "; 2 restarts" (nothing without restarts).
+/// "; 2 restarts; ladder climbed to positional" (nothing without either).
 fn restarts_note(o: &TrainOutcome) -> String {
-    match o.restarts {
+    let restarts = match o.restarts {
         0 => String::new(),
         1 => "; 1 restart".into(),
         n => format!("; {n} restarts"),
+    };
+    match o.climbed.last() {
+        Some(bot) => format!("{restarts}; ladder climbed to {}", bot.name()),
+        None => restarts,
     }
 }
 

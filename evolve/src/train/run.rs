@@ -45,6 +45,8 @@ pub struct TrainOutcome {
     pub wall_s: f64,
     /// Fresh starts that have ranked a generation (`ga.restart_after`).
     pub restarts: u64,
+    /// The bots of `opponents.ladder` the current start has climbed to.
+    pub climbed: Vec<sos_soccer::BotKind>,
 }
 
 impl TrainOutcome {
@@ -782,6 +784,9 @@ fn run(
         // A restart decided on the last generation bred a start that never ran.
         restarts: state.attempt.restarts
             - u64::from(state.attempt.restarts > 0 && state.attempt.start >= state.next_generation),
+        climbed: config.opponents.ladder
+            [..(state.attempt.rungs as usize).min(config.opponents.ladder.len())]
+            .to_vec(),
     })
 }
 
