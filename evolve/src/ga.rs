@@ -103,7 +103,7 @@ pub struct GaConfig {
     /// weakest-matchup score (goals a game) restarts it then. The starts that
     /// end beating every opponent are rarely far behind at half time, and the
     /// ones that fail mostly are, so most failed starts cost half as much.
-    /// None (the default): no early restart.
+    /// None (the default): no early restart; nor with `restart_after` 0.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub restart_early_margin: Option<f64>,
 }

@@ -139,6 +139,7 @@ fn help_is_complete_for_every_subcommand() {
                 "--ladder",
                 "--ladder-margin",
                 "restarts",
+                "strong",
                 "--address",
                 "--games-per-task",
                 "local",
@@ -211,9 +212,45 @@ fn help_is_complete_for_every_subcommand() {
 fn the_summary_counts_the_restarts() {
     // Small, unjudgeable teams in 10 generations: no island reaches a goal a
     // game against chase, so every judging 4 or more generations into a start
-    // restarts it (generations 3, 7; the start at 8 is 2 old at generation 9).
+    // restarts it (generations 3, 7; the start at 8 is 2 old at generation 9)
+    // when the early check never fires (a margin below every score). With
+    // one above every score, each judging from 2 generations in restarts
+    // (1, 3, 5, 7; the one at 9, the last, bred a start that never ran).
     let out = tmp("restarts-summary");
     let d = out.to_str().unwrap();
+    for (early, restarts) in [("-1e5", "; 2 restarts)"), ("1e5", "; 4 restarts)")] {
+        let o = sos_evolve(&[
+            "train",
+            "--preset",
+            "restarts",
+            "--population",
+            "16",
+            "--generations",
+            "10",
+            "--recolonize-interval",
+            "2",
+            "--restart-after",
+            "4",
+            "--restart-early-margin",
+            early,
+            "--benchmark-interval",
+            "0",
+            "--out",
+            d,
+            "--force",
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stdout(&o).contains("trained 10 generations (") && stdout(&o).contains(restarts),
+            "{early}: {}",
+            stdout(&o)
+        );
+    }
+    let o = sos_evolve(&["train", "--restart-after", "5", "--out", d, "--force"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("ga.restart_after"), "{}", stderr(&o));
+    // A ladder rung any team climbs (the margin is below every score).
     let o = sos_evolve(&[
         "train",
         "--preset",
@@ -221,37 +258,47 @@ fn the_summary_counts_the_restarts() {
         "--population",
         "16",
         "--generations",
-        "10",
+        "4",
         "--recolonize-interval",
         "2",
         "--restart-after",
-        "4",
+        "0",
+        "--opponents",
+        "still",
+        "--ladder",
+        "random",
+        "--ladder-margin",
+        "-1e5",
         "--benchmark-interval",
         "0",
         "--out",
         d,
+        "--force",
         "--quiet",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stdout(&o).contains("trained 10 generations (") && stdout(&o).contains("; 2 restarts)"),
+        stdout(&o).contains("; ladder climbed to random)"),
         "{}",
         stdout(&o)
     );
-    let o = sos_evolve(&["train", "--restart-after", "5", "--out", d, "--force"]);
+    let o = sos_evolve(&["train", "--ladder", "chase", "--out", d, "--force"]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("ga.restart_after"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("opponents.ladder"), "{}", stderr(&o));
+    let o = sos_evolve(&["train", "--ladder", "keeper", "--out", d, "--force"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--ladder keeper"), "{}", stderr(&o));
     let o = sos_evolve(&[
         "train",
         "--restart-early-margin",
-        "-0.5",
+        "nan",
         "--out",
         d,
         "--force",
     ]);
     assert!(!o.status.success());
     assert!(
-        stderr(&o).contains("ga.restart_early_margin") && stderr(&o).contains("restart_after > 0"),
+        stderr(&o).contains("restart_early_margin"),
         "{}",
         stderr(&o)
     );

@@ -67,6 +67,7 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
         (None, Some(Preset::Chase)) => TrainConfig::chase(),
         (None, Some(Preset::Islands)) => TrainConfig::islands(),
         (None, Some(Preset::Restarts)) => TrainConfig::restarts(),
+        (None, Some(Preset::Strong)) => TrainConfig::strong(),
         (None, _) => TrainConfig::default(),
     };
     if let Some(name) = &a.scenario {

@@ -167,9 +167,12 @@ impl TrainConfig {
     /// beating both bots by more than a goal a game at a judging by generation
     /// 400, and none that failed had. So a start with no such island within
     /// 400 generations is dropped for a fresh population
-    /// (`ga.restart_after = 400`, `ga.restart_margin = 1`). 2 400 generations
-    /// give up to six starts, the last 400 generations long (about one start
-    /// in four has such an island by then: docs/sos-evolve.md).
+    /// (`ga.restart_after = 400`, `ga.restart_margin = 1`), and one whose
+    /// islands are all below -0.5 goals a game at a judging from generation
+    /// 200 of its start is dropped then (`ga.restart_early_margin`): of the
+    /// starts measured, all but one that found a team were above it at 200,
+    /// and most that found none were below. 2 400 generations give six to
+    /// twelve starts (about one start in four finds a team: docs/sos-evolve.md).
     pub fn restarts() -> Self {
         let islands = Self::islands();
         Self {
@@ -180,9 +183,29 @@ impl TrainConfig {
             },
             ga: GaConfig {
                 restart_after: 400,
+                restart_early_margin: Some(-0.5),
                 ..islands.ga.clone()
             },
             ..islands
+        }
+    }
+
+    /// The `strong` preset: the `restarts` preset with `positional` as a rung
+    /// of the ladder (`opponents.ladder`): once an island's best beats chase
+    /// and still by a goal a game, positional joins them, and the rest of
+    /// 4 000 generations rank by the weakest of the three. A run that meets
+    /// positional from the start never finds a team (its weakest matchup
+    /// stayed near -2 goals a game for 400 generations); one that has found
+    /// a team against chase and still learns to beat it.
+    pub fn strong() -> Self {
+        let restarts = Self::restarts();
+        Self {
+            generations: 4000,
+            opponents: OpponentsConfig {
+                ladder: vec![sos_soccer::BotKind::Positional],
+                ..restarts.opponents.clone()
+            },
+            ..restarts
         }
     }
 }
@@ -309,13 +332,6 @@ impl TrainConfig {
                  climbed at the GA islands' judging)",
             ));
         }
-        if let (Some(m), 0) = (self.ga.restart_early_margin, self.ga.restart_after) {
-            return Err(bad(
-                "ga.restart_early_margin",
-                m,
-                "unset, or with ga.restart_after > 0 (the early check runs from half of it)",
-            ));
-        }
         self.game.validate()?;
         if self.game.normalize {
             return Err(bad(
@@ -413,9 +429,11 @@ mod tests {
         assert_eq!(restarts.ga.restart_after, 400);
         assert_eq!(restarts.ga.restart_margin, 1.0);
         assert_eq!(restarts.opponents.score, crate::opponents::ScoreRule::Worst);
+        assert_eq!(restarts.ga.restart_early_margin, Some(-0.5));
         let mut back = restarts.clone();
         back.generations = islands.generations;
         back.ga.restart_after = 0;
+        back.ga.restart_early_margin = None;
         back.opponents.score = islands.opponents.score;
         assert_eq!(back, islands);
         let read: TrainConfig = toml::from_str(&restarts.to_toml()).unwrap();
@@ -423,6 +441,33 @@ mod tests {
         // The islands preset and the paper's never restart.
         assert_eq!(islands.ga.restart_after, 0);
         assert_eq!(TrainConfig::default().ga.restart_after, 0);
+    }
+
+    #[test]
+    fn the_strong_preset_is_the_restarts_preset_with_positional_on_the_ladder() {
+        let (strong, restarts) = (TrainConfig::strong(), TrainConfig::restarts());
+        strong.validate().unwrap();
+        assert_eq!(strong.generations, 4000);
+        assert_eq!(
+            strong.opponents.ladder,
+            vec![sos_soccer::BotKind::Positional]
+        );
+        assert_eq!(strong.opponents.ladder_margin, 1.0);
+        let mut back = strong.clone();
+        back.generations = restarts.generations;
+        back.opponents.ladder.clear();
+        assert_eq!(back, restarts);
+        let read: TrainConfig = toml::from_str(&strong.to_toml()).unwrap();
+        assert_eq!(read, strong);
+        // No preset but this one has a ladder.
+        for other in [
+            TrainConfig::default(),
+            TrainConfig::chase(),
+            TrainConfig::islands(),
+            restarts,
+        ] {
+            assert!(other.opponents.ladder.is_empty());
+        }
     }
 
     #[test]

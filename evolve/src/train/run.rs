@@ -1245,10 +1245,17 @@ pub(super) mod tests {
         let (early_restarts, _) = replay_restarts(&lines, "islands", 3, 1e5, Some(1e5));
         assert_eq!(early_restarts, 6, "a restart at every judging: {lines:?}");
         assert!(early_restarts > restarts);
-        let mut bad = early.clone();
-        bad.ga.restart_after = 0;
-        let e = bad.validate().unwrap_err().to_string();
-        assert!(e.contains("ga.restart_early_margin"), "{e}");
+        // With restarts off (restart_after 0) there is no early restart either.
+        let mut off = early.clone();
+        off.ga.restart_after = 0;
+        off.out_dir = tmp("restart-early-off");
+        let run = train(off.clone(), RunOptions::default()).unwrap();
+        let lines = log_without_timings(&run.log_path());
+        assert!(
+            lines.iter().all(|l| l.get("restarted").is_none()),
+            "{lines:?}"
+        );
+        std::fs::remove_dir_all(&off.out_dir).unwrap();
         // Without judging there is nothing to decide a restart by.
         let mut bad = full.clone();
         bad.ga.recolonize_interval = 0;
