@@ -296,12 +296,15 @@ def plot_benchmark(log: list[dict[str, Any]] | str | Path, out: str | Path) -> P
     if restarts:
         ax.text(restarts[-1], 101, " restart", fontsize=7, color="#555555", va="top")
     # A rung of `opponents.ladder`: the next generation meets one more bot.
+    opponents_at = {line["generation"]: line.get("opponents") or [] for line in log}
     for line in log:
         g = line["generation"] + 1
         if line.get("climbed") and g <= last:
             for axis in (ax, ax2):
                 axis.axvline(g, color="#2a7f2a", ls=":", lw=1.1)
-            ax.text(g, 95, " next rung", fontsize=7, color="#2a7f2a", va="top")
+            joined = opponents_at.get(g, [])
+            label = f" + {joined[-1]}" if joined else " next rung"
+            ax.text(g, 95, label, fontsize=7, color="#2a7f2a", va="top")
     ax.set_ylabel("champion's win rate (%)")
     ax.set_ylim(-3, 103)
     ax.set_title("Progress against fixed opponents (both sides, fixed seeds, noise on)")
