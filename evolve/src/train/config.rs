@@ -193,14 +193,14 @@ impl TrainConfig {
     /// The `strong` preset: the `restarts` preset with `positional` as a rung
     /// of the ladder (`opponents.ladder`): once an island's best beats chase
     /// and still by a goal a game, positional joins them, and the rest of
-    /// 4 000 generations rank by the weakest of the three. A run that meets
+    /// 3 000 generations rank by the weakest of the three. A run that meets
     /// positional from the start never finds a team (its weakest matchup
     /// stayed near -2 goals a game for 400 generations); one that has found
     /// a team against chase and still learns to beat it.
     pub fn strong() -> Self {
         let restarts = Self::restarts();
         Self {
-            generations: 4000,
+            generations: 3000,
             opponents: OpponentsConfig {
                 ladder: vec![sos_soccer::BotKind::Positional],
                 ..restarts.opponents.clone()
@@ -447,7 +447,7 @@ mod tests {
     fn the_strong_preset_is_the_restarts_preset_with_positional_on_the_ladder() {
         let (strong, restarts) = (TrainConfig::strong(), TrainConfig::restarts());
         strong.validate().unwrap();
-        assert_eq!(strong.generations, 4000);
+        assert_eq!(strong.generations, 3000);
         assert_eq!(
             strong.opponents.ladder,
             vec![sos_soccer::BotKind::Positional]
