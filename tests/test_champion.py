@@ -2,7 +2,8 @@
 measures it: 20 seeds no run has seen, both sides, noise on, 1 m start jitter; each beats
 chase in at least 60% of 40 games and scores at least one goal a game against still.
 ``islands-s1.json`` is what the README's main command makes (``--preset islands``);
-``default.json`` the chase preset's seed 3, the studies' reference team. The commands
+``default.json`` the chase preset's seed 3, the studies' reference team; ``strong.json``
+(``--preset strong``) also beats positional. The commands
 that made them are in docs/champions/README.md."""
 
 import json
@@ -11,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from sos_soccer_env.envs.parallel import play_game
-from sos_soccer_env.teams.bots import ChaseBot, StillBot
+from sos_soccer_env.teams.bots import ChaseBot, StillBot, make_bot
 from sos_soccer_env.teams.policies import EvolvedTeam
 
 CHAMPIONS = Path(__file__).resolve().parents[1] / "docs" / "champions"
@@ -35,7 +36,9 @@ def record(team, opponent) -> tuple[int, int, int, int]:
     return wins, games, goals_for, goals_against
 
 
-@pytest.mark.parametrize("name", ["default.json", "islands-s1.json", "worst-s1000.json"])
+@pytest.mark.parametrize(
+    "name", ["default.json", "islands-s1.json", "worst-s1000.json", "strong.json"]
+)
 def test_the_committed_champion_beats_chase_and_scores_against_still(name):
     champion = EvolvedTeam.load(CHAMPIONS / name)
     wins, games, goals_for, goals_against = record(champion, ChaseBot())
@@ -43,6 +46,15 @@ def test_the_committed_champion_beats_chase_and_scores_against_still(name):
     assert wins >= 24, (wins, goals_for, goals_against)
     wins, games, goals_for, _ = record(champion, StillBot())
     assert goals_for >= games, (wins, goals_for)
+
+
+def test_the_strong_champion_beats_positional_on_goals_too():
+    # Issue 36 item 2's bar on seeds its league did not use: at least half of
+    # 40 games by the paper's rule, and as many goals scored as conceded.
+    champion = EvolvedTeam.load(CHAMPIONS / "strong.json")
+    wins, games, goals_for, goals_against = record(champion, make_bot("positional"))
+    assert games == 40
+    assert wins >= 20 and goals_for >= goals_against, (wins, goals_for, goals_against)
 
 
 def test_the_same_games_are_lost_by_an_unevolved_team(tmp_path):
