@@ -1153,15 +1153,21 @@ pub(super) mod tests {
         (restarts, founds)
     }
 
+    /// 12 generations of 2 islands of 4, judged every 2 by 2 games a bot.
+    fn judged_islands(name: &str) -> TrainConfig {
+        let mut c = small(name, 2);
+        c.population = 8;
+        c.generations = 12;
+        c.ga.islands = 2;
+        c.ga.migration_interval = 0;
+        c.ga.recolonize_interval = 2;
+        c.ga.recolonize_games = 2;
+        c
+    }
+
     #[test]
     fn a_start_without_an_island_that_beats_every_opponent_is_restarted() {
-        let mut full = small("restart-full", 2);
-        full.population = 8;
-        full.generations = 12;
-        full.ga.islands = 2;
-        full.ga.migration_interval = 0;
-        full.ga.recolonize_interval = 2;
-        full.ga.recolonize_games = 2;
+        let mut full = judged_islands("restart-full");
         full.ga.restart_after = 3;
         full.opponents.bots = vec![sos_soccer::BotKind::Chase, sos_soccer::BotKind::Still];
         full.opponents.swiss_weight = 0.0;
@@ -1276,13 +1282,7 @@ pub(super) mod tests {
 
     #[test]
     fn the_ladder_adds_its_bots_one_at_a_time_when_every_opponent_is_beaten() {
-        let mut c = small("ladder", 2);
-        c.population = 8;
-        c.generations = 12;
-        c.ga.islands = 2;
-        c.ga.migration_interval = 0;
-        c.ga.recolonize_interval = 2;
-        c.ga.recolonize_games = 2;
+        let mut c = judged_islands("ladder");
         c.opponents.bots = vec![sos_soccer::BotKind::Still];
         c.opponents.swiss_weight = 0.0;
         c.opponents.score = crate::opponents::ScoreRule::Worst;
