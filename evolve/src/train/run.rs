@@ -1720,6 +1720,15 @@ pub(super) mod tests {
             let e = resume_plain(&c.out_dir).unwrap_err().to_string();
             assert!(e.contains("damaged checkpoint: `attempt` starts at"), "{e}");
         }
+        // More rungs climbed than the ladder has (this run has none).
+        edit(&|v| {
+            v["attempt"] = serde_json::json!({"start": 0, "found": true, "restarts": 0, "rungs": 1})
+        });
+        let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+        assert!(
+            e.contains("`attempt` has climbed 1 rungs of a ladder of 0"),
+            "{e}"
+        );
         // Nothing was changed by the refusals.
         std::fs::write(&cp_path, &good).unwrap();
         let log_before = std::fs::read(c.out_dir.join(LOG_FILE)).unwrap();
