@@ -102,7 +102,8 @@ pub struct GaConfig {
     /// start, a judging at which no island's best reaches this
     /// weakest-matchup score (goals a game) restarts it then. The starts that
     /// end beating every opponent are rarely far behind at half time, and the
-    /// ones that fail mostly are, so most failed starts cost half as much.
+    /// ones that fail mostly are: a failed start cost about 260 generations
+    /// instead of 400 on the starts measured (docs/sos-evolve.md).
     /// None (the default): no early restart; nor with `restart_after` 0.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub restart_early_margin: Option<f64>,
