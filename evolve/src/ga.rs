@@ -107,6 +107,15 @@ pub struct GaConfig {
     /// None (the default): no early restart; nor with `restart_after` 0.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub restart_early_margin: Option<f64>,
+    /// The champion (`champion.json`) is the best team the judgings have
+    /// seen, not the last generation's: at every judging the kept champion
+    /// plays the islands' bests' games (the same seeds), and the best
+    /// island's best replaces it when it scores higher, against at least as
+    /// many rungs of `opponents.ladder`. Islands drift after their best
+    /// judging, and on the games of one judging a lucky score does not stay
+    /// kept. Changes nothing but the champion. Needs `recolonize_interval`.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub keep_best: bool,
 }
 
 impl Default for GaConfig {
@@ -132,6 +141,7 @@ impl Default for GaConfig {
             restart_after: 0,
             restart_margin: 1.0,
             restart_early_margin: None,
+            keep_best: false,
         }
     }
 }

@@ -282,6 +282,56 @@ fn the_summary_counts_the_restarts() {
         "{}",
         stdout(&o)
     );
+    // The same run keeping the best champion: the summary names its
+    // generation, a judged one (every 2nd: 1 or 3), and champion.json is it.
+    let o = sos_evolve(&[
+        "train",
+        "--preset",
+        "strong",
+        "--population",
+        "16",
+        "--generations",
+        "4",
+        "--recolonize-interval",
+        "2",
+        "--restart-after",
+        "0",
+        "--opponents",
+        "still",
+        "--ladder",
+        "random",
+        "--ladder-margin",
+        "-1e5",
+        "--benchmark-interval",
+        "0",
+        "--out",
+        d,
+        "--force",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let kept = ["1", "3"]
+        .into_iter()
+        .find(|g| {
+            text.contains(&format!(
+                "champion.json (kept from generation {g} by its judgings)"
+            ))
+        })
+        .unwrap_or_else(|| panic!("{text}"));
+    let champion: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("champion.json")).unwrap()).unwrap();
+    assert_eq!(champion["provenance"]["generation"].to_string(), kept);
+    for (flag, says) in [
+        (vec!["--keep-best"], "ga.keep_best"),
+        (vec!["--keep-best", "maybe"], "--keep-best"),
+    ] {
+        let mut args = vec!["train", "--out", d, "--force"];
+        args.extend(flag);
+        let o = sos_evolve(&args);
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains(says), "{}", stderr(&o));
+    }
     let o = sos_evolve(&["train", "--ladder", "chase", "--out", d, "--force"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("opponents.ladder"), "{}", stderr(&o));

@@ -71,7 +71,7 @@ pub enum Preset {
     Islands,
     /// The islands preset ranked by each candidate's weakest matchup, for 2 400 generations, starting again from a fresh population when no island has beaten both bots by a goal a game at a judging within 400 generations of its start (or is within half a goal of even at 200).
     Restarts,
-    /// The restarts preset for 3 000 generations with positional on the ladder: it joins chase and still once an island beats both by a goal a game.
+    /// The restarts preset for 3 000 generations with positional on the ladder: it joins chase and still once an island beats both by a goal a game; the champion is the best the judgings saw (--keep-best).
     Strong,
 }
 
@@ -80,7 +80,7 @@ pub struct TrainArgs {
     /// A TOML config (keys as the flags, with `_`; tables [ga], [cmaes], [openai_es], [match], [opponents] and [benchmark]); flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase on some seeds; `islands`, 800 generations of 4 games against chase and 4 against still a candidate, bred on 4 islands of 20 with mutation sigma 1, every 100 generations the worse two islands replaced by copies of the best (judged by 10 games against each bot): a team that scores against still and beats chase on more seeds than `chase` (6 of 10 fresh seeds measured); `restarts`, `islands` ranked by the weakest matchup for 2 400 generations, started again from a fresh population when no island has beaten both bots by a goal a game (judged by 10 games against each) within 400 generations of its start, or earlier when none is within half a goal of even 200 generations in; `strong`, `restarts` for 3 000 generations with `positional` joining the opponents once an island beats chase and still by a goal a game.
+    /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase on some seeds; `islands`, 800 generations of 4 games against chase and 4 against still a candidate, bred on 4 islands of 20 with mutation sigma 1, every 100 generations the worse two islands replaced by copies of the best (judged by 10 games against each bot): a team that scores against still and beats chase on more seeds than `chase` (6 of 10 fresh seeds measured); `restarts`, `islands` ranked by the weakest matchup for 2 400 generations, started again from a fresh population when no island has beaten both bots by a goal a game (judged by 10 games against each) within 400 generations of its start, or earlier when none is within half a goal of even 200 generations in; `strong`, `restarts` for 3 000 generations with `positional` joining the opponents once an island beats chase and still by a goal a game, and the best champion the judgings saw kept.
     #[arg(long, value_enum)]
     pub preset: Option<Preset>,
     /// Train on an academy scenario (docs/academy.md): its game (team sizes, field, start, length, early ends) and its opponent bot, every candidate on the learner's side, ranked by those games alone (no Swiss games); the other flags override it. One of penalty-empty-goal, empty-goal, run-to-score, 1v1-keeper, 3v1-keeper, counterattack, 5v5-half, full-game.
@@ -131,6 +131,9 @@ pub struct TrainArgs {
     /// From half of --restart-after generations into a start, restart it at a judging where no island's best reaches this weakest-matchup score (goals a game) (TOML `ga.restart_early_margin`; no effect with --restart-after 0) [default: none].
     #[arg(long, allow_negative_numbers = true, value_name = "GOALS")]
     pub restart_early_margin: Option<f64>,
+    /// Write as champion.json the best team the judgings have seen, not the last generation's: the kept champion plays every judging's games beside the islands' bests and the best of them replaces it when it scores higher (TOML `ga.keep_best`; `--keep-best false` turns a preset's off; needs --recolonize-interval) [default: false].
+    #[arg(long, value_name = "BOOL", num_args = 0..=1, default_missing_value = "true")]
+    pub keep_best: Option<bool>,
     /// Standard deviation of the Gaussian added to a mutated weight (TOML `ga.mutation_sigma`) [default: 0.3].
     #[arg(long, allow_negative_numbers = true, value_name = "SIGMA")]
     pub mutation_sigma: Option<f64>,

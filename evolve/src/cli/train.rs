@@ -160,6 +160,9 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     if let Some(v) = a.restart_early_margin {
         config.ga.restart_early_margin = Some(v);
     }
+    if let Some(v) = a.keep_best {
+        config.ga.keep_best = v;
+    }
     if let Some(v) = a.mutation_sigma {
         config.ga.mutation_sigma = v;
     }
@@ -218,6 +221,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 || a.restart_after.is_some()
                 || a.restart_margin.is_some()
                 || a.restart_early_margin.is_some()
+                || a.keep_best.is_some()
                 || a.mutation_sigma.is_some()
                 || a.ranking.is_some()
                 || a.strategy.is_some()
@@ -297,7 +301,13 @@ fn print_outcome(o: &TrainOutcome, program: &str) {
             restarts_note(o)
         );
     }
-    outln!("champion:     {}", o.champion_path().display());
+    match o.kept_from {
+        Some(g) => outln!(
+            "champion:     {} (kept from generation {g} by its judgings)",
+            o.champion_path().display()
+        ),
+        None => outln!("champion:     {}", o.champion_path().display()),
+    }
     outln!("log:          {}", o.log_path().display());
     let champions = if hof == 1 { "champion" } else { "champions" };
     outln!(

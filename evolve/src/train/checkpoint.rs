@@ -68,6 +68,10 @@ struct Checkpoint {
     /// yet judged, or a checkpoint of an older build).
     #[serde(default, skip_serializing_if = "Attempt::is_first")]
     attempt: Attempt,
+    /// With `ga.keep_best`, once a judging has kept `champion`: the ladder
+    /// rungs its opponents had then.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    kept_rungs: Option<u64>,
     /// `sha256:` and the hex SHA-256 of [`content_bytes`] (version 2; written last).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     checksum: Option<String>,
@@ -189,6 +193,21 @@ pub(crate) struct RunState {
     /// The opponent genome files the run plays, as it first read them.
     pub(crate) opponent_files: Vec<OpponentFile>,
     pub(crate) attempt: Attempt,
+    /// With `ga.keep_best`: `champion` is the kept one, judged against this
+    /// many ladder rungs when it was kept (None before the first judging).
+    pub(crate) kept_rungs: Option<u64>,
+}
+
+/// Whether a judging's best island's best (`challenger`, judged against
+/// `rungs` ladder rungs) replaces the kept champion: `kept` is the rungs it
+/// was kept against and its score in the same judging's games. The first
+/// judging always keeps; after a restart (fewer rungs) the kept one stays
+/// until a start has climbed as far.
+pub(crate) fn replaces_kept(kept: Option<(u64, f64)>, rungs: u64, challenger: f64) -> bool {
+    match kept {
+        None => true,
+        Some((kept_rungs, kept_score)) => rungs >= kept_rungs && challenger > kept_score,
+    }
 }
 
 /// Writes the checkpoint of `state` (keeping the one it replaces as
@@ -226,6 +245,7 @@ pub(crate) fn write_checkpoint(
         strategy: state.strategy.clone(),
         opponent_files: state.opponent_files.clone(),
         attempt: state.attempt,
+        kept_rungs: state.kept_rungs,
         checksum: None,
     };
     // The checksum covers the document as it will be read back: parsed from
@@ -330,6 +350,7 @@ impl Loaded {
             strategy: cp.strategy,
             opponent_files: cp.opponent_files,
             attempt: cp.attempt,
+            kept_rungs: cp.kept_rungs,
         };
         (cp.config, state)
     }
@@ -493,6 +514,7 @@ fn parse_checkpoint(
             strategy: None,
             opponent_files: vec![],
             attempt: Attempt::default(),
+            kept_rungs: None,
             checksum: None,
         })
         .expect("a checkpoint always serializes");
@@ -554,6 +576,18 @@ fn parse_checkpoint(
                 cp.config.opponents.ladder.len()
             ),
         });
+    }
+    if let Some(rungs) = cp.kept_rungs {
+        if !cp.config.ga.keep_best || rungs as usize > cp.config.opponents.ladder.len() {
+            return Err(TrainError::Checkpoint {
+                path: path.clone(),
+                message: format!(
+                    "damaged checkpoint: `kept_rungs` is {rungs} (allowed only with ga.keep_best, \
+                     and at most the ladder's {} rungs)",
+                    cp.config.opponents.ladder.len()
+                ),
+            });
+        }
     }
     let shape = cp.config.shape();
     let strategy_problem = match (&cp.strategy, cp.config.strategy) {

@@ -196,7 +196,10 @@ impl TrainConfig {
     /// 3 000 generations rank by the weakest of the three. A run that meets
     /// positional from the start never finds a team (its weakest matchup
     /// stayed near -2 goals a game for 400 generations); one that has found
-    /// a team against chase and still learns to beat it.
+    /// a team against chase and still learns to beat it. The champion is the
+    /// best the judgings saw (`ga.keep_best`): seed 8000's islands beat
+    /// positional around generation 2 400 and had drifted below even by
+    /// the last.
     pub fn strong() -> Self {
         let restarts = Self::restarts();
         Self {
@@ -204,6 +207,10 @@ impl TrainConfig {
             opponents: OpponentsConfig {
                 ladder: vec![sos_soccer::BotKind::Positional],
                 ..restarts.opponents.clone()
+            },
+            ga: GaConfig {
+                keep_best: true,
+                ..restarts.ga.clone()
             },
             ..restarts
         }
@@ -320,6 +327,16 @@ impl TrainConfig {
                 self.ga.restart_after,
                 "0 (never), or with strategy = \"ga\" and ga.recolonize_interval > 0 (a restart \
                  is decided at the GA islands' judging)",
+            ));
+        }
+        if self.ga.keep_best
+            && (self.ga.recolonize_interval == 0 || self.strategy != StrategyKind::Ga)
+        {
+            return Err(bad(
+                "ga.keep_best",
+                true,
+                "false, or with strategy = \"ga\" and ga.recolonize_interval > 0 (the champion \
+                 is kept by the GA islands' judging)",
             ));
         }
         if !self.opponents.ladder.is_empty()
@@ -444,7 +461,8 @@ mod tests {
     }
 
     #[test]
-    fn the_strong_preset_is_the_restarts_preset_with_positional_on_the_ladder() {
+    fn the_strong_preset_is_the_restarts_preset_with_positional_on_the_ladder_and_a_kept_champion()
+    {
         let (strong, restarts) = (TrainConfig::strong(), TrainConfig::restarts());
         strong.validate().unwrap();
         assert_eq!(strong.generations, 3000);
@@ -453,9 +471,11 @@ mod tests {
             vec![sos_soccer::BotKind::Positional]
         );
         assert_eq!(strong.opponents.ladder_margin, 1.0);
+        assert!(strong.ga.keep_best);
         let mut back = strong.clone();
         back.generations = restarts.generations;
         back.opponents.ladder.clear();
+        back.ga.keep_best = false;
         assert_eq!(back, restarts);
         let read: TrainConfig = toml::from_str(&strong.to_toml()).unwrap();
         assert_eq!(read, strong);

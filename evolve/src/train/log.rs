@@ -106,6 +106,14 @@ pub struct LogLine {
     /// opponents.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub climbed: bool,
+    /// With `ga.keep_best`, at a judging after the first: the kept champion's
+    /// score in this judging's games (the judging rule, as `islands`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kept_score: Option<f64>,
+    /// With `ga.keep_best`: this generation's champion (the best island's
+    /// best) is kept as the run's champion from here on.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub kept: bool,
 }
 
 /// What a resume keeps of `log.jsonl`, and what it had to drop.
@@ -221,6 +229,8 @@ mod tests {
             islands_weakest: None,
             restarted: false,
             climbed: false,
+            kept_score: None,
+            kept: false,
         };
         serde_json::to_string(&l).unwrap() + "\n"
     }

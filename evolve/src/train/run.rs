@@ -9,7 +9,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use super::checkpoint::{
-    load_checkpoint, restore_previous_checkpoint, write_checkpoint, OpponentFile, RunState,
+    load_checkpoint, replaces_kept, restore_previous_checkpoint, write_checkpoint, OpponentFile,
+    RunState,
 };
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
@@ -39,8 +40,11 @@ pub struct TrainOutcome {
     pub finished: bool,
     /// Stopped by the stop flag (Ctrl-C) or `stop_after`.
     pub stopped: bool,
-    /// The champion of the last ranked generation.
+    /// The champion of the last ranked generation, or with `ga.keep_best`
+    /// the one the judgings kept.
     pub champion: Genome,
+    /// With `ga.keep_best`: the generation the champion was kept from.
+    pub kept_from: Option<u64>,
     pub games_total: u64,
     pub wall_s: f64,
     /// Fresh starts that have ranked a generation (`ga.restart_after`).
@@ -421,6 +425,7 @@ pub fn train_with(
         strategy,
         opponent_files,
         attempt: Default::default(),
+        kept_rungs: None,
     };
     run(
         config,
@@ -580,39 +585,48 @@ fn run(
         // opponents on seeds of their own (not counted as ranking games).
         let judged = if config.strategy == StrategyKind::Ga && config.ga.recolonizes(g) {
             let m = state.population.len() / config.ga.islands;
-            let bests: Vec<Genome> = (0..config.ga.islands)
+            let mut teams: Vec<Genome> = (0..config.ga.islands)
                 .map(|i| state.population[island_best(&ranked.order, m, i)].clone())
                 .collect();
+            let islands = teams.len();
+            // The kept champion plays the same games after the islands' bests
+            // (a game's seed does not depend on who plays it, so theirs are
+            // unchanged).
+            if state.kept_rungs.is_some() {
+                teams.push(state.champion.clone());
+            }
+            let judged_teams = teams.len();
             let specs = opponents.games_of(
                 stream::ISLAND_GAME,
-                bests.len(),
+                judged_teams,
                 config.ga.recolonize_games,
                 config.seed,
                 g,
             );
-            let mut teams = bests;
-            let islands = teams.len();
             teams.extend(opponents.genomes.iter().cloned());
             let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
             let played: Vec<_> = specs.into_iter().zip(results).collect();
             let by = |rule| {
                 crate::opponents::scores_by(
                     rule,
-                    islands,
-                    islands,
+                    judged_teams,
+                    judged_teams,
                     &played,
                     config.game.fitness.goal_weight,
                 )
             };
             let weakest = (config.ga.restart_after > 0 || !config.opponents.ladder.is_empty())
-                .then(|| by(ScoreRule::Worst));
-            Some((by(config.opponents.score.judge()), weakest))
+                .then(|| by(ScoreRule::Worst)[..islands].to_vec());
+            let mut scores = by(config.opponents.score.judge());
+            let kept_score = (judged_teams > islands).then(|| scores[islands]);
+            scores.truncate(islands);
+            Some((scores, weakest, kept_score))
         } else {
             None
         };
-        let (island_scores, weakest) = match judged {
-            Some((scores, weakest)) => (Some(scores), weakest),
-            None => (None, None),
+        let (island_scores, weakest, kept_score) = match judged {
+            Some((scores, weakest, kept_score)) => (Some(scores), weakest, kept_score),
+            None => (None, None, None),
         };
         let attempt = match &weakest {
             Some(w) => state.attempt.judged(w, g, &config.ga, &config.opponents),
@@ -623,16 +637,26 @@ fn run(
         // A judged generation's champion is the best island's best: 10 games a
         // bot on fresh seeds decide between the islands' bests more surely than
         // the ranking's few games decide among all candidates.
-        let top = match &island_scores {
-            Some(scores) => {
-                let m = state.population.len() / config.ga.islands;
-                let best_island = (0..scores.len())
-                    .max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(b.cmp(&a)))
-                    .expect("islands");
-                island_best(&ranked.order, m, best_island)
-            }
+        let best_island = island_scores.as_ref().map(|scores| {
+            (0..scores.len())
+                .max_by(|&a, &b| scores[a].total_cmp(&scores[b]).then(b.cmp(&a)))
+                .expect("islands")
+        });
+        let top = match best_island {
+            Some(i) => island_best(&ranked.order, state.population.len() / config.ga.islands, i),
             None => ranked.order[0],
         };
+        // `ga.keep_best`: the judging's best replaces the kept champion when
+        // it beats it on the same games (rungs: the opponents just judged).
+        let keep = config.ga.keep_best
+            && match (&island_scores, best_island) {
+                (Some(scores), Some(i)) => replaces_kept(
+                    state.kept_rungs.zip(kept_score),
+                    state.attempt.rungs,
+                    scores[i],
+                ),
+                _ => false,
+            };
         // The benchmark plays before the state changes, so a stop in it cuts
         // the generation cleanly.
         let benchmark = if config.benchmark.due(g) {
@@ -674,6 +698,8 @@ fn run(
             islands_weakest: weakest.filter(|_| config.opponents.score.judge() != ScoreRule::Worst),
             restarted,
             climbed,
+            kept_score,
+            kept: keep,
         };
         if let Some(b) = &line.benchmark {
             latest_benchmark = crate::benchmark::summary(b);
@@ -735,7 +761,12 @@ fn run(
             }
             next
         };
-        state.champion = champion;
+        if !config.ga.keep_best || keep || state.kept_rungs.is_none() {
+            state.champion = champion;
+        }
+        if keep {
+            state.kept_rungs = Some(state.attempt.rungs);
+        }
         state.attempt = attempt;
         state.next_generation = g + 1;
         on_disk = false;
@@ -778,6 +809,7 @@ fn run(
         generations_done: state.next_generation,
         finished: state.next_generation >= config.generations,
         stopped,
+        kept_from: state.kept_rungs.and(state.champion.provenance.generation),
         champion: state.champion,
         games_total: state.games_total,
         wall_s: wall(&start, state.wall_before),
@@ -1349,6 +1381,122 @@ pub(super) mod tests {
         }
     }
 
+    /// `ga.keep_best` replayed from the log by a second implementation: the
+    /// first judging keeps its best island's best; a later one replaces the
+    /// kept champion when its best scores higher on the same games and its
+    /// opponents have as many ladder rungs as the kept one's had.
+    fn replay_kept(lines: &[serde_json::Value], bots: usize) -> Option<u64> {
+        let mut kept: Option<(u64, usize)> = None;
+        for (g, line) in lines.iter().enumerate() {
+            let flagged = line.get("kept").is_some_and(|v| v == true);
+            let Some(scores) = line.get("islands").and_then(|v| v.as_array()) else {
+                assert!(!flagged && line.get("kept_score").is_none(), "{g}: {line}");
+                continue;
+            };
+            let scores: Vec<f64> = scores.iter().map(|s| s.as_f64().unwrap()).collect();
+            let best = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let rungs = line["opponents"].as_array().unwrap().len() - bots;
+            let kept_score = line.get("kept_score").and_then(|v| v.as_f64());
+            assert_eq!(kept_score.is_some(), kept.is_some(), "{g}: {line}");
+            let expected = match (kept, kept_score) {
+                (Some((_, kept_rungs)), Some(k)) => rungs >= kept_rungs && best > k,
+                _ => true,
+            };
+            assert_eq!(flagged, expected, "generation {g}: {line}");
+            if expected {
+                kept = Some((g as u64, rungs));
+            }
+        }
+        kept.map(|(g, _)| g)
+    }
+
+    #[test]
+    fn the_kept_champion_is_the_best_the_judgings_saw() {
+        let mut plain = judged_islands("keep-plain");
+        plain.generations = 20;
+        plain.hall_of_fame_interval = 1;
+        plain.opponents.bots = vec![sos_soccer::BotKind::Still];
+        plain.opponents.swiss_weight = 0.0;
+        plain.opponents.score = crate::opponents::ScoreRule::Worst;
+        plain.opponents.ladder = vec![sos_soccer::BotKind::Random, sos_soccer::BotKind::Chase];
+        plain.opponents.ladder_margin = 2e-4;
+        // Restarts put the ladder back to its foot: a kept champion that met
+        // more rungs stays until a start has climbed as far.
+        plain.ga.restart_after = 6;
+        plain.ga.restart_margin = 1e5;
+        let mut keep = plain.clone();
+        keep.ga.keep_best = true;
+        keep.out_dir = tmp("keep");
+        let without = train(plain.clone(), RunOptions::default()).unwrap();
+        let with = train(keep.clone(), RunOptions::default()).unwrap();
+        let lines = log_without_timings(&with.log_path());
+        // It changes nothing but the champion: the same log without its two
+        // fields, and the same hall of fame (each generation's champion).
+        let strip = |mut l: serde_json::Value| {
+            let o = l.as_object_mut().unwrap();
+            o.remove("kept");
+            o.remove("kept_score");
+            l
+        };
+        let stripped: Vec<_> = lines.iter().cloned().map(strip).collect();
+        assert_eq!(stripped, log_without_timings(&without.log_path()));
+        for g in 0..plain.generations {
+            let name = hall_of_fame_file(g);
+            assert_eq!(
+                std::fs::read(plain.out_dir.join(HALL_OF_FAME_DIR).join(&name)).unwrap(),
+                std::fs::read(keep.out_dir.join(HALL_OF_FAME_DIR).join(&name)).unwrap(),
+                "{name}"
+            );
+        }
+        let kept = replay_kept(&lines, 1).expect("a judging kept a champion");
+        let replaced = lines.iter().filter(|l| l.get("kept").is_some()).count();
+        let declined = lines
+            .iter()
+            .filter(|l| l.get("kept_score").is_some())
+            .count()
+            + 1
+            - replaced;
+        assert!(
+            replaced >= 2 && declined >= 1,
+            "both outcomes to check: {lines:?}"
+        );
+        let restarted = lines.iter().any(|l| l.get("restarted").is_some());
+        let climbed = lines.iter().any(|l| l.get("climbed").is_some());
+        assert!(restarted && climbed, "{lines:?}");
+        // The kept champion is that generation's champion, the one the run
+        // without keep_best put in its hall of fame then.
+        assert_eq!(with.kept_from, Some(kept));
+        assert_eq!(without.kept_from, None);
+        let from_hall = Genome::load(
+            &plain
+                .out_dir
+                .join(HALL_OF_FAME_DIR)
+                .join(hall_of_fame_file(kept)),
+        )
+        .unwrap();
+        assert_eq!(bits(&with.champion), bits(&from_hall));
+        assert_eq!(
+            bits(&Genome::load(&with.champion_path()).unwrap()),
+            bits(&from_hall)
+        );
+        if kept != plain.generations - 1 {
+            assert_ne!(bits(&with.champion), bits(&without.champion));
+        }
+        // The kept champion is in the checkpoint: one thread, and a stop and
+        // resume, give the same one.
+        let resumed = same_on_one_thread_and_resumed(&keep, &with, "keep");
+        // It is decided at the islands' judging.
+        let mut bad = keep.clone();
+        bad.ga.recolonize_interval = 0;
+        bad.ga.restart_after = 0;
+        bad.opponents.ladder.clear();
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("ga.keep_best"), "{e}");
+        for d in [&plain.out_dir, &keep.out_dir, &resumed.run_dir] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    }
+
     #[test]
     fn a_zero_swiss_weight_plays_only_the_opponent_games() {
         let mut c = small("opp-only", 1);
@@ -1720,6 +1868,10 @@ pub(super) mod tests {
             let e = resume_plain(&c.out_dir).unwrap_err().to_string();
             assert!(e.contains("damaged checkpoint: `attempt` starts at"), "{e}");
         }
+        // A kept champion's rungs in a run without ga.keep_best.
+        edit(&|v| v["kept_rungs"] = serde_json::json!(0));
+        let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+        assert!(e.contains("damaged checkpoint: `kept_rungs` is 0"), "{e}");
         // More rungs climbed than the ladder has (this run has none).
         edit(&|v| {
             v["attempt"] = serde_json::json!({"start": 0, "found": true, "restarts": 0, "rungs": 1})
