@@ -3,7 +3,7 @@ measures it: 20 seeds no run has seen, both sides, noise on, 1 m start jitter; e
 chase in at least 60% of 40 games and scores at least one goal a game against still.
 ``islands-s1.json`` is what the README's main command makes (``--preset islands``);
 ``default.json`` the chase preset's seed 3, the studies' reference team; ``strong.json``
-(``--preset strong``) also beats positional. The commands
+(``--preset strong --keep-best false``) also beats positional. The commands
 that made them are in docs/champions/README.md."""
 
 import json

@@ -264,7 +264,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
         return Ok(130);
     }
     if a.plot {
-        return plot_run(&outcome.run_dir, hooks, program);
+        return plot_run(&outcome.run_dir, outcome.kept_from, hooks, program);
     }
     Ok(0)
 }
@@ -320,7 +320,12 @@ fn print_outcome(o: &TrainOutcome, program: &str) {
 
 /// `train --plot`: the hall-of-fame tournament (the progress plot reads its
 /// tournament.json), the plots, then where everything is.
-fn plot_run(run: &Path, hooks: &dyn CliHooks, program: &str) -> Result<i32, Failure> {
+fn plot_run(
+    run: &Path,
+    kept_from: Option<u64>,
+    hooks: &dyn CliHooks,
+    program: &str,
+) -> Result<i32, Failure> {
     let champions = train::hall_of_fame(run).map_or(0, |h| h.len());
     let ranked = if champions >= 2 {
         let code = tournament(&TournamentArgs {
@@ -345,7 +350,13 @@ fn plot_run(run: &Path, hooks: &dyn CliHooks, program: &str) -> Result<i32, Fail
     }
     let hof = run.join(HALL_OF_FAME_DIR);
     outln!();
-    outln!("champion:     {}", run.join(CHAMPION_FILE).display());
+    match kept_from {
+        Some(g) => outln!(
+            "champion:     {} (kept from generation {g} by its judgings)",
+            run.join(CHAMPION_FILE).display()
+        ),
+        None => outln!("champion:     {}", run.join(CHAMPION_FILE).display()),
+    }
     outln!("log:          {}", run.join(LOG_FILE).display());
     if ranked {
         outln!(

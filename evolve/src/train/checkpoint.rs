@@ -47,7 +47,8 @@ struct Checkpoint {
     /// The generation `population` is (not yet ranked).
     next_generation: u64,
     population: Vec<serde_json::Value>,
-    /// Champion of generation next_generation - 1.
+    /// Champion of generation next_generation - 1 (with `ga.keep_best`, the
+    /// kept one once a judging has kept it).
     champion: serde_json::Value,
     games_total: u64,
     round_robin_games_total: u64,
@@ -577,17 +578,30 @@ fn parse_checkpoint(
             ),
         });
     }
-    if let Some(rungs) = cp.kept_rungs {
-        if !cp.config.ga.keep_best || rungs as usize > cp.config.opponents.ladder.len() {
-            return Err(TrainError::Checkpoint {
-                path: path.clone(),
-                message: format!(
-                    "damaged checkpoint: `kept_rungs` is {rungs} (allowed only with ga.keep_best, \
-                     and at most the ladder's {} rungs)",
-                    cp.config.opponents.ladder.len()
-                ),
-            });
+    // A champion is kept from the first judging on, and only then.
+    let judged = cp.next_generation >= cp.config.ga.recolonize_interval.max(1);
+    let kept_right = match cp.kept_rungs {
+        None => !(cp.config.ga.keep_best && judged),
+        Some(rungs) => {
+            cp.config.ga.keep_best
+                && judged
+                && rungs as usize <= cp.config.opponents.ladder.len()
+                && (rungs <= cp.attempt.rungs || cp.attempt.restarts > 0)
         }
+    };
+    if !kept_right {
+        return Err(TrainError::Checkpoint {
+            path: path.clone(),
+            message: format!(
+                "damaged checkpoint: `kept_rungs` is {} at next_generation {} (with ga.keep_best \
+                 it is set from the first judging on, at most the ladder's {} rungs, and at \
+                 most the rungs climbed unless the run restarted; without it, absent)",
+                cp.kept_rungs
+                    .map_or_else(|| "absent".to_string(), |r| r.to_string()),
+                cp.next_generation,
+                cp.config.opponents.ladder.len()
+            ),
+        });
     }
     let shape = cp.config.shape();
     let strategy_problem = match (&cp.strategy, cp.config.strategy) {

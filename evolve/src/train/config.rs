@@ -197,9 +197,9 @@ impl TrainConfig {
     /// positional from the start never finds a team (its weakest matchup
     /// stayed near -2 goals a game for 400 generations); one that has found
     /// a team against chase and still learns to beat it. The champion is the
-    /// best the judgings saw (`ga.keep_best`): seed 8000's islands beat
-    /// positional around generation 2 400 and had drifted below even by
-    /// the last.
+    /// best the judgings saw (`ga.keep_best`): seed 8000's best judged island
+    /// was 1.14 goals a game ahead of its weakest matchup at generation 2 399
+    /// and 0.19 at the last judging, and its last champion lost to positional.
     pub fn strong() -> Self {
         let restarts = Self::restarts();
         Self {

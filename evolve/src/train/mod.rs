@@ -12,7 +12,8 @@
 //! Run directory:
 //! - `config.toml`: the resolved config of the run
 //! - `log.jsonl`: one JSON line per generation
-//! - `champion.json`: the champion of the last ranked generation
+//! - `champion.json`: the champion of the last ranked generation (with
+//!   `ga.keep_best`, the one the judgings kept)
 //! - `hall_of_fame/gen-NNNNNN.json`: the champion of every k-th generation
 //! - `checkpoint.json`: everything needed to continue bit for bit (written
 //!   before generation 0 too, so a run killed at any moment can `--resume`)

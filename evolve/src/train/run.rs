@@ -1385,8 +1385,11 @@ pub(super) mod tests {
     /// first judging keeps its best island's best; a later one replaces the
     /// kept champion when its best scores higher on the same games and its
     /// opponents have as many ladder rungs as the kept one's had.
-    fn replay_kept(lines: &[serde_json::Value], bots: usize) -> Option<u64> {
+    /// Returns the generation kept at each judging and the judgings that
+    /// kept the old one on its score and on its rungs alone.
+    fn replay_kept(lines: &[serde_json::Value], bots: usize) -> (Vec<(u64, u64)>, usize, usize) {
         let mut kept: Option<(u64, usize)> = None;
+        let (mut at_judgings, mut on_score, mut on_rungs) = (vec![], 0, 0);
         for (g, line) in lines.iter().enumerate() {
             let flagged = line.get("kept").is_some_and(|v| v == true);
             let Some(scores) = line.get("islands").and_then(|v| v.as_array()) else {
@@ -1399,15 +1402,49 @@ pub(super) mod tests {
             let kept_score = line.get("kept_score").and_then(|v| v.as_f64());
             assert_eq!(kept_score.is_some(), kept.is_some(), "{g}: {line}");
             let expected = match (kept, kept_score) {
-                (Some((_, kept_rungs)), Some(k)) => rungs >= kept_rungs && best > k,
+                (Some((_, kept_rungs)), Some(k)) => {
+                    on_score += usize::from(rungs >= kept_rungs && best <= k);
+                    on_rungs += usize::from(rungs < kept_rungs && best > k);
+                    rungs >= kept_rungs && best > k
+                }
                 _ => true,
             };
             assert_eq!(flagged, expected, "generation {g}: {line}");
             if expected {
                 kept = Some((g as u64, rungs));
             }
+            at_judgings.push((g as u64, kept.unwrap().0));
         }
-        kept.map(|(g, _)| g)
+        (at_judgings, on_score, on_rungs)
+    }
+
+    /// The weakest-matchup score of `team` in generation `g`'s judging,
+    /// played again here: `games` games against each of `bots` (the log's
+    /// opponents), on the judging's seeds, sides alternating.
+    fn judged_again(c: &TrainConfig, team: &Genome, bots: &[sos_soccer::BotKind], g: u64) -> f64 {
+        let executor = LocalExecutor::new(c.game.clone(), 1).unwrap();
+        let mut worst = f64::INFINITY;
+        for (o, &bot) in bots.iter().enumerate() {
+            let specs: Vec<crate::evaluate::GameSpec> = (0..c.ga.recolonize_games as u64)
+                .map(|k| {
+                    let seed = seeds::derive(c.seed, &[stream::ISLAND_GAME, g, o as u64, k]);
+                    crate::evaluate::GameSpec::new(0, 1, (seed & !(1 << 63)) | ((k % 2) << 63))
+                })
+                .collect();
+            let results = executor
+                .play_games(std::slice::from_ref(team), &[bot], &specs)
+                .unwrap();
+            let margin: f64 = specs
+                .iter()
+                .zip(&results)
+                .map(|(s, r)| {
+                    let a = usize::from(s.seed >> 63 == 1);
+                    (r.fitness[a] - r.fitness[1 - a]) / c.game.fitness.goal_weight
+                })
+                .sum();
+            worst = worst.min(margin / specs.len() as f64);
+        }
+        worst
     }
 
     #[test]
@@ -1448,32 +1485,46 @@ pub(super) mod tests {
                 "{name}"
             );
         }
-        let kept = replay_kept(&lines, 1).expect("a judging kept a champion");
+        let (at_judgings, on_score, on_rungs) = replay_kept(&lines, 1);
         let replaced = lines.iter().filter(|l| l.get("kept").is_some()).count();
-        let declined = lines
-            .iter()
-            .filter(|l| l.get("kept_score").is_some())
-            .count()
-            + 1
-            - replaced;
         assert!(
-            replaced >= 2 && declined >= 1,
-            "both outcomes to check: {lines:?}"
+            replaced >= 2 && on_score >= 1 && on_rungs >= 1,
+            "every outcome to check: {lines:?}"
         );
-        let restarted = lines.iter().any(|l| l.get("restarted").is_some());
-        let climbed = lines.iter().any(|l| l.get("climbed").is_some());
-        assert!(restarted && climbed, "{lines:?}");
+        // The kept champion's logged score is its own: its games played again
+        // on the judging's seeds (the hall of fame of the run without
+        // keep_best holds every generation's champion).
+        let hall = |g: u64| {
+            Genome::load(
+                &plain
+                    .out_dir
+                    .join(HALL_OF_FAME_DIR)
+                    .join(hall_of_fame_file(g)),
+            )
+            .unwrap()
+        };
+        for pair in at_judgings.windows(2) {
+            let ((_, before), (g, _)) = (pair[0], pair[1]);
+            let line = &lines[g as usize];
+            let bots: Vec<_> = line["opponents"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|n| sos_soccer::BotKind::from_name(n.as_str().unwrap()).unwrap())
+                .collect();
+            let logged = line["kept_score"].as_f64().unwrap();
+            let again = judged_again(&keep, &hall(before), &bots, g);
+            assert!(
+                (logged - again).abs() < 1e-9,
+                "generation {g}: {logged} != {again}"
+            );
+        }
+        let kept = at_judgings.last().unwrap().1;
         // The kept champion is that generation's champion, the one the run
         // without keep_best put in its hall of fame then.
         assert_eq!(with.kept_from, Some(kept));
         assert_eq!(without.kept_from, None);
-        let from_hall = Genome::load(
-            &plain
-                .out_dir
-                .join(HALL_OF_FAME_DIR)
-                .join(hall_of_fame_file(kept)),
-        )
-        .unwrap();
+        let from_hall = hall(kept);
         assert_eq!(bits(&with.champion), bits(&from_hall));
         assert_eq!(
             bits(&Genome::load(&with.champion_path()).unwrap()),
@@ -1485,6 +1536,27 @@ pub(super) mod tests {
         // The kept champion is in the checkpoint: one thread, and a stop and
         // resume, give the same one.
         let resumed = same_on_one_thread_and_resumed(&keep, &with, "keep");
+        assert_eq!(resumed.kept_from, with.kept_from);
+        // A checkpoint whose kept champion contradicts its run is refused.
+        let cp_path = keep.out_dir.join(CHECKPOINT_FILE);
+        let good = std::fs::read(&cp_path).unwrap();
+        // (Without the previous checkpoint to fall back to.)
+        std::fs::remove_file(keep.out_dir.join(PREV_CHECKPOINT_FILE)).unwrap();
+        for kept_rungs in [serde_json::Value::Null, serde_json::json!(3)] {
+            let mut v: serde_json::Value = serde_json::from_slice(&good).unwrap();
+            match &kept_rungs {
+                serde_json::Value::Null => v.as_object_mut().unwrap().remove("kept_rungs"),
+                r => v
+                    .as_object_mut()
+                    .unwrap()
+                    .insert("kept_rungs".into(), r.clone()),
+            };
+            v["checksum"] = checksum_of(&v).into();
+            std::fs::write(&cp_path, v.to_string()).unwrap();
+            let e = load_checkpoint(&keep.out_dir).err().unwrap().to_string();
+            assert!(e.contains("damaged checkpoint: `kept_rungs` is"), "{e}");
+        }
+        std::fs::write(&cp_path, &good).unwrap();
         // It is decided at the islands' judging.
         let mut bad = keep.clone();
         bad.ga.recolonize_interval = 0;
