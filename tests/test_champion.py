@@ -1,7 +1,8 @@
 """The committed champions meet issue 13's and issue 36's bar, measured the way a user
 measures it: 20 seeds no run has seen, both sides, noise on, 1 m start jitter; each beats
 chase in at least 60% of 40 games and scores at least one goal a game against still.
-``islands-s1.json`` is what the README's main command makes (``--preset islands``);
+``islands-s1.json`` is what the README's main command makes (``--preset islands``),
+``restarts-s1.json`` the restarts preset's seed 1;
 ``default.json`` the chase preset's seed 3, the studies' reference team; ``strong.json``
 (``--preset strong --keep-best false``) also beats positional. The commands
 that made them are in docs/champions/README.md."""
@@ -37,7 +38,8 @@ def record(team, opponent) -> tuple[int, int, int, int]:
 
 
 @pytest.mark.parametrize(
-    "name", ["default.json", "islands-s1.json", "worst-s1000.json", "strong.json"]
+    "name",
+    ["default.json", "islands-s1.json", "restarts-s1.json", "worst-s1000.json", "strong.json"],
 )
 def test_the_committed_champion_beats_chase_and_scores_against_still(name):
     champion = EvolvedTeam.load(CHAMPIONS / name)
