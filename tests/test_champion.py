@@ -1,8 +1,8 @@
 """The committed champions meet issue 13's and issue 36's bar, measured the way a user
 measures it: 20 seeds no run has seen, both sides, noise on, 1 m start jitter; each beats
 chase in at least 60% of 40 games and scores at least one goal a game against still.
-``islands-s1.json`` is what the README's main command makes (``--preset islands``),
-``restarts-s1.json`` the restarts preset's seed 1;
+``restarts-s1.json`` is what the README's main command makes (``--preset restarts``),
+``islands-s1.json`` the islands preset's seed 1;
 ``default.json`` the chase preset's seed 3, the studies' reference team; ``strong.json``
 (``--preset strong --keep-best false``) also beats positional. The commands
 that made them are in docs/champions/README.md."""
