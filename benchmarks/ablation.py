@@ -42,6 +42,8 @@ VARIANTS = {
     ),
     "mutation sigma 1 (the chase preset's 0.3)": ["--mutation-sigma", "0.3"],
     "games against still (chase alone)": ["--opponents", "chase"],
+    # Appended, so the runs above keep their directories (v1-v5).
+    "the early check (restarts at 400 generations only)": ["--restart-early-margin", "-1e5"],
 }
 BOTS = ["chase", "still", "positional"]
 FIRST_EVAL_SEED = 50_000
