@@ -251,31 +251,34 @@ fn the_summary_counts_the_restarts() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("ga.restart_after"), "{}", stderr(&o));
     // A ladder rung any team climbs (the margin is below every score).
-    let o = sos_evolve(&[
-        "train",
-        "--preset",
-        "restarts",
-        "--population",
-        "16",
-        "--generations",
-        "4",
-        "--recolonize-interval",
-        "2",
-        "--restart-after",
-        "0",
-        "--opponents",
-        "still",
-        "--ladder",
-        "random",
-        "--ladder-margin",
-        "-1e5",
-        "--benchmark-interval",
-        "0",
-        "--out",
-        d,
-        "--force",
-        "--quiet",
-    ]);
+    let ladder_run = |preset: &str| {
+        sos_evolve(&[
+            "train",
+            "--preset",
+            preset,
+            "--population",
+            "16",
+            "--generations",
+            "4",
+            "--recolonize-interval",
+            "2",
+            "--restart-after",
+            "0",
+            "--opponents",
+            "still",
+            "--ladder",
+            "random",
+            "--ladder-margin",
+            "-1e5",
+            "--benchmark-interval",
+            "0",
+            "--out",
+            d,
+            "--force",
+            "--quiet",
+        ])
+    };
+    let o = ladder_run("restarts");
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stdout(&o).contains("; ladder climbed to random)"),
@@ -284,31 +287,7 @@ fn the_summary_counts_the_restarts() {
     );
     // The same run keeping the best champion: the summary names its
     // generation, a judged one (every 2nd: 1 or 3), and champion.json is it.
-    let o = sos_evolve(&[
-        "train",
-        "--preset",
-        "strong",
-        "--population",
-        "16",
-        "--generations",
-        "4",
-        "--recolonize-interval",
-        "2",
-        "--restart-after",
-        "0",
-        "--opponents",
-        "still",
-        "--ladder",
-        "random",
-        "--ladder-margin",
-        "-1e5",
-        "--benchmark-interval",
-        "0",
-        "--out",
-        d,
-        "--force",
-        "--quiet",
-    ]);
+    let o = ladder_run("strong");
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     let kept = ["1", "3"]
