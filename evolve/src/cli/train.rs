@@ -282,6 +282,17 @@ fn restarts_note(o: &TrainOutcome) -> String {
     }
 }
 
+/// "champion:     PATH", naming the generation a kept champion comes from.
+fn champion_line(path: &Path, kept_from: Option<u64>) -> String {
+    match kept_from {
+        Some(g) => format!(
+            "champion:     {} (kept from generation {g} by its judgings)",
+            path.display()
+        ),
+        None => format!("champion:     {}", path.display()),
+    }
+}
+
 fn print_outcome(o: &TrainOutcome, program: &str) {
     let hof = train::hall_of_fame(&o.run_dir).map_or(0, |h| h.len());
     if o.stopped {
@@ -301,13 +312,7 @@ fn print_outcome(o: &TrainOutcome, program: &str) {
             restarts_note(o)
         );
     }
-    match o.kept_from {
-        Some(g) => outln!(
-            "champion:     {} (kept from generation {g} by its judgings)",
-            o.champion_path().display()
-        ),
-        None => outln!("champion:     {}", o.champion_path().display()),
-    }
+    outln!("{}", champion_line(&o.champion_path(), o.kept_from));
     outln!("log:          {}", o.log_path().display());
     let champions = if hof == 1 { "champion" } else { "champions" };
     outln!(
@@ -350,13 +355,7 @@ fn plot_run(
     }
     let hof = run.join(HALL_OF_FAME_DIR);
     outln!();
-    match kept_from {
-        Some(g) => outln!(
-            "champion:     {} (kept from generation {g} by its judgings)",
-            run.join(CHAMPION_FILE).display()
-        ),
-        None => outln!("champion:     {}", run.join(CHAMPION_FILE).display()),
-    }
+    outln!("{}", champion_line(&run.join(CHAMPION_FILE), kept_from));
     outln!("log:          {}", run.join(LOG_FILE).display());
     if ranked {
         outln!(

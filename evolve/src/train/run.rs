@@ -649,14 +649,16 @@ fn run(
         // `ga.keep_best`: the judging's best replaces the kept champion when
         // it beats it on the same games (rungs: the opponents just judged).
         let keep = config.ga.keep_best
-            && match (&island_scores, best_island) {
-                (Some(scores), Some(i)) => replaces_kept(
-                    state.kept_rungs.zip(kept_score),
-                    state.attempt.rungs,
-                    scores[i],
-                ),
-                _ => false,
-            };
+            && island_scores
+                .as_ref()
+                .zip(best_island)
+                .is_some_and(|(scores, i)| {
+                    replaces_kept(
+                        state.kept_rungs.zip(kept_score),
+                        state.attempt.rungs,
+                        scores[i],
+                    )
+                });
         // The benchmark plays before the state changes, so a stop in it cuts
         // the generation cleanly.
         let benchmark = if config.benchmark.due(g) {
