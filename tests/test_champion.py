@@ -4,7 +4,7 @@ chase in at least 60% of 40 games and scores at least one goal a game against st
 ``restarts-s1.json`` is what the README's main command makes (``--preset restarts``),
 ``islands-s1.json`` the islands preset's seed 1;
 ``default.json`` the chase preset's seed 3, the studies' reference team; ``strong.json``
-(``--preset strong --keep-best false``) also beats positional. The commands
+(``--preset strong --seed 8004``) also beats positional. The commands
 that made them are in docs/champions/README.md."""
 
 import json

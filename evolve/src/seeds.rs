@@ -22,6 +22,8 @@ pub mod stream {
     pub const ISLAND_GAME: u64 = 10;
     /// The fresh population of a restart (`ga.restart_after`), per generation.
     pub const RESTART: u64 = 11;
+    /// Seeds of the playoff's games at the end of a run (`playoff_games`).
+    pub const PLAYOFF: u64 = 12;
 }
 
 /// SplitMix64's finalizer: a bijective mix of 64 bits.

@@ -251,11 +251,13 @@ fn the_summary_counts_the_restarts() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("ga.restart_after"), "{}", stderr(&o));
     // A ladder rung any team climbs (the margin is below every score).
-    let ladder_run = |preset: &str| {
+    let ladder_run = |preset: &str, playoff: &str| {
         sos_evolve(&[
             "train",
             "--preset",
             preset,
+            "--playoff-games",
+            playoff,
             "--population",
             "16",
             "--generations",
@@ -278,7 +280,7 @@ fn the_summary_counts_the_restarts() {
             "--quiet",
         ])
     };
-    let o = ladder_run("restarts");
+    let o = ladder_run("restarts", "0");
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stdout(&o).contains("; ladder climbed to random)"),
@@ -287,7 +289,7 @@ fn the_summary_counts_the_restarts() {
     );
     // The same run keeping the best champion: the summary names its
     // generation, a judged one (every 2nd: 1 or 3), and champion.json is it.
-    let o = ladder_run("strong");
+    let o = ladder_run("strong", "0");
     assert!(o.status.success(), "{}", stderr(&o));
     let text = stdout(&o);
     let kept = ["1", "3"]
@@ -301,9 +303,39 @@ fn the_summary_counts_the_restarts() {
     let champion: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("champion.json")).unwrap()).unwrap();
     assert_eq!(champion["provenance"]["generation"].to_string(), kept);
+    // With the preset's playoff: the summary names its pick and its record,
+    // which holds the pick's games against both opponents.
+    let o = ladder_run("strong", "80");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let playoff = out.join("playoff.json");
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&playoff).unwrap()).unwrap();
+    let n = record["candidates"].as_array().unwrap().len();
+    let named = if n == 1 {
+        "1 candidate"
+    } else {
+        &format!("{n} candidates")
+    };
+    assert!(
+        text.contains(&format!(
+            "chosen by the playoff of {named}: {}",
+            playoff.display()
+        )),
+        "{text}"
+    );
+    let chosen = &record["candidates"][record["chosen"].as_u64().unwrap() as usize];
+    assert_eq!(chosen["against"].as_array().unwrap().len(), 2, "{record}");
+    assert_eq!(chosen["against"][1]["opponent"], "random");
+    assert_eq!(chosen["against"][1]["games"], 80);
+    // A resume may change it (no generation depends on it); odd counts are refused.
+    let o = sos_evolve(&["train", "--resume", d, "--playoff-games", "0", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!playoff.exists());
     for (flag, says) in [
         (vec!["--keep-best"], "ga.keep_best"),
         (vec!["--keep-best", "maybe"], "--keep-best"),
+        (vec!["--playoff-games", "3"], "playoff_games"),
     ] {
         let mut args = vec!["train", "--out", d, "--force"];
         args.extend(flag);

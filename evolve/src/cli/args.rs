@@ -158,7 +158,10 @@ pub struct TrainArgs {
     /// Write a checkpoint every k generations [default: 10].
     #[arg(long, allow_negative_numbers = true, value_parser = at_least(1))]
     pub checkpoint_interval: Option<u64>,
-    /// Continue the run in DIR from its checkpoint (only --generations, --threads and the intervals may change).
+    /// Once the last generation is ranked, play the hall of fame and the champion N games against each opponent the run was set to beat (its bots, every ladder rung, its genome files) and write the best by the judging's rule as champion.json; every candidate's games go into playoff.json (TOML `playoff_games`; an even number; 0 = no playoff; changes no generation) [default: 0].
+    #[arg(long, value_name = "N")]
+    pub playoff_games: Option<usize>,
+    /// Continue the run in DIR from its checkpoint (only --generations, --threads, the intervals and --playoff-games may change).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "force"])]
     pub resume: Option<PathBuf>,
     /// Start over in a directory that already holds a run (deletes its log, checkpoint and hall of fame).

@@ -15,7 +15,7 @@ use super::print::{errln, outln};
 use super::tournament::tournament;
 use crate::train::{
     self, Progress, ResumeOverrides, RunOptions, TrainConfig, TrainOutcome, CHAMPION_FILE,
-    HALL_OF_FAME_DIR, LOG_FILE,
+    HALL_OF_FAME_DIR, LOG_FILE, PLAYOFF_FILE,
 };
 
 /// The executor flags, checked: `--address` and `--games-per-task` only go with `--executor ray`.
@@ -187,6 +187,9 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     if let Some(v) = a.checkpoint_interval {
         config.checkpoint_interval = v;
     }
+    if let Some(v) = a.playoff_games {
+        config.playoff_games = v;
+    }
     Ok(config)
 }
 
@@ -241,6 +244,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 threads: a.threads.map(|t| t as usize),
                 hall_of_fame_interval: a.hall_of_fame_interval,
                 checkpoint_interval: a.checkpoint_interval,
+                playoff_games: a.playoff_games,
             };
             train::resume_with(
                 dir,
@@ -264,7 +268,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
         return Ok(130);
     }
     if a.plot {
-        return plot_run(&outcome.run_dir, outcome.kept_from, hooks, program);
+        return plot_run(&outcome.run_dir, Origin::of(&outcome), hooks, program);
     }
     Ok(0)
 }
@@ -282,14 +286,42 @@ fn restarts_note(o: &TrainOutcome) -> String {
     }
 }
 
-/// "champion:     PATH", naming the generation a kept champion comes from.
-fn champion_line(path: &Path, kept_from: Option<u64>) -> String {
-    match kept_from {
-        Some(g) => format!(
-            "champion:     {} (kept from generation {g} by its judgings)",
-            path.display()
-        ),
-        None => format!("champion:     {}", path.display()),
+/// Where champion.json comes from, for the summary.
+#[derive(Clone, Copy)]
+enum Origin {
+    Last,
+    /// `ga.keep_best`: the generation the judgings kept it from.
+    Kept(u64),
+    /// `playoff_games`: the candidate's generation, and how many played.
+    Playoff(Option<u64>, usize),
+}
+
+impl Origin {
+    fn of(o: &TrainOutcome) -> Self {
+        match (&o.playoff, o.kept_from) {
+            (Some(p), _) => Origin::Playoff(p.generation, p.candidates),
+            (None, Some(g)) => Origin::Kept(g),
+            (None, None) => Origin::Last,
+        }
+    }
+}
+
+/// "champion:     PATH", naming the generation a kept or chosen champion comes from.
+fn champion_line(champion: &Path, origin: Origin) -> String {
+    let path = champion.display();
+    match origin {
+        Origin::Last => format!("champion:     {path}"),
+        Origin::Kept(g) => {
+            format!("champion:     {path} (kept from generation {g} by its judgings)")
+        }
+        Origin::Playoff(g, n) => {
+            let of = g.map_or_else(String::new, |g| format!("generation {g}, "));
+            let candidates = if n == 1 { "candidate" } else { "candidates" };
+            format!(
+                "champion:     {path} ({of}chosen by the playoff of {n} {candidates}: {})",
+                champion.with_file_name(PLAYOFF_FILE).display()
+            )
+        }
     }
 }
 
@@ -312,7 +344,7 @@ fn print_outcome(o: &TrainOutcome, program: &str) {
             restarts_note(o)
         );
     }
-    outln!("{}", champion_line(&o.champion_path(), o.kept_from));
+    outln!("{}", champion_line(&o.champion_path(), Origin::of(o)));
     outln!("log:          {}", o.log_path().display());
     let champions = if hof == 1 { "champion" } else { "champions" };
     outln!(
@@ -327,7 +359,7 @@ fn print_outcome(o: &TrainOutcome, program: &str) {
 /// tournament.json), the plots, then where everything is.
 fn plot_run(
     run: &Path,
-    kept_from: Option<u64>,
+    origin: Origin,
     hooks: &dyn CliHooks,
     program: &str,
 ) -> Result<i32, Failure> {
@@ -355,7 +387,7 @@ fn plot_run(
     }
     let hof = run.join(HALL_OF_FAME_DIR);
     outln!();
-    outln!("{}", champion_line(&run.join(CHAMPION_FILE), kept_from));
+    outln!("{}", champion_line(&run.join(CHAMPION_FILE), origin));
     outln!("log:          {}", run.join(LOG_FILE).display());
     if ranked {
         outln!(

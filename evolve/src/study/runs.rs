@@ -120,6 +120,7 @@ pub fn execute_run(
                         threads: Some(tc.threads),
                         hall_of_fame_interval: Some(1),
                         checkpoint_interval: Some(tc.checkpoint_interval),
+                        playoff_games: None,
                     };
                     train::resume(&dir, &overrides, None, options)?
                 }

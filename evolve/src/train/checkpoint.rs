@@ -280,8 +280,12 @@ pub(crate) fn write_checkpoint(
         }
     }
     atomic_write(&path, text.as_bytes()).map_err(io_err(&path))?;
-    // Before generation 0 is ranked there is no champion yet.
-    if state.next_generation > 0 {
+    // Before generation 0 is ranked there is no champion yet. A finished
+    // run's playoff record says champion.json is the playoff's: kept.
+    let playoff_chose = config.playoff_games > 0
+        && state.next_generation >= config.generations
+        && config.out_dir.join(super::run_dir::PLAYOFF_FILE).exists();
+    if state.next_generation > 0 && !playoff_chose {
         state.champion.save(&config.out_dir.join(CHAMPION_FILE))?;
     }
     Ok(())

@@ -15,6 +15,9 @@ use crate::ranking::Ranking;
 use crate::strategy::cmaes::MAX_CMAES_GENES;
 use crate::strategy::{CmaesConfig, OpenAiEsConfig, Settings, StrategyKind};
 
+/// Most games against each opponent in the playoff (`playoff_games`).
+pub const MAX_PLAYOFF_GAMES: usize = 1000;
+
 /// Largest population accepted (a round robin of it is ~5 million games a generation).
 pub const MAX_POPULATION: usize = 100_000;
 
@@ -40,6 +43,10 @@ pub struct TrainConfig {
     pub hall_of_fame_interval: u64,
     /// A checkpoint every k generations (and always at the end and on Ctrl-C).
     pub checkpoint_interval: u64,
+    /// Games against each opponent in the playoff that picks `champion.json`
+    /// from the hall of fame and the champion once the last generation is
+    /// ranked (see [`super::playoff`]); 0 = no playoff. Changes no generation.
+    pub playoff_games: usize,
     /// What makes the next generation from a ranked one: `ga` (the paper's,
     /// the default), `cmaes` or `openai-es` (see [`crate::strategy`]).
     pub strategy: StrategyKind,
@@ -69,6 +76,7 @@ impl Default for TrainConfig {
             out_dir: PathBuf::from("runs/default"),
             hall_of_fame_interval: 10,
             checkpoint_interval: 10,
+            playoff_games: 0,
             strategy: StrategyKind::Ga,
             ga: GaConfig::default(),
             cmaes: CmaesConfig::default(),
@@ -200,10 +208,15 @@ impl TrainConfig {
     /// best the judgings saw (`ga.keep_best`): seed 8000's best judged island
     /// was 1.14 goals a game ahead of its weakest matchup at generation 2 399
     /// and 0.19 at the last judging, and its last champion lost to positional.
+    /// Then a playoff of 80 games against each of the three (`playoff_games`)
+    /// picks champion.json from the hall of fame: the kept champions of seeds
+    /// 8003 and 8005 lost to positional on goals on fresh seeds (18:12 and
+    /// 9:14 wins... see docs/sos-evolve.md), the playoff's picks won.
     pub fn strong() -> Self {
         let restarts = Self::restarts();
         Self {
             generations: 3000,
+            playoff_games: 80,
             opponents: OpponentsConfig {
                 ladder: vec![sos_soccer::BotKind::Positional],
                 ..restarts.opponents.clone()
@@ -274,6 +287,25 @@ impl TrainConfig {
         }
         if self.checkpoint_interval == 0 {
             return Err(bad("checkpoint_interval", 0, "an integer >= 1"));
+        }
+        if self.playoff_games > MAX_PLAYOFF_GAMES || !self.playoff_games.is_multiple_of(2) {
+            return Err(bad(
+                "playoff_games",
+                self.playoff_games,
+                "0 (no playoff) or an even integer in 2..=1000 (half of them on each side)",
+            ));
+        }
+        if self.playoff_games > 0
+            && self.opponents.bots.is_empty()
+            && self.opponents.ladder.is_empty()
+            && self.opponents.genomes.is_empty()
+        {
+            return Err(bad(
+                "playoff_games",
+                self.playoff_games,
+                "0 in a run without opponents.bots, opponents.ladder or opponents.genomes (the \
+                 playoff plays them)",
+            ));
         }
         if self.threads > 1024 {
             return Err(bad("threads", self.threads, "0 (one per core) or 1..=1024"));
@@ -461,8 +493,8 @@ mod tests {
     }
 
     #[test]
-    fn the_strong_preset_is_the_restarts_preset_with_positional_on_the_ladder_and_a_kept_champion()
-    {
+    fn the_strong_preset_is_the_restarts_preset_with_positional_on_the_ladder_a_kept_champion_and_a_playoff(
+    ) {
         let (strong, restarts) = (TrainConfig::strong(), TrainConfig::restarts());
         strong.validate().unwrap();
         assert_eq!(strong.generations, 3000);
@@ -472,8 +504,10 @@ mod tests {
         );
         assert_eq!(strong.opponents.ladder_margin, 1.0);
         assert!(strong.ga.keep_best);
+        assert_eq!(strong.playoff_games, 80);
         let mut back = strong.clone();
         back.generations = restarts.generations;
+        back.playoff_games = 0;
         back.opponents.ladder.clear();
         back.ga.keep_best = false;
         assert_eq!(back, restarts);

@@ -6,6 +6,7 @@
 //! - [`run`]: starting and resuming a run, and the generation loop
 //! - [`checkpoint`]: the checkpoint format, its rotation and its fallback
 //! - [`log`]: one line of `log.jsonl` per generation
+//! - [`playoff`]: champion.json chosen from the hall of fame at the end
 //! - [`report`]: the progress display
 //! - [`run_dir`]: the files of a run directory
 //!
@@ -13,7 +14,10 @@
 //! - `config.toml`: the resolved config of the run
 //! - `log.jsonl`: one JSON line per generation
 //! - `champion.json`: the champion of the last ranked generation (with
-//!   `ga.keep_best`, the one the judgings kept)
+//!   `ga.keep_best`, the one the judgings kept; with `playoff_games`, the
+//!   playoff's pick once the run is finished)
+//! - `playoff.json`: with `playoff_games`, every candidate's playoff games
+//!   and the one chosen (see [`playoff`])
 //! - `hall_of_fame/gen-NNNNNN.json`: the champion of every k-th generation
 //! - `checkpoint.json`: everything needed to continue bit for bit (written
 //!   before generation 0 too, so a run killed at any moment can `--resume`)
@@ -40,6 +44,9 @@ pub mod error;
 #[cfg(test)]
 mod guarded_runs;
 pub mod log;
+pub mod playoff;
+#[cfg(test)]
+mod playoff_runs;
 pub mod report;
 pub mod run;
 pub mod run_dir;
@@ -57,5 +64,5 @@ pub use run::{
 };
 pub use run_dir::{
     hall_of_fame, hall_of_fame_file, run_match_config, CHAMPION_FILE, CHECKPOINT_FILE, CONFIG_FILE,
-    DAMAGED_CHECKPOINT_FILE, HALL_OF_FAME_DIR, LOG_FILE, PREV_CHECKPOINT_FILE,
+    DAMAGED_CHECKPOINT_FILE, HALL_OF_FAME_DIR, LOG_FILE, PLAYOFF_FILE, PREV_CHECKPOINT_FILE,
 };

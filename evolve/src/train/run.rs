@@ -15,6 +15,7 @@ use super::checkpoint::{
 use super::config::TrainConfig;
 use super::error::{io_err, TrainError};
 use super::log::{champion_stats, check_log, diversity, LogLine};
+use super::playoff;
 use super::report::{Progress, Reporter, Warnings};
 use super::run_dir::{
     hall_of_fame_file, is_hall_of_fame_file, is_trainer_file, lock_run_dir, remove_trainer_files,
@@ -41,9 +42,13 @@ pub struct TrainOutcome {
     /// Stopped by the stop flag (Ctrl-C) or `stop_after`.
     pub stopped: bool,
     /// The champion of the last ranked generation, or with `ga.keep_best`
-    /// the one the judgings kept.
+    /// the one the judgings kept, or with `playoff_games` the playoff's pick.
     pub champion: Genome,
-    /// With `ga.keep_best`: the generation the champion was kept from.
+    /// With `playoff_games`: the candidate the playoff chose (then
+    /// `champion` is it, and `kept_from` tells what the run kept before it).
+    pub playoff: Option<playoff::Choice>,
+    /// With `ga.keep_best`: the generation the judgings kept a champion from
+    /// (champion.json unless a playoff chose another).
     pub kept_from: Option<u64>,
     pub games_total: u64,
     pub wall_s: f64,
@@ -158,10 +163,12 @@ fn check_resume(was: &TrainConfig, now: &TrainConfig) -> Result<(), TrainError> 
     Ok(())
 }
 
-/// Overrides a resumed run may apply: generations, threads and the intervals.
+/// Overrides a resumed run may apply: generations, threads, the intervals
+/// and the playoff (none of them changes a generation).
 #[derive(Clone, Debug, Default)]
 pub struct ResumeOverrides {
     pub generations: Option<u64>,
+    pub playoff_games: Option<usize>,
     pub threads: Option<usize>,
     pub hall_of_fame_interval: Option<u64>,
     pub checkpoint_interval: Option<u64>,
@@ -225,8 +232,13 @@ pub fn resume_with(
     }
     if state.next_generation >= config.generations {
         // Otherwise the summary alone reads as if this sitting had trained.
+        let playoff = if overrides.playoff_games.unwrap_or(config.playoff_games) > 0 {
+            "; the playoff is played"
+        } else {
+            ""
+        };
         options.warnings.warn(format!(
-            "{} has done all its {} generations: nothing to train (a larger --generations goes on)",
+            "{} has done all its {} generations: nothing to train (a larger --generations goes on){playoff}",
             dir.display(),
             config.generations
         ));
@@ -239,6 +251,9 @@ pub fn resume_with(
     }
     if let Some(k) = overrides.checkpoint_interval {
         config.checkpoint_interval = k;
+    }
+    if let Some(k) = overrides.playoff_games {
+        config.playoff_games = k;
     }
     config.out_dir = dir.to_path_buf();
     config.validate()?;
@@ -482,6 +497,11 @@ fn run(
     }
     let cfg_path = dir.join(CONFIG_FILE);
     atomic_write(&cfg_path, config.to_toml().as_bytes()).map_err(io_err(&cfg_path))?;
+    // A sitting that ranks generations makes a new champion, and one without
+    // a playoff keeps the checkpoint's: an old playoff record no longer holds.
+    if state.next_generation < config.generations || config.playoff_games == 0 {
+        playoff::forget(&dir)?;
+    }
     std::fs::create_dir_all(&hof).map_err(io_err(&hof))?;
     // Never through a symlink: its target is not the run's to clean.
     if !std::fs::symlink_metadata(&hof).is_ok_and(|m| m.file_type().is_symlink()) {
@@ -806,13 +826,37 @@ fn run(
         // new config); a run that ranked generations wrote it in the loop.
         write_checkpoint(&config, &state, wall(&start, state.wall_before))?;
     }
+    let mut champion = state.champion.clone();
+    let mut chosen_by_playoff = None;
+    if !stopped && state.next_generation >= config.generations && config.playoff_games > 0 {
+        match playoff::play(
+            &config,
+            &state.champion,
+            state.next_generation,
+            &fixed_opponents,
+            &executor,
+            options.progress != Progress::Quiet,
+        )? {
+            Some((genome, record)) => {
+                playoff::save(&dir, &genome, &record)?;
+                chosen_by_playoff = Some(playoff::Choice {
+                    generation: genome.provenance.generation,
+                    candidates: record.candidates.len(),
+                });
+                champion = genome;
+            }
+            // Stopped: champion.json is the checkpoint's, and a resume plays it.
+            None => stopped = true,
+        }
+    }
     Ok(TrainOutcome {
         run_dir: dir,
         generations_done: state.next_generation,
         finished: state.next_generation >= config.generations,
         stopped,
         kept_from: state.kept_rungs.and(state.champion.provenance.generation),
-        champion: state.champion,
+        playoff: chosen_by_playoff,
+        champion,
         games_total: state.games_total,
         wall_s: wall(&start, state.wall_before),
         // A restart decided on the last generation bred a start that never ran.

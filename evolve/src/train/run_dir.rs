@@ -57,6 +57,8 @@ pub fn run_match_config(dir: &Path) -> Result<MatchConfig, TrainError> {
 pub const LOCK_FILE: &str = ".sos-evolve.lock";
 /// `log.jsonl` as it was before a resume repaired it.
 pub const DAMAGED_LOG_FILE: &str = "log.damaged.jsonl";
+/// The playoff's record (`playoff_games`, see [`super::playoff`]).
+pub const PLAYOFF_FILE: &str = "playoff.json";
 /// Written by `sos-evolve tournament` into a run directory.
 pub const TOURNAMENT_FILE: &str = "tournament.json";
 
@@ -82,6 +84,7 @@ pub fn is_trainer_file(name: &str, in_hall_of_fame: bool) -> bool {
         PREV_CHECKPOINT_FILE,
         DAMAGED_CHECKPOINT_FILE,
         TOURNAMENT_FILE,
+        PLAYOFF_FILE,
     ]
     .contains(&name)
 }

@@ -1,0 +1,250 @@
+//! Runs with a playoff (`playoff_games`): what it picks, checked against the
+//! candidates' games played again here, and what it leaves alone.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+use sos_soccer::{BotKind, MatchConfig};
+
+use super::playoff::Record;
+use super::run::tests::{bits, log_without_timings};
+use super::run::{resume, train, ResumeOverrides, RunOptions, TrainOutcome};
+use super::{hall_of_fame_file, TrainConfig, CHAMPION_FILE, HALL_OF_FAME_DIR, PLAYOFF_FILE};
+use crate::evaluate::{Executor, GameSpec, LocalExecutor};
+use crate::genome::Genome;
+use crate::opponents::{OpponentsConfig, ScoreRule};
+use crate::seeds::{self, stream};
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("sos-playoff-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// 8 genomes of hidden 2 on 2 islands against still, a never-climbed chase rung, 9
+/// generations, every champion in the hall of fame, 4 playoff games.
+fn small(name: &str) -> TrainConfig {
+    TrainConfig {
+        population: 8,
+        generations: 9,
+        hidden: 2,
+        threads: 2,
+        seed: 5,
+        out_dir: tmp(name),
+        hall_of_fame_interval: 1,
+        checkpoint_interval: 4,
+        playoff_games: 4,
+        // A ladder climbs at the islands' judging.
+        ga: crate::ga::GaConfig {
+            islands: 2,
+            recolonize_interval: 3,
+            ..Default::default()
+        },
+        opponents: OpponentsConfig {
+            bots: vec![BotKind::Still],
+            games: 2,
+            swiss_weight: 0.0,
+            score: ScoreRule::Worst,
+            ladder: vec![BotKind::Chase],
+            ladder_margin: 1e5,
+            ..Default::default()
+        },
+        benchmark: crate::benchmark::BenchmarkConfig {
+            every: 0,
+            ..Default::default()
+        },
+        game: MatchConfig {
+            max_cycles: 60,
+            players_per_team: 3,
+            noise: true,
+            start_jitter: 1.0,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+fn record(dir: &std::path::Path) -> Record {
+    serde_json::from_slice(&std::fs::read(dir.join(PLAYOFF_FILE)).unwrap()).unwrap()
+}
+
+/// A candidate's games against `bot`, opponent `o` of the playoff, played
+/// again one by one: (wins by fitness, goals for, goals against, mean margin).
+fn played_again(c: &TrainConfig, team: &Genome, o: u64, bot: BotKind) -> (u32, u32, u32, f64) {
+    let executor = LocalExecutor::new(c.game.clone(), 1).unwrap();
+    let (mut wins, mut gf, mut ga, mut margin) = (0, 0, 0, 0.0);
+    for k in 0..c.playoff_games as u64 {
+        let seed = seeds::derive(c.seed, &[stream::PLAYOFF, 0, o, k]);
+        let away = k % 2;
+        let spec = GameSpec::new(0, 1, (seed & !(1 << 63)) | (away << 63));
+        let r = &executor
+            .play_games(std::slice::from_ref(team), &[bot], &[spec])
+            .unwrap()[0];
+        let (me, them) = (away as usize, 1 - away as usize);
+        wins += u32::from(r.fitness[me] > r.fitness[them]);
+        gf += r.score[me];
+        ga += r.score[them];
+        margin += (r.fitness[me] - r.fitness[them]) / c.game.fitness.goal_weight;
+    }
+    (wins, gf, ga, margin / c.playoff_games as f64)
+}
+
+#[test]
+fn the_playoff_picks_the_best_weakest_matchup_of_the_hall_of_fame_and_changes_no_generation() {
+    let with = small("with");
+    let mut without = with.clone();
+    without.playoff_games = 0;
+    without.out_dir = tmp("without");
+    let a = train(with.clone(), RunOptions::default()).unwrap();
+    let b = train(without.clone(), RunOptions::default()).unwrap();
+    // The run is the same: its log and every hall-of-fame file.
+    assert_eq!(
+        log_without_timings(&a.log_path()),
+        log_without_timings(&b.log_path())
+    );
+    for g in 0..with.generations {
+        let name = hall_of_fame_file(g);
+        assert_eq!(
+            std::fs::read(with.out_dir.join(HALL_OF_FAME_DIR).join(&name)).unwrap(),
+            std::fs::read(without.out_dir.join(HALL_OF_FAME_DIR).join(&name)).unwrap(),
+            "{name}"
+        );
+    }
+    assert!(b.playoff.is_none() && !without.out_dir.join(PLAYOFF_FILE).exists());
+    let rec = record(&with.out_dir);
+    // The never-climbed rung plays too: the team the run was set to make.
+    assert_eq!(rec.opponents, ["still", "chase"]);
+    assert_eq!((rec.games, rec.rule), (4, ScoreRule::Worst));
+    // Every generation's champion is in the hall of fame, the last one too:
+    // no separate champion.json candidate.
+    assert_eq!(rec.candidates.len(), with.generations as usize);
+    let mut best = (f64::NEG_INFINITY, 0);
+    for (i, cand) in rec.candidates.iter().enumerate() {
+        assert_eq!(
+            cand.file,
+            format!("hall_of_fame/{}", hall_of_fame_file(i as u64))
+        );
+        let genome = Genome::load(&with.out_dir.join(&cand.file)).unwrap();
+        let mut worst = f64::INFINITY;
+        for (o, bot) in [BotKind::Still, BotKind::Chase].into_iter().enumerate() {
+            let (wins, gf, ga, margin) = played_again(&with, &genome, o as u64, bot);
+            let t = &cand.against[o];
+            assert_eq!(t.opponent, bot.name());
+            assert_eq!(
+                (t.games, t.wins, t.goals_for, t.goals_against),
+                (4, wins, gf, ga),
+                "{}",
+                cand.file
+            );
+            assert_eq!(t.wins + t.draws + t.losses, 4);
+            assert_eq!(t.goal_wins + t.goal_draws + t.goal_losses, 4);
+            assert!((t.margin - margin).abs() < 1e-9, "{}", cand.file);
+            worst = worst.min(margin);
+        }
+        assert!((cand.score - worst).abs() < 1e-9, "{}", cand.file);
+        // Ties go to the later candidate.
+        if worst >= best.0 {
+            best = (worst, i);
+        }
+    }
+    assert_eq!(rec.chosen, best.1);
+    // A pick to check: the scores differ, and the last generation's lost.
+    assert!(best.1 + 1 < rec.candidates.len(), "{rec:?}");
+    let chosen = Genome::load(&with.out_dir.join(&rec.candidates[best.1].file)).unwrap();
+    assert_eq!(bits(&a.champion), bits(&chosen));
+    assert_eq!(
+        bits(&Genome::load(&with.out_dir.join(CHAMPION_FILE)).unwrap()),
+        bits(&chosen)
+    );
+    let choice = a.playoff.unwrap();
+    assert_eq!(choice.generation, Some(best.1 as u64));
+    assert_eq!(choice.candidates, with.generations as usize);
+    // Without a playoff champion.json is the last generation's.
+    assert_eq!(
+        bits(&b.champion),
+        bits(&Genome::load(&b.champion_path()).unwrap())
+    );
+    assert_eq!(b.champion.provenance.generation, Some(with.generations - 1));
+    for d in [&with.out_dir, &without.out_dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+fn resume_with_playoff(
+    dir: &std::path::Path,
+    games: usize,
+    stop: Option<&'static AtomicBool>,
+) -> TrainOutcome {
+    let overrides = ResumeOverrides {
+        playoff_games: Some(games),
+        ..Default::default()
+    };
+    let options = RunOptions {
+        stop,
+        ..Default::default()
+    };
+    resume(dir, &overrides, None, options).unwrap()
+}
+
+#[test]
+fn a_finished_run_plays_the_playoff_on_resume_and_a_stopped_playoff_keeps_the_champion() {
+    let with = small("straight");
+    let mut later = with.clone();
+    later.playoff_games = 0;
+    later.out_dir = tmp("later");
+    train(with.clone(), RunOptions::default()).unwrap();
+    let last = train(later.clone(), RunOptions::default())
+        .unwrap()
+        .champion;
+    let champion = |c: &TrainConfig| std::fs::read(c.out_dir.join(CHAMPION_FILE)).unwrap();
+
+    // A stop request before the playoff's games: nothing written, the
+    // champion stays the last generation's.
+    static STOP: AtomicBool = AtomicBool::new(true);
+    let stopped = resume_with_playoff(&later.out_dir, 4, Some(&STOP));
+    assert!(stopped.stopped && stopped.playoff.is_none());
+    assert!(!later.out_dir.join(PLAYOFF_FILE).exists());
+    assert_eq!(
+        bits(&Genome::load(&later.out_dir.join(CHAMPION_FILE)).unwrap()),
+        bits(&last)
+    );
+
+    // Played on a later resume: the files of the run that had it all along.
+    let played = resume_with_playoff(&later.out_dir, 4, None);
+    assert!(played.playoff.is_some());
+    assert_eq!(champion(&later), champion(&with));
+    assert_eq!(record(&later.out_dir), record(&with.out_dir));
+    // Again: the same pick, and champion.json never went back meanwhile.
+    resume_with_playoff(&later.out_dir, 4, None);
+    assert_eq!(champion(&later), champion(&with));
+
+    // Switched off: the record goes, champion.json is the last generation's.
+    let off = resume_with_playoff(&later.out_dir, 0, None);
+    assert!(off.playoff.is_none() && !later.out_dir.join(PLAYOFF_FILE).exists());
+    assert_eq!(
+        bits(&Genome::load(&later.out_dir.join(CHAMPION_FILE)).unwrap()),
+        bits(&last)
+    );
+    for d in [&with.out_dir, &later.out_dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn playoff_settings_out_of_range_are_refused() {
+    let mut odd = small("odd");
+    odd.playoff_games = 3;
+    let e = train(odd, RunOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("playoff_games") && e.contains("even"), "{e}");
+    let mut many = small("many");
+    many.playoff_games = 1002;
+    let e = many.validate().unwrap_err().to_string();
+    assert!(e.contains("2..=1000"), "{e}");
+    let mut closed = small("closed");
+    closed.opponents = OpponentsConfig::default();
+    let e = closed.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("playoff_games") && e.contains("opponents.bots"),
+        "{e}"
+    );
+}
