@@ -3,8 +3,8 @@
     .venv/bin/python benchmarks/ablation.py --out runs/ablation [--seeds 2000 2001 2002]
 
 Trains the preset and one variant per ingredient switched off alone, on each training
-seed (a finished run is reused and a cut one resumed from its checkpoint, so a killed
-sitting loses at most a checkpoint's work),
+seed (a finished run is reused, a cut one resumed from its checkpoint and a missing
+playoff played, so a killed sitting loses at most a checkpoint's work),
 then plays every champion against chase, still and positional on the same held-out
 games: seeds 50 000.. (never used by a training run), both sides, noise on, 1 m jitter.
 Prints the table for docs/sos-evolve.md (mean over the training seeds with a 95%
@@ -44,7 +44,11 @@ VARIANTS = {
     "games against still (chase alone)": ["--opponents", "chase"],
     # Appended, so the runs above keep their directories (v1-v5).
     "the early check (restarts at 400 generations only)": ["--restart-early-margin", "-1e5"],
+    "the playoff (champion.json: the last generation's)": ["--playoff-games", "0"],
 }
+# The preset's playoff (`playoff_games`): it changes no generation, so a run whose
+# flags differ from the preset's only in it is the preset's run with another playoff.
+PLAYOFF_GAMES = 80
 BOTS = ["chase", "still", "positional"]
 FIRST_EVAL_SEED = 50_000
 
@@ -59,23 +63,44 @@ def sos_evolve() -> str:
     return found
 
 
-def finished(run: Path) -> bool:
-    """The run did all the generations its config asks for (champion.json is written at
-    every checkpoint, so its presence alone says nothing)."""
+def playoff_games(flags: list[str]) -> int:
+    """The playoff a variant asks for: its --playoff-games, else the preset's."""
+    if "--playoff-games" in flags:
+        return int(flags[flags.index("--playoff-games") + 1])
+    return PLAYOFF_GAMES
+
+
+def finished(run: Path, playoff: int) -> bool:
+    """The run did all the generations its config asks for, and the playoff asked for
+    (champion.json is written at every checkpoint, so its presence alone says nothing;
+    a run trained before the preset had a playoff has none)."""
     if not (run / "config.toml").exists() or not (run / "log.jsonl").exists():
         return False
-    generations = tomllib.loads((run / "config.toml").read_text())["generations"]
+    config = tomllib.loads((run / "config.toml").read_text())
+    if config.get("playoff_games", 0) != playoff:
+        return False
+    if playoff and not (run / "playoff.json").exists():
+        return False
     with open(run / "log.jsonl") as log:
-        return sum(1 for _ in log) >= generations
+        return sum(1 for _ in log) >= config["generations"]
 
 
-def train(run: Path, flags: list[str], seed: int, generations: int | None) -> float:
-    """Trains one run, resumes it from its checkpoint if a sitting was cut, or reuses it
-    if it is finished; returns the CPU seconds this sitting spent on it."""
-    if finished(run):
+def train(run: Path, flags: list[str], seed: int, generations: int | None,
+          preset_run: Path) -> float:  # fmt: skip
+    """Trains one run, resumes it from its checkpoint if a sitting was cut (or plays the
+    playoff it asks for), or reuses it if it is finished; returns the CPU seconds this
+    sitting spent on it. A variant that changes only the playoff starts from a copy of
+    the preset's finished run (`preset_run`): the same generations."""
+    playoff = playoff_games(flags)
+    if finished(run, playoff):
         return 0.0
+    only_playoff = flags and flags[0] == "--playoff-games" and len(flags) == 2
+    if only_playoff and not (run / "checkpoint.json").exists():
+        shutil.rmtree(run, ignore_errors=True)
+        shutil.copytree(preset_run, run)
     if (run / "checkpoint.json").exists():
-        command = [sos_evolve(), "train", "--resume", str(run), "--threads", "1", "--quiet"]
+        command = [sos_evolve(), "train", "--resume", str(run), "--threads", "1", "--quiet",
+                   "--playoff-games", str(playoff)]  # fmt: skip
     else:
         command = [sos_evolve(), "train", "--preset", PRESET, *flags, "--seed", str(seed),
                    "--out", str(run), "--force", "--threads", "1", "--quiet"]  # fmt: skip
@@ -182,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
         for seed in seeds:
             run = args.out / f"{PRESET}-v{v}-s{seed}"
             start = time.perf_counter()
-            cpu = train(run, flags, seed, generations)
+            cpu = train(run, flags, seed, generations, args.out / f"{PRESET}-v0-s{seed}")
             evaluation = evaluate(run / "champion.json", eval_seeds)
             results[name][seed] = {"run": run.name, "flags": flags, "cpu_s": round(cpu, 1),
                                    "evaluation": evaluation}  # fmt: skip

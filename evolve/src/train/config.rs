@@ -181,10 +181,15 @@ impl TrainConfig {
     /// starts measured, all but one that found a team were above it at 200,
     /// and most that found none were below. 2 400 generations give six to
     /// twelve starts (about one start in four finds a team: docs/sos-evolve.md).
+    /// At the end a playoff of the hall of fame, 80 games against each bot
+    /// (`playoff_games`), picks champion.json: the last champion of seed
+    /// 7009 (whose last start found nothing) won 3 of 40 fresh games against
+    /// chase, the playoff's pick 37.
     pub fn restarts() -> Self {
         let islands = Self::islands();
         Self {
             generations: 2400,
+            playoff_games: 80,
             opponents: OpponentsConfig {
                 score: crate::opponents::ScoreRule::Worst,
                 ..islands.opponents.clone()
@@ -208,15 +213,14 @@ impl TrainConfig {
     /// best the judgings saw (`ga.keep_best`): seed 8000's best judged island
     /// was 1.14 goals a game ahead of its weakest matchup at generation 2 399
     /// and 0.19 at the last judging, and its last champion lost to positional.
-    /// Then a playoff of 80 games against each of the three (`playoff_games`)
-    /// picks champion.json from the hall of fame: the kept champions of seeds
-    /// 8003 and 8005 lost to positional on goals on fresh seeds (18:12 and
-    /// 9:14 wins... see docs/sos-evolve.md), the playoff's picks won.
+    /// Then the playoff (80 games against each of the three, every rung
+    /// included) picks champion.json from the hall of fame: the kept champions of seeds
+    /// 8003 and 8005 won 23 and 19 of 40 fresh games against positional
+    /// (goals 13:15 and 8:9), the playoff's picks 27 and 26 (21:15, 14:10).
     pub fn strong() -> Self {
         let restarts = Self::restarts();
         Self {
             generations: 3000,
-            playoff_games: 80,
             opponents: OpponentsConfig {
                 ladder: vec![sos_soccer::BotKind::Positional],
                 ..restarts.opponents.clone()
@@ -471,7 +475,7 @@ mod tests {
     }
 
     #[test]
-    fn the_restarts_preset_is_the_islands_preset_by_the_weakest_matchup_with_restarts() {
+    fn the_restarts_preset_is_islands_by_the_weakest_matchup_with_restarts_and_a_playoff() {
         let (restarts, islands) = (TrainConfig::restarts(), TrainConfig::islands());
         restarts.validate().unwrap();
         assert_eq!(restarts.generations, 2400);
@@ -484,6 +488,8 @@ mod tests {
         back.ga.restart_after = 0;
         back.ga.restart_early_margin = None;
         back.opponents.score = islands.opponents.score;
+        assert_eq!(restarts.playoff_games, 80);
+        back.playoff_games = 0;
         assert_eq!(back, islands);
         let read: TrainConfig = toml::from_str(&restarts.to_toml()).unwrap();
         assert_eq!(read, restarts);
@@ -507,7 +513,6 @@ mod tests {
         assert_eq!(strong.playoff_games, 80);
         let mut back = strong.clone();
         back.generations = restarts.generations;
-        back.playoff_games = 0;
         back.opponents.ladder.clear();
         back.ga.keep_best = false;
         assert_eq!(back, restarts);
