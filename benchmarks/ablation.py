@@ -42,7 +42,7 @@ VARIANTS = {
     ),
     "mutation sigma 1 (the chase preset's 0.3)": ["--mutation-sigma", "0.3"],
     "games against still (chase alone)": ["--opponents", "chase"],
-    # Appended, so the runs above keep their directories (v1-v5).
+    # Appended, so the runs above keep their directories (v1-v5, then v6, v7).
     "the early check (restarts at 400 generations only)": ["--restart-early-margin", "-1e5"],
     "the playoff (champion.json: the last generation's)": ["--playoff-games", "0"],
 }
@@ -96,8 +96,12 @@ def train(run: Path, flags: list[str], seed: int, generations: int | None,
         return 0.0
     only_playoff = flags and flags[0] == "--playoff-games" and len(flags) == 2
     if only_playoff and not (run / "checkpoint.json").exists():
+        # Copied aside, then renamed: a kill mid-copy leaves no half run here.
+        partial = run.with_name(run.name + ".copying")
+        shutil.rmtree(partial, ignore_errors=True)
+        shutil.copytree(preset_run, partial)
         shutil.rmtree(run, ignore_errors=True)
-        shutil.copytree(preset_run, run)
+        os.replace(partial, run)
     if (run / "checkpoint.json").exists():
         command = [sos_evolve(), "train", "--resume", str(run), "--threads", "1", "--quiet",
                    "--playoff-games", str(playoff)]  # fmt: skip

@@ -138,6 +138,8 @@ fn help_is_complete_for_every_subcommand() {
                 "--restart-early-margin",
                 "--ladder",
                 "--ladder-margin",
+                "--keep-best",
+                "--playoff-games",
                 "restarts",
                 "strong",
                 "--address",
@@ -336,6 +338,8 @@ fn the_summary_counts_the_restarts() {
         (vec!["--keep-best"], "ga.keep_best"),
         (vec!["--keep-best", "maybe"], "--keep-best"),
         (vec!["--playoff-games", "3"], "playoff_games"),
+        (vec!["--playoff-games", "-2"], "an integer in 0..=1000"),
+        (vec!["--playoff-games", "x"], "an integer in 0..=1000"),
     ] {
         let mut args = vec!["train", "--out", d, "--force"];
         args.extend(flag);

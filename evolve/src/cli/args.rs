@@ -69,9 +69,9 @@ pub enum Preset {
     Chase,
     /// The chase preset with games against still too, bred on 4 islands of 20 (mutation sigma 1), the worse two islands replaced by the best every 100 generations: a team that scores against still and beats chase on more seeds (6 of 10 fresh seeds measured).
     Islands,
-    /// The islands preset ranked by each candidate's weakest matchup, for 2 400 generations, starting again from a fresh population when no island has beaten both bots by a goal a game at a judging within 400 generations of its start (or is within half a goal of even at 200).
+    /// The islands preset ranked by each candidate's weakest matchup, for 2 400 generations, starting again from a fresh population when no island has beaten both bots by a goal a game at a judging within 400 generations of its start (or is within half a goal of even at 200); then a playoff of the hall of fame, 80 games against each bot, picks champion.json (10 of 10 fresh seeds beat chase measured).
     Restarts,
-    /// The restarts preset for 3 000 generations with positional on the ladder: it joins chase and still once an island beats both by a goal a game; the champion is the best the judgings saw (--keep-best).
+    /// The restarts preset for 3 000 generations with positional on the ladder: it joins chase and still once an island beats both by a goal a game; the best champion the judgings saw is kept (--keep-best), and the playoff plays positional too (3 of 3 fresh seeds beat positional measured).
     Strong,
 }
 
@@ -159,8 +159,8 @@ pub struct TrainArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = at_least(1))]
     pub checkpoint_interval: Option<u64>,
     /// Once the last generation is ranked, play the hall of fame and the champion N games against each opponent the run was set to beat (its bots, every ladder rung, its genome files) and write the best by the judging's rule as champion.json; every candidate's games go into playoff.json (TOML `playoff_games`; an even number; 0 = no playoff; changes no generation) [default: 0].
-    #[arg(long, value_name = "N")]
-    pub playoff_games: Option<usize>,
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = int_in(0, crate::train::config::MAX_PLAYOFF_GAMES as u64))]
+    pub playoff_games: Option<u64>,
     /// Continue the run in DIR from its checkpoint (only --generations, --threads, the intervals and --playoff-games may change).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["out", "force"])]
     pub resume: Option<PathBuf>,

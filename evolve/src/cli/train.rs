@@ -188,7 +188,7 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
         config.checkpoint_interval = v;
     }
     if let Some(v) = a.playoff_games {
-        config.playoff_games = v;
+        config.playoff_games = v as usize;
     }
     Ok(config)
 }
@@ -244,7 +244,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 threads: a.threads.map(|t| t as usize),
                 hall_of_fame_interval: a.hall_of_fame_interval,
                 checkpoint_interval: a.checkpoint_interval,
-                playoff_games: a.playoff_games,
+                playoff_games: a.playoff_games.map(|v| v as usize),
             };
             train::resume_with(
                 dir,

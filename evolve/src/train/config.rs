@@ -296,7 +296,7 @@ impl TrainConfig {
             return Err(bad(
                 "playoff_games",
                 self.playoff_games,
-                "0 (no playoff) or an even integer in 2..=1000 (half of them on each side)",
+                "0 (no playoff) or an even integer in 2..=1000 (half on each side, or all on a scenario's learner side)",
             ));
         }
         if self.playoff_games > 0

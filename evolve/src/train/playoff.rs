@@ -8,8 +8,8 @@
 //! Why: a generation's champion is chosen by a few games, and a team's games
 //! against `positional` swing from generation to generation. Seeds 8003 and
 //! 8005 of `--preset strong` ended with champions that lost on goals to
-//! positional on fresh seeds (13:15 and 8:9), while their hall of fame held
-//! teams that won 29 and 30 of 40 fresh games against it.
+//! positional on fresh seeds (13:15 and 8:9); the playoff's picks from their
+//! hall of fame won 27 and 26 of 40 of the same games (21:15 and 14:10).
 //!
 //! The playoff changes no generation: the run, its log and its hall of fame
 //! are those of the same run without it.
@@ -28,6 +28,9 @@ use crate::files::atomic_write;
 use crate::genome::Genome;
 use crate::opponents::{GenerationOpponents, ScoreRule};
 use crate::seeds::stream;
+
+/// Games a call of the playoff plays (about a generation of the presets').
+const PLAYOFF_CALL_GAMES: usize = 1024;
 
 /// One candidate's games against one opponent.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -100,7 +103,11 @@ pub(crate) fn play(
         let Some(generation) = generation_of(&path) else {
             continue;
         };
-        if generation >= next_generation {
+        // Only this run's champions of the generations it has done (a file
+        // copied in from another run, or one past the checkpoint, is not).
+        let own = genome.provenance.run_seed == Some(config.seed)
+            && genome.provenance.generation == Some(generation);
+        if generation >= next_generation || !own {
             continue;
         }
         if genome.shape != config.shape() {
@@ -108,7 +115,8 @@ pub(crate) fn play(
                 path,
                 message: format!(
                     "a hall-of-fame genome of hidden {} in a run of hidden {}: the playoff \
-                     plays only the run's own champions (set playoff_games = 0 to skip it)",
+                     plays only the run's own champions (move the file away, or skip the \
+                     playoff with --playoff-games 0)",
                     genome.shape.hidden, config.hidden
                 ),
             });
@@ -142,11 +150,16 @@ pub(crate) fn play(
     }
     let mut all = teams.clone();
     all.extend(opponents.genomes.iter().cloned());
-    let results = match executor.play_games(&all, &opponents.bots, &specs) {
-        Ok(r) => r,
-        Err(EvalError::Stopped) => return Ok(None),
-        Err(e) => return Err(e.into()),
-    };
+    // In calls of a generation's size: an executor elsewhere (a cluster's)
+    // sees a stop request between them, not only after all of them.
+    let mut results = Vec::with_capacity(specs.len());
+    for chunk in specs.chunks(PLAYOFF_CALL_GAMES) {
+        match executor.play_games(&all, &opponents.bots, chunk) {
+            Ok(r) => results.extend(r),
+            Err(EvalError::Stopped) => return Ok(None),
+            Err(e) => return Err(e.into()),
+        }
+    }
     let played: Vec<(GameSpec, GameResult)> = specs.into_iter().zip(results).collect();
     let rule = config.opponents.score.judge();
     let goal_weight = config.game.fitness.goal_weight;
@@ -222,6 +235,19 @@ pub(crate) fn save(dir: &Path, champion: &Genome, record: &Record) -> Result<(),
         path: path.clone(),
         message: format!("cannot write: {e}"),
     })
+}
+
+/// The pick of an earlier playoff, while `playoff.json` says champion.json
+/// is it (a stopped replay leaves both as they were).
+pub(crate) fn earlier(dir: &Path) -> Option<(Genome, Choice)> {
+    let text = std::fs::read(dir.join(PLAYOFF_FILE)).ok()?;
+    let record: Record = serde_json::from_slice(&text).ok()?;
+    let champion = Genome::load(&dir.join(CHAMPION_FILE)).ok()?;
+    let choice = Choice {
+        generation: champion.provenance.generation,
+        candidates: record.candidates.len(),
+    };
+    Some((champion, choice))
 }
 
 /// Removes a `playoff.json` that no longer describes `champion.json`.

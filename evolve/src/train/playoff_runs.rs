@@ -218,6 +218,14 @@ fn a_finished_run_plays_the_playoff_on_resume_and_a_stopped_playoff_keeps_the_ch
     resume_with_playoff(&later.out_dir, 4, None);
     assert_eq!(champion(&later), champion(&with));
 
+    // Stopped in a replay: champion.json stays the pick, and the summary says so.
+    let pick = champion(&later);
+    let stopped = resume_with_playoff(&later.out_dir, 4, Some(&STOP));
+    assert!(stopped.stopped && later.out_dir.join(PLAYOFF_FILE).exists());
+    assert_eq!(champion(&later), pick);
+    assert_eq!(stopped.playoff, played.playoff);
+    assert_eq!(bits(&stopped.champion), bits(&played.champion));
+
     // Switched off: the record goes, champion.json is the last generation's.
     let off = resume_with_playoff(&later.out_dir, 0, None);
     assert!(off.playoff.is_none() && !later.out_dir.join(PLAYOFF_FILE).exists());
@@ -247,4 +255,48 @@ fn playoff_settings_out_of_range_are_refused() {
         e.contains("playoff_games") && e.contains("opponents.bots"),
         "{e}"
     );
+}
+
+#[test]
+fn the_last_champion_plays_when_the_hall_of_fame_lacks_it_and_other_runs_files_do_not() {
+    // A hall of fame of generation 0 alone: the last champion (9) is a
+    // candidate of its own.
+    let mut with = small("sparse");
+    with.generations = 10;
+    with.hall_of_fame_interval = 100;
+    let mut without = with.clone();
+    without.playoff_games = 0;
+    without.out_dir = tmp("sparse-without");
+    train(with.clone(), RunOptions::default()).unwrap();
+    let last = train(without.clone(), RunOptions::default())
+        .unwrap()
+        .champion;
+    let rec = record(&with.out_dir);
+    let files: Vec<_> = rec.candidates.iter().map(|c| c.file.as_str()).collect();
+    assert_eq!(files, ["hall_of_fame/gen-000000.json", "champion.json"]);
+    let own = &rec.candidates[1];
+    assert_eq!(own.generation, Some(9));
+    for (o, bot) in [BotKind::Still, BotKind::Chase].into_iter().enumerate() {
+        let (wins, gf, ga, margin) = played_again(&with, &last, o as u64, bot);
+        let t = &own.against[o];
+        assert_eq!((t.wins, t.goals_for, t.goals_against), (wins, gf, ga));
+        assert!((t.margin - margin).abs() < 1e-9);
+    }
+    // A genome of another run (another seed) in the hall of fame is no candidate.
+    let mut stranger = last.clone();
+    stranger.provenance.run_seed = Some(with.seed + 1);
+    stranger.provenance.generation = Some(2);
+    stranger
+        .save(
+            &with
+                .out_dir
+                .join(HALL_OF_FAME_DIR)
+                .join(hall_of_fame_file(2)),
+        )
+        .unwrap();
+    resume_with_playoff(&with.out_dir, 4, None);
+    assert_eq!(record(&with.out_dir), rec);
+    for d in [&with.out_dir, &without.out_dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
 }

@@ -845,8 +845,15 @@ fn run(
                 });
                 champion = genome;
             }
-            // Stopped: champion.json is the checkpoint's, and a resume plays it.
-            None => stopped = true,
+            // Stopped: champion.json is the checkpoint's, or an earlier
+            // playoff's pick; a resume plays it.
+            None => {
+                stopped = true;
+                if let Some((genome, choice)) = playoff::earlier(&dir) {
+                    champion = genome;
+                    chosen_by_playoff = Some(choice);
+                }
+            }
         }
     }
     Ok(TrainOutcome {
