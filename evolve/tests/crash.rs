@@ -1,6 +1,6 @@
 //! Crash tests of `sos-evolve train` as a child process (issue 8, item 3):
 //! - SIGKILL at random moments, many times, resuming each time: the final
-//!   champion, hall of fame, log and checkpoint population are bit-identical
+//!   champion, hall of fame, log, playoff and checkpoint population are bit-identical
 //!   to an uninterrupted run's, and no checkpoint ever goes backwards;
 //! - SIGINT (Ctrl-C) stops after the generation with a checkpoint, exit 130,
 //!   and SIGTERM likewise, exit 143;
@@ -44,6 +44,11 @@ fn run_flags(generations: u64) -> Vec<String> {
         "1",
         "--hall-of-fame-interval",
         "4",
+        // A playoff at the end (about 15 generations' time): kills land in it too.
+        "--opponents",
+        "still",
+        "--playoff-games",
+        "200",
         "-q",
     ]
     .iter()
@@ -146,6 +151,11 @@ fn assert_same_run(run: &Path, want: &Path) {
         assert_eq!(a[key], b[key], "checkpoint `{key}` differs");
     }
     assert_eq!(log_lines(run), log_lines(want), "log.jsonl differs");
+    assert_eq!(
+        fs::read(run.join("playoff.json")).ok(),
+        fs::read(want.join("playoff.json")).ok(),
+        "playoff.json differs"
+    );
     let hof = |d: &Path| files_in(&d.join("hall_of_fame"));
     assert_eq!(hof(run), hof(want));
     for f in hof(want) {
@@ -181,6 +191,7 @@ fn sigkill_at_random_moments_then_resume_equals_an_uninterrupted_run() {
     let mut kills = 0u64;
     let mut starts = 0u64;
     let mut kills_before_first_checkpoint = 0u64;
+    let mut kills_in_playoff = 0u64;
     for round in 0..rounds {
         let run = root.join(format!("run-{round}"));
         let err = root.join(format!("run-{round}.err"));
@@ -213,6 +224,10 @@ fn sigkill_at_random_moments_then_resume_equals_an_uninterrupted_run() {
                         if last == 0 {
                             kills_before_first_checkpoint += 1;
                         }
+                        // Every generation done: the kill landed in the playoff.
+                        if last == GENERATIONS {
+                            kills_in_playoff += 1;
+                        }
                     }
                     s
                 }
@@ -234,9 +249,11 @@ fn sigkill_at_random_moments_then_resume_equals_an_uninterrupted_run() {
     }
     eprintln!(
         "crash: {rounds} round(s) of {GENERATIONS} generations, {starts} starts, {kills} SIGKILLs \
-         ({kills_before_first_checkpoint} during generation 0); uninterrupted run {reference_s:.1} s"
+         ({kills_before_first_checkpoint} during generation 0, {kills_in_playoff} in the playoff); \
+         uninterrupted run {reference_s:.1} s"
     );
     assert!(kills >= 10 * rounds, "only {kills} kills landed");
+    assert!(kills_in_playoff >= rounds, "no kill landed in the playoff");
     fs::remove_dir_all(&root).unwrap();
 }
 
