@@ -1,25 +1,18 @@
 //! Runs with a playoff (`playoff_games`): what it picks, checked against the
 //! candidates' games played again here, and what it leaves alone.
 
-use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use sos_soccer::{BotKind, MatchConfig};
 
 use super::playoff::Record;
-use super::run::tests::{bits, log_without_timings};
+use super::run::tests::{bits, log_without_timings, tmp};
 use super::run::{resume, train, ResumeOverrides, RunOptions, TrainOutcome};
 use super::{hall_of_fame_file, TrainConfig, CHAMPION_FILE, HALL_OF_FAME_DIR, PLAYOFF_FILE};
 use crate::evaluate::{Executor, GameSpec, LocalExecutor};
 use crate::genome::Genome;
 use crate::opponents::{OpponentsConfig, ScoreRule};
 use crate::seeds::{self, stream};
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("sos-playoff-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
 
 /// 8 genomes of hidden 2 on 2 islands against still, a never-climbed chase rung, 9
 /// generations, every champion in the hall of fame, 4 playoff games.
@@ -91,10 +84,10 @@ fn played_again(c: &TrainConfig, team: &Genome, o: u64, bot: BotKind) -> (u32, u
 
 #[test]
 fn the_playoff_picks_the_best_weakest_matchup_of_the_hall_of_fame_and_changes_no_generation() {
-    let with = small("with");
+    let with = small("playoff-with");
     let mut without = with.clone();
     without.playoff_games = 0;
-    without.out_dir = tmp("without");
+    without.out_dir = tmp("playoff-without");
     let a = train(with.clone(), RunOptions::default()).unwrap();
     let b = train(without.clone(), RunOptions::default()).unwrap();
     // The run is the same: its log and every hall-of-fame file.
@@ -188,10 +181,10 @@ fn resume_with_playoff(
 
 #[test]
 fn a_finished_run_plays_the_playoff_on_resume_and_a_stopped_playoff_keeps_the_champion() {
-    let with = small("straight");
+    let with = small("playoff-straight");
     let mut later = with.clone();
     later.playoff_games = 0;
-    later.out_dir = tmp("later");
+    later.out_dir = tmp("playoff-later");
     train(with.clone(), RunOptions::default()).unwrap();
     let last = train(later.clone(), RunOptions::default())
         .unwrap()
@@ -240,15 +233,15 @@ fn a_finished_run_plays_the_playoff_on_resume_and_a_stopped_playoff_keeps_the_ch
 
 #[test]
 fn playoff_settings_out_of_range_are_refused() {
-    let mut odd = small("odd");
+    let mut odd = small("playoff-odd");
     odd.playoff_games = 3;
     let e = train(odd, RunOptions::default()).unwrap_err().to_string();
     assert!(e.contains("playoff_games") && e.contains("even"), "{e}");
-    let mut many = small("many");
+    let mut many = small("playoff-many");
     many.playoff_games = 1002;
     let e = many.validate().unwrap_err().to_string();
     assert!(e.contains("2..=1000"), "{e}");
-    let mut closed = small("closed");
+    let mut closed = small("playoff-closed");
     closed.opponents = OpponentsConfig::default();
     let e = closed.validate().unwrap_err().to_string();
     assert!(
@@ -261,12 +254,12 @@ fn playoff_settings_out_of_range_are_refused() {
 fn the_last_champion_plays_when_the_hall_of_fame_lacks_it_and_other_runs_files_do_not() {
     // A hall of fame of generation 0 alone: the last champion (9) is a
     // candidate of its own.
-    let mut with = small("sparse");
+    let mut with = small("playoff-sparse");
     with.generations = 10;
     with.hall_of_fame_interval = 100;
     let mut without = with.clone();
     without.playoff_games = 0;
-    without.out_dir = tmp("sparse-without");
+    without.out_dir = tmp("playoff-sparse-without");
     train(with.clone(), RunOptions::default()).unwrap();
     let last = train(without.clone(), RunOptions::default())
         .unwrap()

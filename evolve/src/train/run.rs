@@ -915,7 +915,7 @@ pub(super) mod tests {
     };
     use sos_soccer::MatchConfig;
 
-    fn tmp(name: &str) -> PathBuf {
+    pub(in crate::train) fn tmp(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("sos-trainer-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
