@@ -64,15 +64,27 @@ fn record(dir: &std::path::Path) -> Record {
 /// A candidate's games against `bot`, opponent `o` of the playoff, played
 /// again one by one: (wins by fitness, goals for, goals against, mean margin).
 fn played_again(c: &TrainConfig, team: &Genome, o: u64, bot: BotKind) -> (u32, u32, u32, f64) {
+    played_again_against(c, team, o, Err(bot))
+}
+
+/// [`played_again`] against a bot (`Err`) or a genome (`Ok`).
+fn played_again_against(
+    c: &TrainConfig,
+    team: &Genome,
+    o: u64,
+    opponent: Result<&Genome, BotKind>,
+) -> (u32, u32, u32, f64) {
     let executor = LocalExecutor::new(c.game.clone(), 1).unwrap();
+    let (teams, bots) = match opponent {
+        Ok(genome) => (vec![team.clone(), genome.clone()], vec![]),
+        Err(bot) => (vec![team.clone()], vec![bot]),
+    };
     let (mut wins, mut gf, mut ga, mut margin) = (0, 0, 0, 0.0);
     for k in 0..c.playoff_games as u64 {
         let seed = seeds::derive(c.seed, &[stream::PLAYOFF, 0, o, k]);
         let away = k % 2;
         let spec = GameSpec::new(0, 1, (seed & !(1 << 63)) | (away << 63));
-        let r = &executor
-            .play_games(std::slice::from_ref(team), &[bot], &[spec])
-            .unwrap()[0];
+        let r = &executor.play_games(&teams, &bots, &[spec]).unwrap()[0];
         let (me, them) = (away as usize, 1 - away as usize);
         wins += u32::from(r.fitness[me] > r.fitness[them]);
         gf += r.score[me];
@@ -292,4 +304,47 @@ fn the_last_champion_plays_when_the_hall_of_fame_lacks_it_and_other_runs_files_d
     for d in [&with.out_dir, &without.out_dir] {
         std::fs::remove_dir_all(d).unwrap();
     }
+}
+
+#[test]
+fn a_genome_opponent_plays_the_playoff_before_the_bots() {
+    // The opponent: another run's champion, as a file.
+    let mut source = small("playoff-source");
+    source.playoff_games = 0;
+    source.seed = 77;
+    let opponent = train(source.clone(), RunOptions::default())
+        .unwrap()
+        .champion;
+    let file = tmp("playoff-opponent.json");
+    opponent.save(&file).unwrap();
+    let mut with = small("playoff-genomes");
+    with.opponents.genomes = vec![file.clone()];
+    train(with.clone(), RunOptions::default()).unwrap();
+    let rec = record(&with.out_dir);
+    assert_eq!(
+        rec.opponents,
+        [
+            format!("genome:{}", file.display()),
+            "still".into(),
+            "chase".into()
+        ]
+    );
+    for cand in &rec.candidates {
+        let genome = Genome::load(&with.out_dir.join(&cand.file)).unwrap();
+        let (wins, gf, ga, margin) = played_again_against(&with, &genome, 0, Ok(&opponent));
+        let t = &cand.against[0];
+        assert_eq!(
+            (t.wins, t.goals_for, t.goals_against),
+            (wins, gf, ga),
+            "{}",
+            cand.file
+        );
+        assert!((t.margin - margin).abs() < 1e-9);
+        let (wins, ..) = played_again(&with, &genome, 2, BotKind::Chase);
+        assert_eq!(cand.against[2].wins, wins, "{}", cand.file);
+    }
+    for d in [&source.out_dir, &with.out_dir] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+    std::fs::remove_file(&file).unwrap();
 }
