@@ -82,7 +82,8 @@ fn played_again_against(
     let (mut wins, mut gf, mut ga, mut margin) = (0, 0, 0, 0.0);
     for k in 0..c.playoff_games as u64 {
         let seed = seeds::derive(c.seed, &[stream::PLAYOFF, 0, o, k]);
-        let away = k % 2;
+        // Sides alternate, or every game is on a scenario's learner side.
+        let away = c.game.learner_side().map_or(k % 2, |s| s.team() as u64);
         let spec = GameSpec::new(0, 1, (seed & !(1 << 63)) | (away << 63));
         let r = &executor.play_games(&teams, &bots, &[spec]).unwrap()[0];
         let (me, them) = (away as usize, 1 - away as usize);
@@ -347,4 +348,29 @@ fn a_genome_opponent_plays_the_playoff_before_the_bots() {
         std::fs::remove_dir_all(d).unwrap();
     }
     std::fs::remove_file(&file).unwrap();
+}
+
+#[test]
+fn in_a_scenario_every_playoff_game_is_on_the_learners_side() {
+    let mut with = small("playoff-scenario");
+    with.game = sos_soccer::scenario::scenario("empty-goal").unwrap().config;
+    with.generations = 4;
+    assert!(with.game.learner_side().is_some());
+    train(with.clone(), RunOptions::default()).unwrap();
+    let rec = record(&with.out_dir);
+    for cand in &rec.candidates {
+        let genome = Genome::load(&with.out_dir.join(&cand.file)).unwrap();
+        for (o, bot) in [BotKind::Still, BotKind::Chase].into_iter().enumerate() {
+            let (wins, gf, ga, margin) = played_again(&with, &genome, o as u64, bot);
+            let t = &cand.against[o];
+            assert_eq!(
+                (t.wins, t.goals_for, t.goals_against),
+                (wins, gf, ga),
+                "{}",
+                cand.file
+            );
+            assert!((t.margin - margin).abs() < 1e-9);
+        }
+    }
+    std::fs::remove_dir_all(&with.out_dir).unwrap();
 }
