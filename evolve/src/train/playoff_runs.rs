@@ -61,13 +61,9 @@ fn record(dir: &std::path::Path) -> Record {
     serde_json::from_slice(&std::fs::read(dir.join(PLAYOFF_FILE)).unwrap()).unwrap()
 }
 
-/// A candidate's games against `bot`, opponent `o` of the playoff, played
-/// again one by one: (wins by fitness, goals for, goals against, mean margin).
-fn played_again(c: &TrainConfig, team: &Genome, o: u64, bot: BotKind) -> (u32, u32, u32, f64) {
-    played_again_against(c, team, o, Err(bot))
-}
-
-/// [`played_again`] against a bot (`Err`) or a genome (`Ok`).
+/// A candidate's games against opponent `o` of the playoff, a bot (`Err`)
+/// or a genome (`Ok`), played again one by one: (wins by fitness, goals
+/// for, goals against, mean margin).
 fn played_again_against(
     c: &TrainConfig,
     team: &Genome,
@@ -94,6 +90,36 @@ fn played_again_against(
     }
     (wins, gf, ga, margin / c.playoff_games as f64)
 }
+
+/// Checks each of `team`'s tallies in `cand` against its games played again
+/// (`opponents` in the playoff's order); returns the replayed mean margins.
+fn check_tallies(
+    c: &TrainConfig,
+    team: &Genome,
+    cand: &super::playoff::Candidate,
+    opponents: &[Result<&Genome, BotKind>],
+) -> Vec<f64> {
+    let games = c.playoff_games as u32;
+    assert_eq!(cand.against.len(), opponents.len(), "{}", cand.file);
+    let mut margins = Vec::new();
+    for (o, (t, &opponent)) in cand.against.iter().zip(opponents).enumerate() {
+        let (wins, gf, ga, margin) = played_again_against(c, team, o as u64, opponent);
+        assert_eq!(
+            (t.games, t.wins, t.goals_for, t.goals_against),
+            (games, wins, gf, ga),
+            "{} against {}",
+            cand.file,
+            t.opponent
+        );
+        assert_eq!(t.wins + t.draws + t.losses, games);
+        assert_eq!(t.goal_wins + t.goal_draws + t.goal_losses, games);
+        assert!((t.margin - margin).abs() < 1e-9, "{}", cand.file);
+        margins.push(margin);
+    }
+    margins
+}
+
+const STILL_CHASE: [Result<&Genome, BotKind>; 2] = [Err(BotKind::Still), Err(BotKind::Chase)];
 
 #[test]
 fn the_playoff_picks_the_best_weakest_matchup_of_the_hall_of_fame_and_changes_no_generation() {
@@ -130,23 +156,12 @@ fn the_playoff_picks_the_best_weakest_matchup_of_the_hall_of_fame_and_changes_no
             cand.file,
             format!("hall_of_fame/{}", hall_of_fame_file(i as u64))
         );
+        let names: Vec<_> = cand.against.iter().map(|t| t.opponent.as_str()).collect();
+        assert_eq!(names, ["still", "chase"]);
         let genome = Genome::load(&with.out_dir.join(&cand.file)).unwrap();
-        let mut worst = f64::INFINITY;
-        for (o, bot) in [BotKind::Still, BotKind::Chase].into_iter().enumerate() {
-            let (wins, gf, ga, margin) = played_again(&with, &genome, o as u64, bot);
-            let t = &cand.against[o];
-            assert_eq!(t.opponent, bot.name());
-            assert_eq!(
-                (t.games, t.wins, t.goals_for, t.goals_against),
-                (4, wins, gf, ga),
-                "{}",
-                cand.file
-            );
-            assert_eq!(t.wins + t.draws + t.losses, 4);
-            assert_eq!(t.goal_wins + t.goal_draws + t.goal_losses, 4);
-            assert!((t.margin - margin).abs() < 1e-9, "{}", cand.file);
-            worst = worst.min(margin);
-        }
+        let worst = check_tallies(&with, &genome, cand, &STILL_CHASE)
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
         assert!((cand.score - worst).abs() < 1e-9, "{}", cand.file);
         // Ties go to the later candidate.
         if worst >= best.0 {
@@ -282,12 +297,7 @@ fn the_last_champion_plays_when_the_hall_of_fame_lacks_it_and_other_runs_files_d
     assert_eq!(files, ["hall_of_fame/gen-000000.json", "champion.json"]);
     let own = &rec.candidates[1];
     assert_eq!(own.generation, Some(9));
-    for (o, bot) in [BotKind::Still, BotKind::Chase].into_iter().enumerate() {
-        let (wins, gf, ga, margin) = played_again(&with, &last, o as u64, bot);
-        let t = &own.against[o];
-        assert_eq!((t.wins, t.goals_for, t.goals_against), (wins, gf, ga));
-        assert!((t.margin - margin).abs() < 1e-9);
-    }
+    check_tallies(&with, &last, own, &STILL_CHASE);
     // A genome of another run (another seed) in the hall of fame is no candidate.
     let mut stranger = last.clone();
     stranger.provenance.run_seed = Some(with.seed + 1);
@@ -330,19 +340,10 @@ fn a_genome_opponent_plays_the_playoff_before_the_bots() {
             "chase".into()
         ]
     );
+    let opponents = [Ok(&opponent), Err(BotKind::Still), Err(BotKind::Chase)];
     for cand in &rec.candidates {
         let genome = Genome::load(&with.out_dir.join(&cand.file)).unwrap();
-        let (wins, gf, ga, margin) = played_again_against(&with, &genome, 0, Ok(&opponent));
-        let t = &cand.against[0];
-        assert_eq!(
-            (t.wins, t.goals_for, t.goals_against),
-            (wins, gf, ga),
-            "{}",
-            cand.file
-        );
-        assert!((t.margin - margin).abs() < 1e-9);
-        let (wins, ..) = played_again(&with, &genome, 2, BotKind::Chase);
-        assert_eq!(cand.against[2].wins, wins, "{}", cand.file);
+        check_tallies(&with, &genome, cand, &opponents);
     }
     for d in [&source.out_dir, &with.out_dir] {
         std::fs::remove_dir_all(d).unwrap();
@@ -360,17 +361,7 @@ fn in_a_scenario_every_playoff_game_is_on_the_learners_side() {
     let rec = record(&with.out_dir);
     for cand in &rec.candidates {
         let genome = Genome::load(&with.out_dir.join(&cand.file)).unwrap();
-        for (o, bot) in [BotKind::Still, BotKind::Chase].into_iter().enumerate() {
-            let (wins, gf, ga, margin) = played_again(&with, &genome, o as u64, bot);
-            let t = &cand.against[o];
-            assert_eq!(
-                (t.wins, t.goals_for, t.goals_against),
-                (wins, gf, ga),
-                "{}",
-                cand.file
-            );
-            assert!((t.margin - margin).abs() < 1e-9);
-        }
+        check_tallies(&with, &genome, cand, &STILL_CHASE);
     }
     std::fs::remove_dir_all(&with.out_dir).unwrap();
 }
