@@ -24,6 +24,8 @@ pub mod stream {
     pub const RESTART: u64 = 11;
     /// Seeds of the playoff's games at the end of a run (`playoff_games`).
     pub const PLAYOFF: u64 = 12;
+    /// Seeds of the curriculum's check after each generation of a stage.
+    pub const CURRICULUM: u64 = 13;
 }
 
 /// SplitMix64's finalizer: a bijective mix of 64 bits.

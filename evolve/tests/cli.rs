@@ -140,6 +140,9 @@ fn help_is_complete_for_every_subcommand() {
                 "--ladder-margin",
                 "--keep-best",
                 "--playoff-games",
+                "--curriculum",
+                "--curriculum-success",
+                "--curriculum-games",
                 "restarts",
                 "strong",
                 "--address",
@@ -618,4 +621,127 @@ fn hints_name_the_command_as_invoked() {
     );
     assert!(text.contains("(1 champion; rank them"), "{text}");
     std::fs::remove_dir_all(&out).unwrap();
+}
+
+/// `--curriculum`: the summary says how far it got, the log has each stage,
+/// and bad names, shares and counts say what is allowed and start nothing.
+#[test]
+fn a_curriculum_is_reported_and_its_bad_settings_are_refused() {
+    let out = tmp("curriculum");
+    let d = out.to_str().unwrap();
+    let o = sos_evolve(&[
+        "train",
+        "--curriculum",
+        "penalty-empty-goal,empty-goal",
+        "--curriculum-success",
+        "0.5",
+        "--curriculum-games",
+        "4",
+        "--opponents",
+        "still",
+        "--population",
+        "4",
+        "--hidden",
+        "1",
+        "--generations",
+        "3",
+        "--benchmark-interval",
+        "0",
+        "--out",
+        d,
+        "--threads",
+        "1",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let log = std::fs::read_to_string(out.join("log.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = log
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let passed = lines.iter().filter(|l| l.get("advanced").is_some()).count();
+    assert_eq!(lines[0]["stage"], "penalty-empty-goal");
+    assert!(
+        stdout(&o).contains(&format!("curriculum: {passed} of 2 scenarios passed")),
+        "{}",
+        stdout(&o)
+    );
+    let config = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(
+        config.contains("[curriculum]") && config.contains("success = 0.5"),
+        "{config}"
+    );
+    // The curriculum is fixed for the run; the refusal names it, not an
+    // option left at its default (the run's population is 4, the default 20).
+    let o = sos_evolve(&["train", "--resume", d, "--curriculum", "empty-goal"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("`curriculum` cannot change when resuming"),
+        "{}",
+        stderr(&o)
+    );
+    // The same curriculum again is no change: the run goes on.
+    let o = sos_evolve(&[
+        "train",
+        "--resume",
+        d,
+        "--curriculum",
+        "penalty-empty-goal,empty-goal",
+        "--generations",
+        "4",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("trained 4 generations"),
+        "{}",
+        stdout(&o)
+    );
+    // A run without one writes no [curriculum] table.
+    let plain = tmp("no-curriculum");
+    let p = plain.to_str().unwrap();
+    let o = sos_evolve(&[
+        "train",
+        "--generations",
+        "1",
+        "--population",
+        "4",
+        "--out",
+        p,
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!std::fs::read_to_string(plain.join("config.toml"))
+        .unwrap()
+        .contains("[curriculum]"));
+    let bad = tmp("bad-curriculum");
+    let b = bad.to_str().unwrap();
+    for (flag, says) in [
+        (
+            vec!["--curriculum", "3v1"],
+            "--curriculum: unknown scenario \"3v1\"; the scenarios are penalty-empty-goal",
+        ),
+        (
+            vec!["--curriculum", "empty-goal", "--curriculum-success", "0"],
+            "`curriculum.success` = 0: expected a share in (0, 1]",
+        ),
+        (
+            vec!["--curriculum", "empty-goal", "--curriculum-success", "1.5"],
+            "expected a share in (0, 1]",
+        ),
+        (
+            vec!["--curriculum-games", "0"],
+            "expected an integer in 1..=1000",
+        ),
+    ] {
+        let mut args = vec!["train", "--out", b];
+        args.extend(flag);
+        let o = sos_evolve(&args);
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains(says), "{}", stderr(&o));
+        assert!(!stderr(&o).contains("panic"));
+        assert!(!bad.exists());
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+    std::fs::remove_dir_all(&plain).unwrap();
 }

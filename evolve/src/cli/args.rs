@@ -77,7 +77,7 @@ pub enum Preset {
 
 #[derive(Args, Debug)]
 pub struct TrainArgs {
-    /// A TOML config (keys as the flags, with `_`; tables [ga], [cmaes], [openai_es], [match], [opponents] and [benchmark]); flags override it.
+    /// A TOML config (keys as the flags, with `_`; tables [ga], [cmaes], [openai_es], [match], [opponents], [benchmark] and [curriculum]); flags override it.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Start from a preset (the config file and the flags override it): `paper`, the paper's closed population in its noiseless game (the defaults); `chase`, 3 000 generations ranked by games against the chase bot alone (no Swiss games), from the minimal network (zero weights, mutation rate 0.01), in the noisy game with 1 m start jitter: a team that learns to beat chase on some seeds; `islands`, 800 generations of 4 games against chase and 4 against still a candidate, bred on 4 islands of 20 with mutation sigma 1, every 100 generations the worse two islands replaced by copies of the best (judged by 10 games against each bot): a team that scores against still and beats chase on more seeds than `chase` (6 of 10 fresh seeds measured); `restarts`, `islands` ranked by the weakest matchup for 2 400 generations, started again from a fresh population when no island has beaten both bots by a goal a game (judged by 10 games against each) within 400 generations of its start, or earlier when none is within half a goal of even 200 generations in, then champion.json picked from the hall of fame by a playoff of 80 games against each bot (10 of 10 fresh seeds beat chase measured); `strong`, `restarts` for 3 000 generations with `positional` joining the opponents once an island beats chase and still by a goal a game, and the best champion the judgings saw kept; its playoff plays positional too (3 of 3 fresh seeds beat positional measured).
@@ -86,6 +86,15 @@ pub struct TrainArgs {
     /// Train on an academy scenario (docs/academy.md): its game (team sizes, field, start, length, early ends) and its opponent bot, every candidate on the learner's side, ranked by those games alone (no Swiss games); the other flags override it. One of penalty-empty-goal, empty-goal, run-to-score, 1v1-keeper, 3v1-keeper, counterattack, 5v5-half, full-game.
     #[arg(long, value_name = "NAME")]
     pub scenario: Option<String>,
+    /// Academy scenarios to play before the run's own game, comma-separated, easiest first (docs/academy.md): each against its bot, on the learner's side, with the run's noise; the run moves on once the generation's champion succeeds (leads on goals at the end) in --curriculum-success of --curriculum-games check games; a restart starts again at the first (TOML `curriculum.scenarios`) [default: none].
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+    pub curriculum: Option<Vec<String>>,
+    /// The share of the check's games, in (0, 1], that moves the curriculum on (TOML `curriculum.success`) [default: 0.8].
+    #[arg(long, allow_negative_numbers = true, value_name = "SHARE")]
+    pub curriculum_success: Option<f64>,
+    /// Games of the curriculum's check after each generation of a stage (TOML `curriculum.games`) [default: 20].
+    #[arg(long, allow_negative_numbers = true, value_parser = int_in(1, crate::train::curriculum::MAX_CHECK_GAMES as u64))]
+    pub curriculum_games: Option<u64>,
     /// Opponents every candidate also plays each generation, comma-separated: bot names (still, random, chase, passing, positional), `hall-of-fame:K` (K past champions drawn each generation), genome files; `none` for the paper's closed population.
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub opponents: Option<Vec<String>>,

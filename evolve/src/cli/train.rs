@@ -58,7 +58,24 @@ fn executor_choice(a: &TrainArgs) -> Result<ExecutorChoice, Failure> {
 
 /// The run config from `--config` and the flags that override it.
 fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
-    let mut config = match (&a.config, a.preset) {
+    with_flags(base_config(a)?, a)
+}
+
+/// The config of `--resume DIR` with the flags given: the run's own
+/// (config.toml) under them, unless `--config` or `--preset` replaces it, so
+/// a refused change names the flag's option, not a default's.
+fn resumed_config_of(dir: &std::path::Path, a: &TrainArgs) -> Result<TrainConfig, String> {
+    let own = dir.join(train::CONFIG_FILE);
+    if a.config.is_none() && a.preset.is_none() && own.is_file() {
+        let base = TrainConfig::from_toml_file(&own).map_err(|e| e.to_string())?;
+        return with_flags(base, a);
+    }
+    config_of(a)
+}
+
+/// The config file or preset, before the flags.
+fn base_config(a: &TrainArgs) -> Result<TrainConfig, String> {
+    Ok(match (&a.config, a.preset) {
         (Some(p), None) => TrainConfig::from_toml_file(p).map_err(|e| e.to_string())?,
         (Some(_), Some(_)) => return Err(
             "--preset and --config: put the preset's settings in the config file, or drop --config"
@@ -69,7 +86,11 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
         (None, Some(Preset::Restarts)) => TrainConfig::restarts(),
         (None, Some(Preset::Strong)) => TrainConfig::strong(),
         (None, _) => TrainConfig::default(),
-    };
+    })
+}
+
+/// `config` with the flags of `a` applied.
+fn with_flags(mut config: TrainConfig, a: &TrainArgs) -> Result<TrainConfig, String> {
     if let Some(name) = &a.scenario {
         let s = sos_soccer::scenario::scenario(name).map_err(|e| format!("--scenario: {e}"))?;
         config.game = s.config;
@@ -190,6 +211,24 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     if let Some(v) = a.playoff_games {
         config.playoff_games = v as usize;
     }
+    if let Some(list) = &a.curriculum {
+        config.curriculum.scenarios = list
+            .iter()
+            .map(|s| s.trim())
+            .filter(|s| *s != "none")
+            .map(|name| {
+                sos_soccer::scenario::scenario(name)
+                    .map(|_| name.to_string())
+                    .map_err(|e| format!("--curriculum: {e}, or none"))
+            })
+            .collect::<Result<_, _>>()?;
+    }
+    if let Some(v) = a.curriculum_success {
+        config.curriculum.success = v;
+    }
+    if let Some(v) = a.curriculum_games {
+        config.curriculum.games = v as usize;
+    }
     Ok(config)
 }
 
@@ -238,7 +277,10 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 || a.ladder_margin.is_some()
                 || a.swiss_weight.is_some()
                 || a.opponent_score.is_some()
-                || a.benchmark_interval.is_some();
+                || a.benchmark_interval.is_some()
+                || a.curriculum.is_some()
+                || a.curriculum_success.is_some()
+                || a.curriculum_games.is_some();
             let overrides = ResumeOverrides {
                 generations: a.generations,
                 threads: a.threads.map(|t| t as usize),
@@ -246,13 +288,12 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 checkpoint_interval: a.checkpoint_interval,
                 playoff_games: a.playoff_games.map(|v| v as usize),
             };
-            train::resume_with(
-                dir,
-                &overrides,
-                fixed.then_some(&config),
-                options,
-                factory.as_deref(),
-            )
+            let asked = if fixed {
+                Some(resumed_config_of(dir, &a)?)
+            } else {
+                None
+            };
+            train::resume_with(dir, &overrides, asked.as_ref(), options, factory.as_deref())
         }
         None => train::train_with(config, options, factory.as_deref()),
     };
@@ -273,17 +314,24 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
     Ok(0)
 }
 
-/// "; 2 restarts; ladder climbed to positional" (nothing without either).
+/// "; 2 restarts; curriculum: 2 of 3 scenarios passed; ladder climbed to
+/// positional" (nothing without any of them).
 fn restarts_note(o: &TrainOutcome) -> String {
-    let restarts = match o.restarts {
+    let mut note = match o.restarts {
         0 => String::new(),
         1 => "; 1 restart".into(),
         n => format!("; {n} restarts"),
     };
-    match o.climbed.last() {
-        Some(bot) => format!("{restarts}; ladder climbed to {}", bot.name()),
-        None => restarts,
+    if o.scenarios > 0 {
+        note += &format!(
+            "; curriculum: {} of {} scenarios passed",
+            o.scenarios_passed, o.scenarios
+        );
     }
+    if let Some(bot) = o.climbed.last() {
+        note += &format!("; ladder climbed to {}", bot.name());
+    }
+    note
 }
 
 /// Where champion.json comes from, for the summary.

@@ -118,8 +118,8 @@ impl OpponentFile {
 
 /// A run's current start, for `ga.restart_after`: the generation it began at,
 /// whether one of its islands has beaten every opponent at a judging since,
-/// and how many starts came before it; and the rungs of `opponents.ladder`
-/// climbed so far.
+/// and how many starts came before it; the rungs of `opponents.ladder`
+/// climbed so far, and the curriculum's stage (scenarios passed).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Attempt {
@@ -128,6 +128,10 @@ pub(crate) struct Attempt {
     pub(crate) restarts: u64,
     #[serde(default, skip_serializing_if = "is_zero")]
     pub(crate) rungs: u64,
+    /// Scenarios of `curriculum.scenarios` passed: the stage played (all of
+    /// them passed: the run's own game).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub(crate) stage: u64,
 }
 
 fn is_zero(n: &u64) -> bool {
@@ -164,8 +168,10 @@ impl Attempt {
                 start: g + 1,
                 found: false,
                 restarts: self.restarts.saturating_add(1),
-                // A fresh population starts at the foot of the ladder.
+                // A fresh population starts at the foot of the ladder, and
+                // of the curriculum.
                 rungs: 0,
+                stage: 0,
             };
         }
         let climbs = (self.rungs as usize) < opponents.ladder.len()
@@ -582,6 +588,16 @@ fn parse_checkpoint(
             ),
         });
     }
+    if cp.attempt.stage as usize > cp.config.curriculum.scenarios.len() {
+        return Err(TrainError::Checkpoint {
+            path: path.clone(),
+            message: format!(
+                "damaged checkpoint: `attempt` has passed {} scenarios of a curriculum of {}",
+                cp.attempt.stage,
+                cp.config.curriculum.scenarios.len()
+            ),
+        });
+    }
     // A champion is kept from the first judging on, and only then.
     let judged = cp.next_generation >= cp.config.ga.recolonize_interval.max(1);
     let kept_right = match cp.kept_rungs {
@@ -742,6 +758,7 @@ mod tests {
             found,
             restarts,
             rungs: 0,
+            stage: 0,
         }
     }
 

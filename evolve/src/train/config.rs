@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use sos_soccer::MatchConfig;
 
+use super::curriculum::CurriculumConfig;
 use super::error::TrainError;
 use crate::benchmark::BenchmarkConfig;
 use crate::files::read_config_text;
@@ -62,6 +63,10 @@ pub struct TrainConfig {
     pub opponents: OpponentsConfig,
     /// The champion against fixed opponents every k generations (not selection).
     pub benchmark: BenchmarkConfig,
+    /// Academy scenarios played before `match` (see [`super::curriculum`];
+    /// none by default, and then not written to config.toml).
+    #[serde(skip_serializing_if = "CurriculumConfig::is_default")]
+    pub curriculum: CurriculumConfig,
 }
 
 impl Default for TrainConfig {
@@ -84,6 +89,7 @@ impl Default for TrainConfig {
             game: MatchConfig::default(),
             opponents: OpponentsConfig::default(),
             benchmark: BenchmarkConfig::default(),
+            curriculum: CurriculumConfig::default(),
         }
     }
 }
@@ -320,6 +326,9 @@ impl TrainConfig {
             .or_else(|| self.benchmark.problem())
         {
             return Err(bad(option, value, allowed));
+        }
+        if let Some((option, value, allowed)) = self.curriculum.problem() {
+            return Err(bad(option, value, &allowed));
         }
         self.ga.validate()?;
         if let Some((option, value, allowed)) = self.settings().problem(self.population) {

@@ -114,6 +114,15 @@ pub struct LogLine {
     /// best) is kept as the run's champion from here on.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub kept: bool,
+    /// With a curriculum, while it lasts: the scenario this generation played.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stage: Option<String>,
+    /// The share of the stage's check the champion succeeded in.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stage_success: Option<f64>,
+    /// After this generation the run plays the curriculum's next stage.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub advanced: bool,
 }
 
 /// What a resume keeps of `log.jsonl`, and what it had to drop.
@@ -231,6 +240,9 @@ mod tests {
             climbed: false,
             kept_score: None,
             kept: false,
+            stage: None,
+            stage_success: None,
+            advanced: false,
         };
         serde_json::to_string(&l).unwrap() + "\n"
     }

@@ -3,6 +3,7 @@
 //! and samples: [`crate::strategy`]), checkpoint.
 //!
 //! - [`config`]: what defines a run ([`TrainConfig`], its checks, its TOML file)
+//! - [`curriculum`]: academy scenarios played before the run's own game
 //! - [`run`]: starting and resuming a run, and the generation loop
 //! - [`checkpoint`]: the checkpoint format, its rotation and its fallback
 //! - [`log`]: one line of `log.jsonl` per generation
@@ -40,6 +41,9 @@
 
 pub mod checkpoint;
 pub mod config;
+pub mod curriculum;
+#[cfg(test)]
+mod curriculum_runs;
 pub mod error;
 #[cfg(test)]
 mod guarded_runs;

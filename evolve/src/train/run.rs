@@ -56,6 +56,10 @@ pub struct TrainOutcome {
     pub restarts: u64,
     /// The bots of `opponents.ladder` the current start has climbed to.
     pub climbed: Vec<sos_soccer::BotKind>,
+    /// The scenarios of `curriculum.scenarios` the current start has passed,
+    /// of `scenarios`.
+    pub scenarios_passed: usize,
+    pub scenarios: usize,
 }
 
 impl TrainOutcome {
@@ -159,6 +163,11 @@ fn check_resume(was: &TrainConfig, now: &TrainConfig) -> Result<(), TrainError> 
         "benchmark",
         format!("{:?}", was.benchmark),
         format!("{:?}", now.benchmark),
+    )?;
+    same(
+        "curriculum",
+        format!("{:?}", was.curriculum),
+        format!("{:?}", now.curriculum),
     )?;
     Ok(())
 }
@@ -518,6 +527,10 @@ fn run(
     let own_bench_executor =
         LocalExecutor::new(config.benchmark.match_config(&config.game), config.threads)?;
     let bench_executor = Stoppable::new(&own_bench_executor, options.stop);
+    // The curriculum's scenarios before the run's own game, each played on an
+    // executor of its own game, made when the run reaches it.
+    let stages = config.curriculum.stages(&config.game, &config.opponents);
+    let mut stage_executor: Option<(u64, Box<dyn Executor + '_>)> = None;
     let mut latest_benchmark = String::new();
     let log_path = dir.join(LOG_FILE);
     let mut log = std::fs::OpenOptions::new()
@@ -556,8 +569,34 @@ fn run(
     while !stopped && state.next_generation < config.generations {
         let g = state.next_generation;
         let t = Instant::now();
+        // The curriculum's stage, or None: the run's own game.
+        let stage = stages.get(state.attempt.stage as usize);
+        if let Some(s) = stage {
+            if stage_executor
+                .as_ref()
+                .is_none_or(|(k, _)| *k != state.attempt.stage)
+            {
+                let made: Box<dyn Executor + '_> = match make_executor {
+                    Some(make) => make(&TrainConfig {
+                        game: s.game.clone(),
+                        ..config.clone()
+                    })?,
+                    None => Box::new(LocalExecutor::new(s.game.clone(), config.threads)?),
+                };
+                stage_executor = Some((state.attempt.stage, made));
+            }
+        }
+        let stage_games = stage
+            .and(stage_executor.as_ref())
+            .map(|(_, e)| Stoppable::new(&**e, options.stop));
+        let games_executor: &dyn Executor = match &stage_games {
+            Some(e) => e,
+            None => &executor,
+        };
+        let game = stage.map_or(&config.game, |s| &s.game);
+        let opponents_config = stage.map_or(&config.opponents, |s| &s.opponents);
         let mut opponents = GenerationOpponents::draw(
-            &config.opponents,
+            opponents_config,
             &state.archive,
             &fixed_opponents,
             state.attempt.rungs as usize,
@@ -565,13 +604,13 @@ fn run(
             g,
         );
         // A scenario's learner plays its own side in every opponent game.
-        opponents.learner_team = config.game.learner_side().map(|s| s.team());
+        opponents.learner_team = game.learner_side().map(|s| s.team());
         // With swiss_weight 0 the Swiss places could only break exact ties of
         // the opponent scores: the games are not played, generation order breaks them.
-        let mut ranked = if opponents.is_empty() || config.opponents.plays_swiss() {
+        let mut ranked = if opponents.is_empty() || opponents_config.plays_swiss() {
             played!(config
                 .ranking
-                .rank(&executor, &state.population, config.seed, g))
+                .rank(games_executor, &state.population, config.seed, g))
         } else {
             RankedGeneration::unplayed(state.population.len())
         };
@@ -579,14 +618,14 @@ fn run(
         let mut opponent_scores = None;
         if !opponents.is_empty() {
             let n = state.population.len();
-            let specs = opponents.games(n, config.opponents.games, config.seed, g);
+            let specs = opponents.games(n, opponents_config.games, config.seed, g);
             let mut teams = state.population.clone();
             teams.extend(opponents.genomes.iter().cloned());
-            let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
+            let results = played!(games_executor.play_games(&teams, &opponents.bots, &specs));
             opponent_games = specs.len() as u64;
             let played: Vec<_> = specs.into_iter().zip(results).collect();
             let scores = crate::opponents::scores_by(
-                config.opponents.score,
+                opponents_config.score,
                 if config.strategy == StrategyKind::Ga {
                     config.ga.islands
                 } else {
@@ -594,10 +633,10 @@ fn run(
                 },
                 n,
                 &played,
-                config.game.fitness.goal_weight,
+                game.fitness.goal_weight,
             );
             ranked.order =
-                crate::opponents::combine(&ranked.order, &scores, config.opponents.swiss_weight);
+                crate::opponents::combine(&ranked.order, &scores, opponents_config.swiss_weight);
             ranked.games.extend(played);
             opponent_scores = Some(scores);
         }
@@ -611,8 +650,8 @@ fn run(
             let islands = teams.len();
             // The kept champion plays the same games after the islands' bests
             // (a game's seed does not depend on who plays it, so theirs are
-            // unchanged).
-            if state.kept_rungs.is_some() {
+            // unchanged); it is kept on the run's own game only.
+            if state.kept_rungs.is_some() && stage.is_none() {
                 teams.push(state.champion.clone());
             }
             let judged_teams = teams.len();
@@ -624,7 +663,7 @@ fn run(
                 g,
             );
             teams.extend(opponents.genomes.iter().cloned());
-            let results = played!(executor.play_games(&teams, &opponents.bots, &specs));
+            let results = played!(games_executor.play_games(&teams, &opponents.bots, &specs));
             let played: Vec<_> = specs.into_iter().zip(results).collect();
             let by = |rule| {
                 crate::opponents::scores_by(
@@ -632,12 +671,14 @@ fn run(
                     judged_teams,
                     judged_teams,
                     &played,
-                    config.game.fitness.goal_weight,
+                    game.fitness.goal_weight,
                 )
             };
-            let weakest = (config.ga.restart_after > 0 || !config.opponents.ladder.is_empty())
-                .then(|| by(ScoreRule::Worst)[..islands].to_vec());
-            let mut scores = by(config.opponents.score.judge());
+            // Restarts and the ladder are decided on the run's own game.
+            let weakest = (stage.is_none()
+                && (config.ga.restart_after > 0 || !config.opponents.ladder.is_empty()))
+            .then(|| by(ScoreRule::Worst)[..islands].to_vec());
+            let mut scores = by(opponents_config.score.judge());
             let kept_score = (judged_teams > islands).then(|| scores[islands]);
             scores.truncate(islands);
             Some((scores, weakest, kept_score))
@@ -648,7 +689,7 @@ fn run(
             Some((scores, weakest, kept_score)) => (Some(scores), weakest, kept_score),
             None => (None, None, None),
         };
-        let attempt = match &weakest {
+        let mut attempt = match &weakest {
             Some(w) => state.attempt.judged(w, g, &config.ga, &config.opponents),
             None => state.attempt,
         };
@@ -669,6 +710,7 @@ fn run(
         // `ga.keep_best`: the judging's best replaces the kept champion when
         // it beats it on the same games (rungs: the opponents just judged).
         let keep = config.ga.keep_best
+            && stage.is_none()
             && island_scores
                 .as_ref()
                 .zip(best_island)
@@ -679,6 +721,37 @@ fn run(
                         scores[i],
                     )
                 });
+        // A stage's check: the champion against the stage's bot on seeds of
+        // their own; it moves on once it succeeds often enough. Played before
+        // the state changes, as the benchmark.
+        let stage_success = match stage {
+            Some(_) => {
+                let specs = opponents.games_of(
+                    stream::CURRICULUM,
+                    1,
+                    config.curriculum.games,
+                    config.seed,
+                    g,
+                );
+                let results = played!(games_executor.play_games(
+                    std::slice::from_ref(&state.population[top]),
+                    &opponents.bots,
+                    &specs
+                ));
+                let played: Vec<_> = specs.into_iter().zip(results).collect();
+                Some(super::curriculum::success_rate(&played))
+            }
+            None => None,
+        };
+        let advanced = stage_success.is_some_and(|rate| rate >= config.curriculum.success);
+        if advanced {
+            attempt.stage += 1;
+            if attempt.stage as usize == stages.len() {
+                // The start's clock for restarts begins on the run's own game.
+                attempt.start = g + 1;
+                attempt.found = false;
+            }
+        }
         // The benchmark plays before the state changes, so a stop in it cuts
         // the generation cleanly.
         let benchmark = if config.benchmark.due(g) {
@@ -722,6 +795,9 @@ fn run(
             climbed,
             kept_score,
             kept: keep,
+            stage: stage.map(|s| s.name.clone()),
+            stage_success,
+            advanced,
         };
         if let Some(b) = &line.benchmark {
             latest_benchmark = crate::benchmark::summary(b);
@@ -872,6 +948,8 @@ fn run(
         climbed: config.opponents.ladder
             [..(state.attempt.rungs as usize).min(config.opponents.ladder.len())]
             .to_vec(),
+        scenarios_passed: state.attempt.stage as usize,
+        scenarios: stages.len(),
     })
 }
 
@@ -2004,6 +2082,15 @@ pub(super) mod tests {
         let e = resume_plain(&c.out_dir).unwrap_err().to_string();
         assert!(
             e.contains("`attempt` has climbed 1 rungs of a ladder of 0"),
+            "{e}"
+        );
+        // More scenarios passed than the curriculum has (this run has none).
+        edit(&|v| {
+            v["attempt"] = serde_json::json!({"start": 0, "found": true, "restarts": 0, "stage": 2})
+        });
+        let e = resume_plain(&c.out_dir).unwrap_err().to_string();
+        assert!(
+            e.contains("`attempt` has passed 2 scenarios of a curriculum of 0"),
             "{e}"
         );
         // Nothing was changed by the refusals.

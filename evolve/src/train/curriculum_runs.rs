@@ -1,0 +1,260 @@
+//! Runs with a curriculum (`[curriculum]`): each stage's check played again
+//! here game by game, the stages' games, resume, threads and restarts.
+
+use sos_soccer::{BotKind, MatchConfig};
+
+use super::curriculum::CurriculumConfig;
+use super::run::tests::{bits, log_without_timings, tmp};
+use super::run::{resume, train, ResumeOverrides, RunOptions};
+use super::{hall_of_fame_file, TrainConfig, TrainError, HALL_OF_FAME_DIR};
+use crate::evaluate::{Executor, GameSpec, LocalExecutor};
+use crate::genome::Genome;
+use crate::opponents::OpponentsConfig;
+use crate::seeds::{self, stream};
+
+const EASY: &str = "penalty-empty-goal";
+
+/// 8 genomes of hidden 2, every champion in the hall of fame, three stages of
+/// the easiest scenario before a 3-a-side game against still, a check of 6
+/// games of which 4 must succeed (seed 2 passes them at generations 6, 10
+/// and 11, some checks at exactly 4).
+fn small(name: &str) -> TrainConfig {
+    TrainConfig {
+        population: 8,
+        generations: 24,
+        hidden: 2,
+        threads: 2,
+        seed: 2,
+        out_dir: tmp(name),
+        hall_of_fame_interval: 1,
+        checkpoint_interval: 4,
+        opponents: OpponentsConfig {
+            bots: vec![BotKind::Still],
+            games: 2,
+            swiss_weight: 0.0,
+            ..Default::default()
+        },
+        benchmark: crate::benchmark::BenchmarkConfig {
+            every: 0,
+            ..Default::default()
+        },
+        game: MatchConfig {
+            max_cycles: 60,
+            players_per_team: 3,
+            noise: true,
+            start_jitter: 1.0,
+            ..Default::default()
+        },
+        curriculum: CurriculumConfig {
+            scenarios: vec![EASY.into(); 3],
+            success: 4.0 / 6.0,
+            games: 6,
+        },
+        ..Default::default()
+    }
+}
+
+/// The check of generation `g` played again one game at a time: the share
+/// of games the champion led on goals, on the scenario's learner side.
+fn check_again(c: &TrainConfig, scenario: &str, champion: &Genome, g: u64) -> f64 {
+    let s = sos_soccer::scenario::scenario(scenario).unwrap();
+    let game = MatchConfig {
+        noise: c.game.noise,
+        ..s.config
+    };
+    let learner = game
+        .learner_side()
+        .expect("a scenario has a learner")
+        .team();
+    let executor = LocalExecutor::new(game, 1).unwrap();
+    let mut led = 0;
+    for k in 0..c.curriculum.games as u64 {
+        let seed = seeds::derive(c.seed, &[stream::CURRICULUM, g, 0, k]);
+        let spec = GameSpec::new(0, 1, (seed & !(1 << 63)) | ((learner as u64) << 63));
+        let r = &executor
+            .play_games(std::slice::from_ref(champion), &[s.opponent], &[spec])
+            .unwrap()[0];
+        led += u32::from(r.score[learner] > r.score[1 - learner]);
+    }
+    f64::from(led) / c.curriculum.games as f64
+}
+
+fn champion_of(c: &TrainConfig, g: u64) -> Genome {
+    Genome::load(&c.out_dir.join(HALL_OF_FAME_DIR).join(hall_of_fame_file(g))).unwrap()
+}
+
+#[test]
+fn the_curriculum_moves_on_when_the_champions_check_succeeds_played_again_game_by_game() {
+    let c = small("curriculum");
+    let outcome = train(c.clone(), RunOptions::default()).unwrap();
+    let lines = log_without_timings(&outcome.log_path());
+    let mut stage = 0;
+    let mut own_game = None;
+    for (g, line) in lines.iter().enumerate() {
+        let g = g as u64;
+        match c.curriculum.scenarios.get(stage) {
+            Some(name) => {
+                assert_eq!(line["stage"], name.as_str(), "generation {g}");
+                // Only the scenario's bot, one candidate's games a bot.
+                assert_eq!(line["opponents"], serde_json::json!(["still"]));
+                assert_eq!(line["opponent_games"], 8 * 2);
+                let rate = check_again(&c, name, &champion_of(&c, g), g);
+                assert_eq!(line["stage_success"], rate, "generation {g}");
+                let advanced = rate >= c.curriculum.success;
+                assert_eq!(line.get("advanced").is_some(), advanced, "generation {g}");
+                stage += usize::from(advanced);
+                if stage == c.curriculum.scenarios.len() {
+                    own_game = Some(g + 1);
+                }
+            }
+            None => {
+                for key in ["stage", "stage_success", "advanced"] {
+                    assert!(line.get(key).is_none(), "generation {g}: {key}");
+                }
+            }
+        }
+    }
+    // All stages were passed, with generations of the run's own game after.
+    let own_game = own_game.expect("the run reached its own game");
+    assert!(own_game < c.generations, "{own_game}");
+    assert_eq!((outcome.scenarios_passed, outcome.scenarios), (3, 3));
+    // The stages' ranking games were the scenario's and the own game's the
+    // run's: each generation's champion plays its 2 games against still again.
+    for (g, line) in lines.iter().enumerate() {
+        let g = g as u64;
+        let game = match line.get("stage") {
+            Some(_) => MatchConfig {
+                noise: c.game.noise,
+                ..sos_soccer::scenario::scenario(EASY).unwrap().config
+            },
+            None => c.game.clone(),
+        };
+        let mean = ranking_games_again(&c, game, &champion_of(&c, g), g);
+        assert_eq!(line["champion"]["games"], 2, "generation {g}");
+        assert_eq!(line["champion"]["mean_fitness"], mean, "generation {g}");
+    }
+}
+
+/// The mean fitness of `champion` in its 2 opponent games of generation `g`
+/// against still, played again in `game` (the learner's side, or alternating).
+fn ranking_games_again(c: &TrainConfig, game: MatchConfig, champion: &Genome, g: u64) -> f64 {
+    let learner = game.learner_side().map(|s| s.team() as u64);
+    let executor = LocalExecutor::new(game, 1).unwrap();
+    let mut fitness = 0.0;
+    for k in 0..2u64 {
+        let seed = seeds::derive(c.seed, &[stream::OPPONENT_GAME, g, 0, k]);
+        let away = learner.unwrap_or(k % 2);
+        let spec = GameSpec::new(0, 1, (seed & !(1 << 63)) | (away << 63));
+        let r = &executor
+            .play_games(std::slice::from_ref(champion), &[BotKind::Still], &[spec])
+            .unwrap()[0];
+        fitness += r.fitness[away as usize];
+    }
+    fitness / 2.0
+}
+
+#[test]
+fn a_curriculum_run_is_the_same_on_one_thread_and_resumed_inside_a_stage() {
+    let c = small("curriculum-whole");
+    let whole = train(c.clone(), RunOptions::default()).unwrap();
+    let lines = log_without_timings(&whole.log_path());
+    let mut one = c.clone();
+    one.threads = 1;
+    one.out_dir = tmp("curriculum-one");
+    let single = train(one.clone(), RunOptions::default()).unwrap();
+    assert_eq!(bits(&single.champion), bits(&whole.champion));
+    assert_eq!(log_without_timings(&single.log_path()), lines);
+    // Stopped in the first stage (generation 1 has not passed it).
+    assert!(lines[1]["stage"] == EASY && lines[1].get("advanced").is_none());
+    let mut part = c.clone();
+    part.out_dir = tmp("curriculum-part");
+    let stop = RunOptions {
+        stop_after: Some(2),
+        ..Default::default()
+    };
+    assert!(train(part.clone(), stop).unwrap().stopped);
+    let resumed = resume(
+        &part.out_dir,
+        &ResumeOverrides::default(),
+        None,
+        RunOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(bits(&resumed.champion), bits(&whole.champion));
+    assert_eq!(log_without_timings(&resumed.log_path()), lines);
+    // The curriculum may not change on resume (the checkpoint is not touched).
+    let checkpoint = std::fs::read(part.out_dir.join(super::CHECKPOINT_FILE)).unwrap();
+    let changes: [&dyn Fn(&mut CurriculumConfig); 3] =
+        [&|c| c.success = 0.9, &|c| c.scenarios.truncate(1), &|c| {
+            c.games = 7
+        }];
+    for change in changes {
+        let mut other = part.clone();
+        change(&mut other.curriculum);
+        let e = resume(
+            &part.out_dir,
+            &ResumeOverrides::default(),
+            Some(&other),
+            RunOptions::default(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, TrainError::ResumeChange { option, .. } if *option == "curriculum"),
+            "{e}"
+        );
+    }
+    assert_eq!(
+        std::fs::read(part.out_dir.join(super::CHECKPOINT_FILE)).unwrap(),
+        checkpoint
+    );
+}
+
+#[test]
+fn a_restart_starts_again_at_the_first_scenario_and_its_clock_starts_on_the_runs_own_game() {
+    let mut c = small("curriculum-restarts");
+    c.generations = 40;
+    // Seed 3 passes the scenario 4 times in 40 generations.
+    c.seed = 3;
+    c.curriculum.scenarios = vec![EASY.into()];
+    c.curriculum.success = 0.3;
+    // Two islands judged every 2 generations; never found (margin 1e5), so a
+    // start on the own game is restarted 4 generations into it.
+    c.ga = crate::ga::GaConfig {
+        islands: 2,
+        recolonize_interval: 2,
+        restart_after: 4,
+        restart_margin: 1e5,
+        ..Default::default()
+    };
+    let outcome = train(c.clone(), RunOptions::default()).unwrap();
+    let lines = log_without_timings(&outcome.log_path());
+    let (mut entered, mut starts_on_own_game, mut restarts) = (None, 0, 0);
+    for (g, line) in lines.iter().enumerate() {
+        let g = g as u64;
+        let in_stage = line.get("stage").is_some();
+        assert_eq!(in_stage, entered.is_none(), "generation {g}");
+        if line.get("advanced").is_some() {
+            entered = Some(g + 1);
+            starts_on_own_game += 1;
+        }
+        if line.get("restarted").is_some() {
+            assert!(
+                !in_stage,
+                "generation {g}: no restart inside the curriculum"
+            );
+            let start = entered.expect("restarted on the own game");
+            // At the first judging at least restart_after into the own game.
+            assert!(
+                g + 1 - start >= 4 && g + 1 - start < 4 + 2,
+                "generation {g}, own game from {start}"
+            );
+            restarts += 1;
+            entered = None;
+        }
+    }
+    assert!(
+        restarts >= 2 && starts_on_own_game >= 3,
+        "{restarts} restarts, {starts_on_own_game}"
+    );
+    assert_eq!(outcome.restarts, restarts);
+}
