@@ -155,36 +155,45 @@ def passes(e: dict) -> bool:
     )
 
 
-def table(results: dict) -> str:
+#: The columns of a table of held-out results, after the row's name (`cells`).
+COLUMNS = ("seeds meeting the bar", "wins against chase", "goal wins against chase",
+           "goals a game against still", "wins against positional",
+           "goal difference a game against positional")  # fmt: skip
+
+
+def cells(evals: list[dict]) -> list[str]:
+    """A row of `COLUMNS` for the champions' held-out `evals` (one a training seed): how
+    many meet the bar, then each mean with its 95% Student-t interval."""
+
     def cell(values, bounds=(0.0, 1.0), digits=2):
         m, lo, hi = t_interval(values, bounds)
         return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
 
+    def rate(bot, key):
+        return [e[bot][key] / e[bot]["games"] for e in evals]
+
+    return [
+        f"{sum(passes(e) for e in evals)} of {len(evals)}",
+        cell(rate("chase", "wins")),
+        cell([e["chase"]["by_goals"][0] / e["chase"]["games"] for e in evals]),
+        cell(rate("still", "goals_for"), bounds=(0.0, float("inf"))),
+        cell(rate("positional", "wins")),
+        cell([a - b for a, b in zip(rate("positional", "goals_for"),
+                                    rate("positional", "goals_against"))],
+             bounds=(-float("inf"), float("inf"))),
+    ]  # fmt: skip
+
+
+def table(results: dict) -> str:
     lines = [
-        "| ingredient switched off | seeds meeting the bar | wins against chase | "
-        "goal wins against chase | goals a game against still | wins against positional | "
-        "goal difference a game against positional |",
-        "|---|---|---|---|---|---|---|",
+        "| ingredient switched off | " + " | ".join(COLUMNS) + " |",
+        "|---" * (len(COLUMNS) + 1) + "|",
     ]
     for name, runs in results.items():
         evals = [r["evaluation"] for r in runs.values()]
-        if not evals:
-            continue
-
-        def rate(bot, key, evals=evals):
-            return [e[bot][key] / e[bot]["games"] for e in evals]
-
-        lines.append("| " + " | ".join([
-            name if VARIANTS[name] else "nothing (the preset)",
-            f"{sum(passes(e) for e in evals)} of {len(evals)}",
-            cell(rate("chase", "wins")),
-            cell([e["chase"]["by_goals"][0] / e["chase"]["games"] for e in evals]),
-            cell(rate("still", "goals_for"), bounds=(0.0, float("inf"))),
-            cell(rate("positional", "wins")),
-            cell([a - b for a, b in zip(rate("positional", "goals_for"),
-                                        rate("positional", "goals_against"))],
-                 bounds=(-float("inf"), float("inf"))),
-        ]) + " |")  # fmt: skip
+        if evals:
+            row = [name if VARIANTS[name] else "nothing (the preset)", *cells(evals)]
+            lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
 
 

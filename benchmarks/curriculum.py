@@ -25,8 +25,6 @@ from pathlib import Path
 
 import tomllib
 
-from sos_soccer_env.study.evolved_vs_rl import t_interval
-
 # The held-out games, the bar and the installed trainer are the ablation's.
 _spec = importlib.util.spec_from_file_location("ablation", Path(__file__).parent / "ablation.py")
 ablation = importlib.util.module_from_spec(_spec)
@@ -41,6 +39,10 @@ ARMS = {
     "pen-keeper": (
         "penalty-empty-goal, 1v1-keeper",
         ["--curriculum", "penalty-empty-goal,1v1-keeper"],
+    ),
+    "pen-keeper-p100": (
+        "penalty-empty-goal, 1v1-keeper, 100 generations a stage at most",
+        ["--curriculum", "penalty-empty-goal,1v1-keeper", "--curriculum-patience", "100"],
     ),
 }
 
@@ -83,38 +85,15 @@ def stages(run: Path) -> tuple[int, int | None]:
 
 
 def table(results: dict) -> str:
-    def cell(values, bounds=(0.0, 1.0), digits=2):
-        m, lo, hi = t_interval(values, bounds)
-        return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
-
-    lines = [
-        "| curriculum | seeds meeting issue 36's bar | wins against chase | goal wins against "
-        "chase | goals a game against still | wins against positional | goal difference a "
-        "game against positional | full game from generation |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
+    columns = ("curriculum", *ablation.COLUMNS, "full game from generation")
+    lines = ["| " + " | ".join(columns) + " |", "|---" * len(columns) + "|"]
     for arm, runs in results.items():
-        evals = [r["evaluation"] for r in runs.values()]
-        if not evals:
+        if not runs:
             continue
-
-        def rate(bot, key, evals=evals):
-            return [e[bot][key] / e[bot]["games"] for e in evals]
-
         began = ", ".join("never" if r["full_game_from"] is None else str(r["full_game_from"])
                           for r in runs.values())  # fmt: skip
-        lines.append("| " + " | ".join([
-            ARMS[arm][0],
-            f"{sum(ablation.passes(e) for e in evals)} of {len(evals)}",
-            cell(rate("chase", "wins")),
-            cell([e["chase"]["by_goals"][0] / e["chase"]["games"] for e in evals]),
-            cell(rate("still", "goals_for"), bounds=(0.0, float("inf"))),
-            cell(rate("positional", "wins")),
-            cell([a - b for a, b in zip(rate("positional", "goals_for"),
-                                        rate("positional", "goals_against"))],
-                 bounds=(-float("inf"), float("inf"))),
-            began,
-        ]) + " |")  # fmt: skip
+        row = [ARMS[arm][0], *ablation.cells([r["evaluation"] for r in runs.values()]), began]
+        lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
 
 

@@ -95,6 +95,9 @@ pub struct TrainArgs {
     /// Games of the curriculum's check after each generation of a stage (TOML `curriculum.games`) [default: 20].
     #[arg(long, allow_negative_numbers = true, value_parser = int_in(1, crate::train::curriculum::MAX_CHECK_GAMES as u64))]
     pub curriculum_games: Option<u64>,
+    /// Generations a stage of the curriculum may take: after that many the run moves on without passing it (TOML `curriculum.patience`; 0: no limit) [default: 0].
+    #[arg(long, allow_negative_numbers = true, value_name = "GENERATIONS", value_parser = any_u64())]
+    pub curriculum_patience: Option<u64>,
     /// Opponents every candidate also plays each generation, comma-separated: bot names (still, random, chase, passing, positional), `hall-of-fame:K` (K past champions drawn each generation), genome files; `none` for the paper's closed population.
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub opponents: Option<Vec<String>>,

@@ -229,6 +229,9 @@ fn with_flags(mut config: TrainConfig, a: &TrainArgs) -> Result<TrainConfig, Str
     if let Some(v) = a.curriculum_games {
         config.curriculum.games = v as usize;
     }
+    if let Some(v) = a.curriculum_patience {
+        config.curriculum.patience = v;
+    }
     Ok(config)
 }
 
@@ -280,7 +283,8 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
                 || a.benchmark_interval.is_some()
                 || a.curriculum.is_some()
                 || a.curriculum_success.is_some()
-                || a.curriculum_games.is_some();
+                || a.curriculum_games.is_some()
+                || a.curriculum_patience.is_some();
             let overrides = ResumeOverrides {
                 generations: a.generations,
                 threads: a.threads.map(|t| t as usize),

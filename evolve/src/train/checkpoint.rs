@@ -132,6 +132,10 @@ pub(crate) struct Attempt {
     /// them passed: the run's own game).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub(crate) stage: u64,
+    /// The generation of the last stage change (`curriculum.patience`): the
+    /// stage began then, or at `start` if that is later (after a restart).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub(crate) stage_start: u64,
 }
 
 fn is_zero(n: &u64) -> bool {
@@ -172,6 +176,8 @@ impl Attempt {
                 // of the curriculum.
                 rungs: 0,
                 stage: 0,
+                // The first stage begins with the start.
+                stage_start: 0,
             };
         }
         let climbs = (self.rungs as usize) < opponents.ladder.len()
@@ -588,6 +594,16 @@ fn parse_checkpoint(
             ),
         });
     }
+    if cp.attempt.stage_start > cp.next_generation {
+        return Err(TrainError::Checkpoint {
+            path: path.clone(),
+            message: format!(
+                "damaged checkpoint: `attempt` has a stage that began at generation {}, after \
+                 next_generation {}",
+                cp.attempt.stage_start, cp.next_generation
+            ),
+        });
+    }
     if cp.attempt.stage as usize > cp.config.curriculum.scenarios.len() {
         return Err(TrainError::Checkpoint {
             path: path.clone(),
@@ -759,6 +775,7 @@ mod tests {
             restarts,
             rungs: 0,
             stage: 0,
+            stage_start: 0,
         }
     }
 

@@ -9,7 +9,8 @@
 //! when it succeeds in at least `success` of them (it leads on goals at the
 //! end, as the academy counts a success) the run moves to the next stage.
 //! After the last scenario comes the run's own game and opponents, for the
-//! generations left.
+//! generations left. With `patience` a stage that is not passed within that
+//! many generations is left anyway (the log says so).
 //!
 //! Restarts and the ladder belong to the run's own game: a start's clock
 //! (`ga.restart_after`) begins when it reaches that game, and a restart
@@ -36,6 +37,9 @@ pub struct CurriculumConfig {
     pub success: f64,
     /// Games of the check after each generation of a stage.
     pub games: usize,
+    /// Generations a stage may take: after that many the run moves on
+    /// without passing it (0: no limit, a stage lasts until it is passed).
+    pub patience: u64,
 }
 
 impl Default for CurriculumConfig {
@@ -44,6 +48,7 @@ impl Default for CurriculumConfig {
             scenarios: vec![],
             success: 0.8,
             games: 20,
+            patience: 0,
         }
     }
 }

@@ -49,6 +49,7 @@ fn small(name: &str) -> TrainConfig {
             scenarios: vec![EASY.into(); 3],
             success: 4.0 / 6.0,
             games: 6,
+            patience: 0,
         },
         ..Default::default()
     }
@@ -77,6 +78,22 @@ fn check_again(c: &TrainConfig, scenario: &str, champion: &Genome, g: u64) -> f6
         led += u32::from(r.score[learner] > r.score[1 - learner]);
     }
     f64::from(led) / c.curriculum.games as f64
+}
+
+/// `c` stopped after `at` generations, then resumed to its end.
+fn stopped_then_resumed(c: &TrainConfig, at: u64) -> super::run::TrainOutcome {
+    let stop = RunOptions {
+        stop_after: Some(at),
+        ..Default::default()
+    };
+    assert!(train(c.clone(), stop).unwrap().stopped);
+    resume(
+        &c.out_dir,
+        &ResumeOverrides::default(),
+        None,
+        RunOptions::default(),
+    )
+    .unwrap()
 }
 
 fn champion_of(c: &TrainConfig, g: u64) -> Genome {
@@ -166,20 +183,11 @@ fn a_curriculum_run_is_the_same_on_one_thread_and_resumed_inside_a_stage() {
     assert_eq!(log_without_timings(&single.log_path()), lines);
     // Stopped in the first stage (generation 1 has not passed it).
     assert!(lines[1]["stage"] == EASY && lines[1].get("advanced").is_none());
-    let mut part = c.clone();
-    part.out_dir = tmp("curriculum-part");
-    let stop = RunOptions {
-        stop_after: Some(2),
-        ..Default::default()
+    let part = TrainConfig {
+        out_dir: tmp("curriculum-part"),
+        ..c.clone()
     };
-    assert!(train(part.clone(), stop).unwrap().stopped);
-    let resumed = resume(
-        &part.out_dir,
-        &ResumeOverrides::default(),
-        None,
-        RunOptions::default(),
-    )
-    .unwrap();
+    let resumed = stopped_then_resumed(&part, 2);
     assert_eq!(bits(&resumed.champion), bits(&whole.champion));
     assert_eq!(log_without_timings(&resumed.log_path()), lines);
     // The curriculum may not change on resume (the checkpoint is not touched).
@@ -257,4 +265,69 @@ fn a_restart_starts_again_at_the_first_scenario_and_its_clock_starts_on_the_runs
         "{restarts} restarts, {starts_on_own_game}"
     );
     assert_eq!(outcome.restarts, restarts);
+    // With patience, every start's first stage lasts that long: a restart's clock
+    // for it begins with the start.
+    let mut patient = c.clone();
+    patient.out_dir = tmp("curriculum-restarts-patience");
+    patient.generations = 30;
+    patient.curriculum.success = 1.0;
+    patient.curriculum.patience = 3;
+    let p = train(patient, RunOptions::default()).unwrap();
+    let lines = log_without_timings(&p.log_path());
+    let mut runs = vec![];
+    for line in &lines {
+        let in_stage = line.get("stage").is_some();
+        match runs.last_mut() {
+            Some((stage, n)) if *stage == in_stage => *n += 1,
+            _ => runs.push((in_stage, 1)),
+        }
+    }
+    // Stage (3), own game until the first judging 4 into it, and again.
+    assert!(
+        runs.len() >= 5 && runs.iter().all(|(s, n)| !s || *n == 3),
+        "{runs:?}"
+    );
+}
+
+#[test]
+fn with_patience_a_stage_that_is_not_passed_is_left_after_that_many_generations() {
+    let mut c = small("curriculum-patience");
+    c.generations = 12;
+    // Never passed in this run: every check needs all 6 games, and
+    // empty-goal's champions score in none of them.
+    c.curriculum.scenarios = vec!["empty-goal".into(), EASY.into()];
+    c.curriculum.success = 1.0;
+    c.curriculum.patience = 4;
+    let outcome = train(c.clone(), RunOptions::default()).unwrap();
+    let lines = log_without_timings(&outcome.log_path());
+    let stages: Vec<_> = lines
+        .iter()
+        .map(|l| l["stage"].as_str().unwrap_or("own game"))
+        .collect();
+    let mut expected = vec!["empty-goal"; 4];
+    expected.extend([EASY; 4]);
+    expected.extend(["own game"; 4]);
+    assert_eq!(stages, expected);
+    for (g, line) in lines.iter().enumerate() {
+        let last_of_stage = g == 3 || g == 7;
+        let short = line["stage_success"].as_f64().is_some_and(|r| r < 1.0);
+        assert_eq!(
+            line.get("advanced").is_some(),
+            last_of_stage,
+            "generation {g}"
+        );
+        assert_eq!(
+            line.get("out_of_patience").is_some(),
+            last_of_stage && short,
+            "{g}"
+        );
+    }
+    assert_eq!((outcome.scenarios_passed, outcome.scenarios), (2, 2));
+    // A resume inside a stage keeps its count.
+    let part = TrainConfig {
+        out_dir: tmp("curriculum-patience-part"),
+        ..c
+    };
+    let resumed = stopped_then_resumed(&part, 6);
+    assert_eq!(log_without_timings(&resumed.log_path()), lines);
 }

@@ -123,6 +123,9 @@ pub struct LogLine {
     /// After this generation the run plays the curriculum's next stage.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub advanced: bool,
+    /// It moved on without passing the stage (`curriculum.patience`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub out_of_patience: bool,
 }
 
 /// What a resume keeps of `log.jsonl`, and what it had to drop.
@@ -243,6 +246,7 @@ mod tests {
             stage: None,
             stage_success: None,
             advanced: false,
+            out_of_patience: false,
         };
         serde_json::to_string(&l).unwrap() + "\n"
     }

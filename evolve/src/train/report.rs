@@ -181,6 +181,7 @@ mod tests {
             stage: None,
             stage_success: None,
             advanced: false,
+            out_of_patience: false,
         };
         let bench = "pos 10% 1-3-16 2:30 | pass 45% 5-6-9 7:12 | chase 55% 6-12-2 9:3 | \
                      rand 100% 20-0-0 40:0 | still 100% 20-0-0 41:0";

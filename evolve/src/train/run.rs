@@ -743,9 +743,16 @@ fn run(
             }
             None => None,
         };
-        let advanced = stage_success.is_some_and(|rate| rate >= config.curriculum.success);
+        let passed = stage_success.is_some_and(|rate| rate >= config.curriculum.success);
+        // `curriculum.patience`: a stage not passed in that many generations is left.
+        let out_of_patience = !passed
+            && stage.is_some()
+            && config.curriculum.patience > 0
+            && g + 1 - attempt.stage_start.max(attempt.start) >= config.curriculum.patience;
+        let advanced = passed || out_of_patience;
         if advanced {
             attempt.stage += 1;
+            attempt.stage_start = g + 1;
             if attempt.stage as usize == stages.len() {
                 // The start's clock for restarts begins on the run's own game.
                 attempt.start = g + 1;
@@ -798,6 +805,7 @@ fn run(
             stage: stage.map(|s| s.name.clone()),
             stage_success,
             advanced,
+            out_of_patience,
         };
         if let Some(b) = &line.benchmark {
             latest_benchmark = crate::benchmark::summary(b);
