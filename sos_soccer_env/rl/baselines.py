@@ -26,6 +26,11 @@ snapshots (one every ``--snapshot-every`` timesteps) by prioritized fictitious
 self-play. ``--opponent X`` is the short form of a one-rung ladder without
 self-play (``--opponent self``: self-play from the start).
 
+Academy scenarios (docs/academy.md): ``--scenario NAME`` makes one the run's own game;
+``--curriculum NAME,NAME,...`` trains on each in turn before it, moving on once a check
+after an evaluation succeeds in ``--curriculum-success`` of ``--curriculum-games``
+games (``rl/curriculum.py``; ``run.json``'s ``curriculum`` records every check).
+
 Progress against fixed opponents: every ``--eval-every`` timesteps the learner
 (deterministic) plays each of ``--eval-opponents`` on ``--eval-seeds`` fixed
 seeds from both sides, noise on, 1 m jitter (the league's options). These
@@ -61,6 +66,7 @@ from pathlib import Path
 
 from sos_soccer_env import console
 from sos_soccer_env.rl import files, resume
+from sos_soccer_env.rl.curriculum import Curriculum, after_evaluation, game_env, next_game_env
 from sos_soccer_env.rl.evaluation import (
     TRAIN_OPTIONS,
     Evaluator,
@@ -105,7 +111,10 @@ def build_schedule(args, normalize: bool = True):
 # -- IPPO (Stable-Baselines3) -----------------------------------------------------------
 
 
-def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, restored=None):
+def make_callbacks(out: Path, schedule, evaluator, args, start: float, restored=None,
+                   curriculum=None):  # fmt: skip
+    """The IPPO run's callbacks. Each reads the env it trains on as ``training_env``
+    (SB3 sets it at every ``learn``), since a curriculum's stages play in other envs."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     from sos_soccer_env.teams.policies import PPOTeam
@@ -119,6 +128,7 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
 
         def _on_step(self) -> bool:
             # A game's record is in the info of its match's first player.
+            env = self.training_env.unwrapped
             for info in self.locals["infos"][:: env.players_per_team]:
                 game = info.get("game")
                 if game is not None:
@@ -135,7 +145,7 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
             self.logger.record(
                 "game/win_rate", sum(x["goals_for"] > x["goals_against"] for x in g) / n
             )
-            self.logger.record("game/games", env.games_played)
+            self.logger.record("game/games", self.training_env.unwrapped.games_played)
             self.logger.record("schedule/stage", schedule.stage)
             self.logger.record("schedule/pool_size", len(schedule.pool()))
 
@@ -167,6 +177,7 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
             self.every = every
             self.next_at = 0
             self.last_at: int | None = None  # the timesteps of the last evaluation
+            self.moved_on = False  # its curriculum check passed the stage
 
         def evaluate(self) -> None:
             self.last_at = self.num_timesteps
@@ -184,6 +195,12 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
             better = score > evaluator.best
             if better:
                 evaluator.best = score
+            if curriculum is not None and not curriculum.done:
+                check = after_evaluation(curriculum, evaluator, learner, self.num_timesteps)
+                self.logger.record("curriculum/stage", check["stage"])
+                self.logger.record("curriculum/success_rate", check["success_rate"])
+                self.moved_on = check["moved_on"]
+            env = self.training_env.unwrapped
             # This evaluation's records are in curves.jsonl; its models, then the commit.
             resume.save_state(
                 out, self.num_timesteps, self.model.save, ".zip",
@@ -193,13 +210,16 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
                 schedule=resume.schedule_state(schedule), next_eval=self.next_at,
                 next_snapshot=snapshots.next_at, games_played=env.games_played,
                 rollout_s=timings.rollout_s, env_step_s=env.step_seconds,
+                curriculum=None if curriculum is None else curriculum.state(),
             )  # fmt: skip
 
         def _on_step(self) -> bool:
             if self.num_timesteps >= self.next_at:
                 self.next_at += self.every
                 self.evaluate()
-            return True
+            # A passed stage ends this learn(), the rest of its rollout untrained on: the
+            # next stage's game has other team sizes, so another env and buffer.
+            return not self.moved_on
 
     class Timings(BaseCallback):
         """Wall time of the rollouts (env steps plus policy forwards) and the updates."""
@@ -207,25 +227,36 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
         def __init__(self):
             super().__init__()
             self.rollout_s = 0.0
-            self.started = 0.0
+            self.started: float | None = None  # the running rollout's start
 
         def _on_rollout_start(self) -> None:
             self.started = time.perf_counter()
 
         def _on_rollout_end(self) -> None:
             self.rollout_s += time.perf_counter() - self.started
+            self.started = None
+
+        def _on_training_end(self) -> None:
+            # A rollout a stop cut short (the time budget, a passed curriculum stage)
+            # has no rollout end.
+            if self.started is not None:
+                self._on_rollout_end()
 
         def _on_step(self) -> bool:
             return True
 
     class Checkpoints(BaseCallback):
-        """``checkpoints/ppo_<timesteps>_steps.zip`` every ``every`` calls (SB3's
-        CheckpointCallback's files and times), each written atomically."""
+        """``checkpoints/ppo_<timesteps>_steps.zip`` every ``timesteps // num_envs``
+        calls (SB3's CheckpointCallback's files and times), each written atomically."""
 
-        def __init__(self, every: int):
+        def __init__(self, timesteps: int):
             super().__init__()
-            self.every = every
+            self.timesteps = timesteps
             (out / "checkpoints").mkdir(parents=True, exist_ok=True)
+
+        def _on_training_start(self) -> None:
+            # At every learn(): a curriculum's stage has its own number of sub-envs.
+            self.every = max(1, self.timesteps // self.training_env.num_envs)
 
         def _on_step(self) -> bool:
             if self.n_calls % self.every == 0:
@@ -257,7 +288,7 @@ def make_callbacks(out: Path, env, schedule, evaluator, args, start: float, rest
         timings,
         stats,
         evaluation,
-        Checkpoints(max(1, args.checkpoint_every // env.num_envs)),
+        Checkpoints(args.checkpoint_every),
         snapshots,
     ]
     if args.time_budget:
@@ -296,20 +327,37 @@ def anchor_callback(anchor):
     return AnchorSteps()
 
 
-def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) -> dict:
-    """IPPO's run; ``restored`` is the resumed run's ``resume.load_state`` (or None)."""
+def with_env(model, env):
+    """The PPO ``model`` on another ``SharedTeamVecEnv`` (a curriculum's next game). SB3
+    ties the rollout buffer to the number of sub-envs and its ``set_env`` refuses
+    another, so the model goes through save and load with the new env, SB3's own route
+    for that: the same policy (actor and critic both read a player's 13 inputs, so both
+    carry over), optimizer state and timesteps, a rollout buffer of the new size."""
+    import io
+
+    from stable_baselines3 import PPO
+
+    from sos_soccer_env.rl.sb3 import SharedTeamVecMonitor
+
+    saved = io.BytesIO()
+    model.save(saved)
+    saved.seek(0)
+    return PPO.load(saved, env=SharedTeamVecMonitor(env), device="cpu",
+                    tensorboard_log=model.tensorboard_log, verbose=model.verbose)  # fmt: skip
+
+
+def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored,
+               curriculum=None) -> dict:  # fmt: skip
+    """IPPO's run; ``restored`` is the resumed run's ``resume.load_state`` (or None),
+    ``curriculum`` the run's ``rl.curriculum.Curriculum`` (or None)."""
     import torch
     from stable_baselines3 import PPO
 
-    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv, SharedTeamVecMonitor
+    from sos_soccer_env.rl.sb3 import SharedTeamVecMonitor
     from sos_soccer_env.teams.policies import PPOTeam
 
-    # A resumed run draws its games afresh: new match seeds from where it stopped.
-    env_seed = args.seed if restored is None else args.seed + restored["timesteps"]
-    raw_env = SharedTeamVecEnv(
-        args.num_matches, opponent=schedule, learner_side=args.side, seed=env_seed,
-        whistle=args.whistle, **options,
-    )  # fmt: skip
+    raw_env = game_env(args, options, schedule, curriculum,
+                       0 if restored is None else restored["timesteps"])  # fmt: skip
     model_kwargs = dict(
         n_steps=args.n_steps,
         batch_size=args.batch_size,
@@ -364,7 +412,7 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
         (out / "pool").mkdir(parents=True, exist_ok=True)
         files.write_atomic(resume.snapshot_file(out, "self@0", ".zip"), model.save)
     callbacks, evaluation, timings = make_callbacks(
-        out, raw_env, schedule, evaluator, args, start, restored
+        out, schedule, evaluator, args, start, restored, curriculum
     )
     if warm_start is not None:
         callbacks.append(anchor_callback(anchor))
@@ -373,14 +421,31 @@ def train_ippo(args, out: Path, options: dict, schedule, evaluator, restored) ->
                                  args.time_budget)  # fmt: skip
     model.lr_schedule = learning_rate
     callbacks.append(learning_rate_callback(learning_rate, evaluator, start))
-    model.learn(
-        # A resumed model goes on counting (SB3 adds its num_timesteps to this).
-        total_timesteps=max(0, args.timesteps - model.num_timesteps),
-        reset_num_timesteps=restored is None,
-        callback=callbacks,
-        progress_bar=not args.no_progress,
-        tb_log_name="ippo",
-    )
+
+    def budget_left() -> bool:
+        trained_s = evaluator.training_seconds(time.perf_counter() - start)
+        return model.num_timesteps < args.timesteps and not (
+            args.time_budget and trained_s >= args.time_budget
+        )
+
+    first_learn = True
+    while True:  # one learn() a game: the curriculum's stages, then the run's own
+        evaluation.moved_on = False
+        model.learn(
+            # A resumed model goes on counting (SB3 adds its num_timesteps to this).
+            total_timesteps=max(0, args.timesteps - model.num_timesteps),
+            reset_num_timesteps=first_learn and restored is None,
+            callback=callbacks,
+            progress_bar=not args.no_progress,
+            tb_log_name="ippo",
+        )
+        first_learn = False
+        if not (evaluation.moved_on and budget_left()):
+            break
+        raw_env = next_game_env(args, options, schedule, curriculum, model.num_timesteps,
+                                raw_env)  # fmt: skip
+        model = with_env(model, raw_env)
+        model.lr_schedule = learning_rate
     training_end = time.perf_counter()
     if warm_start is not None:
         warm_start |= {"anchor_until": args.warm_start_anchor, "anchor_steps": anchor.steps_done}
@@ -445,15 +510,23 @@ def train(args) -> dict:
     else:
         options = {**TRAIN_OPTIONS, "normalize": True, "max_cycles": args.max_cycles, **rewards}
     schedule = build_schedule(args)
+    stages = None
+    if args.curriculum:
+        # The stages train on the run's rewards too; the side is the run's where a
+        # scenario fixes none.
+        stages = Curriculum(args.curriculum, args.curriculum_success, args.curriculum_games,
+                            rewards, args.side)  # fmt: skip
     out.mkdir(parents=True, exist_ok=True)
     with files.lock_directory(out, "sos-baselines"):
-        return _train_locked(args, out, options, schedule)
+        return _train_locked(args, out, options, schedule, stages)
 
 
-def _train_locked(args, out: Path, options: dict, schedule) -> dict:
+def _train_locked(args, out: Path, options: dict, schedule, curriculum) -> dict:
     if not args.resume:
         resume.save_args(out, args)
     restored = resume.load_state(out) if args.resume else None
+    if curriculum is not None and restored is not None:
+        curriculum.restore(restored["curriculum"])  # the stage it was at, its checks
     if restored is not None and args.algo == "mappo":
         from sos_soccer_env.rl.mappo import load_resumable
 
@@ -471,11 +544,11 @@ def _train_locked(args, out: Path, options: dict, schedule) -> dict:
         evaluator.best = restored["best"]
         evaluator.seconds = restored["evaluation_s"]
     if args.algo == "ippo":
-        result = train_ippo(args, out, options, schedule, evaluator, restored)
+        result = train_ippo(args, out, options, schedule, evaluator, restored, curriculum)
     else:
         from sos_soccer_env.rl.mappo import train_mappo
 
-        result = train_mappo(args, out, options, schedule, evaluator, restored)
+        result = train_mappo(args, out, options, schedule, evaluator, restored, curriculum)
     curves = read_curves(evaluator.path)
     summary = {
         **result,
@@ -489,6 +562,7 @@ def _train_locked(args, out: Path, options: dict, schedule) -> dict:
         "scenario": args.scenario,
         "env_options": options,
         "schedule": schedule.state(),
+        "curriculum": None if curriculum is None else curriculum.record(),
         "best_eval_score": round(evaluator.best, 4),
         "last_eval": [r for r in curves if r["timesteps"] == curves[-1]["timesteps"]],
         "torch_threads": args.threads,
@@ -561,14 +635,17 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def summary_text(summary: dict) -> str:
-    """The three lines a train command ends with; ``run.json`` holds every figure."""
+    """The three lines a train command ends with (four with a curriculum: how far it
+    got); ``run.json`` holds every figure."""
     out = Path(summary["model"]).parent
     stopped = ", stopped by the time budget" if summary["stopped_by_time_budget"] else ""
     last = ", ".join(f"{r['opponent']} {r['fitness_win_rate']:.2f}" for r in summary["last_eval"])
+    curriculum = summary.get("curriculum")
     return (
         f"sos-baselines: {summary['algo']} trained {summary['timesteps']:,} timesteps "
         f"({summary['games']:,} games) in {summary['wall_s']:.0f} s{stopped}\n"
-        f"last evaluation, win rate by fitness: {last or 'none'}; "
+        + (f"{curriculum['summary']}\n" if curriculum else "")
+        + f"last evaluation, win rate by fitness: {last or 'none'}; "
         f"best evaluation score {summary['best_eval_score']}\n"
         f"models: {summary['model']}, {summary['best_model']}; curves: {out / 'curves.png'}; "
         f"every figure: {out / 'run.json'}"

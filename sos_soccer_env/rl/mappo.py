@@ -257,31 +257,40 @@ def load_resumable(path: Path) -> dict:
     return saved
 
 
-def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -> dict[str, Any]:
+def carried_optimizer(loss_module, previous: torch.optim.Optimizer) -> torch.optim.Adam:
+    """Adam over the loss's parameters at ``previous``'s settings, each parameter that
+    ``previous`` also steps keeping its moments (the actor's and its spread's across a
+    curriculum's stage change; a fresh critic starts without, as at a run's start)."""
+    optim = torch.optim.Adam(loss_module.parameters(), previous.param_groups[0]["lr"])
+    for parameter in loss_module.parameters():
+        if parameter in previous.state:
+            optim.state[parameter] = previous.state[parameter]
+    return optim
+
+
+def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored,
+                curriculum=None) -> dict[str, Any]:  # fmt: skip
     """MAPPO's run; ``restored`` is the resumed run's ``resume.load_state`` with its
-    ``load_resumable`` as ``"mappo_state"`` (or None)."""
+    ``load_resumable`` as ``"mappo_state"`` (or None), ``curriculum`` the run's
+    ``rl.curriculum.Curriculum`` (or None)."""
     from tensordict import TensorDict
     from torch.utils.tensorboard import SummaryWriter
 
+    from sos_soccer_env.rl.curriculum import after_evaluation, game_env, next_game_env
     from sos_soccer_env.rl.evaluation import timings_summary
-    from sos_soccer_env.rl.sb3 import SharedTeamVecEnv
 
     saved = None if restored is None else restored["mappo_state"]
     # A resumed run draws its games afresh: new seeds from where it stopped.
-    seed = args.seed if restored is None else args.seed + restored["timesteps"]
-    torch.manual_seed(seed)
-    env = SharedTeamVecEnv(
-        args.num_matches, opponent=schedule, learner_side=args.side, seed=seed,
-        whistle=args.whistle, **options,
-    )  # fmt: skip
+    first_step = 0 if restored is None else restored["timesteps"]
+    torch.manual_seed(args.seed + first_step)
+    env = game_env(args, options, schedule, curriculum, first_step)
     m, n = env.num_matches, env.players_per_team
-    state_size = env.state_size
     actor_net = mappo_actor_network(args.hidden)
     scale = action_scale(args.log_std_init)
     policy = sampling_policy(actor_net, scale)
 
     start = time.perf_counter()  # the warm start counts against the time budget
-    team_value = critic_module(args.critic, state_size, n, args.hidden, args.whistle)
+    team_value = critic_module(args.critic, env.state_size, n, args.hidden, args.whistle)
     warm_start = None
     if args.warm_start:
         from sos_soccer_env.rl import imitation
@@ -333,8 +342,11 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     obs = env.reset().reshape(m, n, -1)
     state = env.states()
 
-    def evaluate():
-        records = evaluator.evaluate(learner_team(), steps, time.perf_counter() - start)
+    def evaluate() -> tuple[bool, bool]:
+        """The evaluation, and the curriculum's check while it lasts: (the best model so
+        far, the check passed its stage); ``commit`` then writes them."""
+        learner = learner_team()
+        records = evaluator.evaluate(learner, steps, time.perf_counter() - start)
         for name, r in records.items():
             writer.add_scalar(f"eval/{name}/win_rate", r["win_rate"], steps)
             writer.add_scalar(f"eval/{name}/fitness_win_rate", r["fitness_win_rate"], steps)
@@ -344,6 +356,36 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
         better = score > evaluator.best
         if better:
             evaluator.best = score
+        moved_on = False
+        if curriculum is not None and not curriculum.done:
+            check = after_evaluation(curriculum, evaluator, learner, steps)
+            writer.add_scalar("curriculum/stage", check["stage"], steps)
+            writer.add_scalar("curriculum/success_rate", check["success_rate"], steps)
+            moved_on = check["moved_on"]
+        return better, moved_on
+
+    def next_game():
+        """After a passed stage: the next game's env, critic, loss and optimizer. The actor
+        (13 inputs, 4 outputs, shared by the players) carries over whatever the team
+        sizes; the critic reads the whole state, 6 inputs a player of both teams, and
+        with ``--critic player`` has an output a learner player, so a game of other team
+        sizes gets a fresh critic: the old one's weights belong to other players' slots,
+        and its values to another game (its length, early ends and opponent), so at most
+        a first guess that GAE's targets would overwrite in a few updates, while a fresh
+        critic's values are near 0 and its first advantages about the discounted
+        returns, noisier but not misleading. Of the same sizes it is kept (as IPPO's,
+        which reads a player's 13 inputs, always is). Adam keeps the actor's moments."""
+        new_env = next_game_env(args, options, schedule, curriculum, steps, env)
+        critic = team_value
+        if (new_env.state_size, new_env.players_per_team) != (env.state_size, n):
+            critic = critic_module(args.critic, new_env.state_size, new_env.players_per_team,
+                                   args.hidden, args.whistle)  # fmt: skip
+        loss = make_loss(policy, critic, args.ent_coef, args.gamma, args.gae_lambda)
+        return new_env, critic, loss, carried_optimizer(loss, optim)
+
+    def commit(better: bool) -> None:
+        """The evaluation's models and the run's state (``rl/resume.py``): after a stage
+        change, of the next game, so a resume goes on with its critic."""
 
         def write(f) -> None:
             state = {"actor": actor_net.state_dict(), "critic": team_value.state_dict(),
@@ -359,6 +401,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
             schedule=resume.schedule_state(schedule), next_eval=next_eval,
             next_snapshot=next_snapshot, games_played=env.games_played,
             env_step_s=env.step_seconds, timings=timings,
+            curriculum=None if curriculum is None else curriculum.state(),
         )  # fmt: skip
 
     while steps < args.timesteps:
@@ -367,7 +410,13 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
             break
         if steps >= next_eval:
             next_eval += args.eval_every
-            evaluate()
+            better, moved_on = evaluate()
+            if moved_on:
+                env, team_value, loss_module, optim = next_game()
+                m, n = env.num_matches, env.players_per_team
+                obs = env.reset().reshape(m, n, -1)
+                state = env.states()
+            commit(better)
         # -- rollout: n_steps cycles of every match --------------------------------------
         t = time.perf_counter()
         # The rate of this rollout's update, from the run's progress before it.
@@ -457,7 +506,10 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
     training = timings["rollout_s"] + timings["update_s"]
     if warm_start is not None:
         warm_start |= {"anchor_until": args.warm_start_anchor, "anchor_steps": anchor.steps_done}
-    evaluate()
+    better, moved_on = evaluate()
+    if moved_on:  # passed with no budget left: a resume goes on with the next game
+        env, team_value, loss_module, optim = next_game()
+    commit(better)
     wall = time.perf_counter() - start
     save_model(actor_net, args.hidden, out / "model.pt")
     writer.close()
@@ -479,7 +531,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored) -
             "learning_rate": args.learning_rate, "lr_schedule": args.lr_schedule,
             "gamma": args.gamma,
             "gae_lambda": args.gae_lambda, "ent_coef": args.ent_coef, "hidden": args.hidden,
-            "clip_epsilon": 0.2, "max_grad_norm": 0.5, "state_size": state_size,
+            "clip_epsilon": 0.2, "max_grad_norm": 0.5, "state_size": env.state_size,
             "log_std_init": args.log_std_init, "target_kl": args.target_kl,
             "critic": args.critic, "whistle": args.whistle,
             "critic_inputs": team_value.inputs, "critic_outputs": team_value.net[-1].out_features,

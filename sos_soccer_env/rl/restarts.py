@@ -179,9 +179,10 @@ def _differences(stored: dict, given: dict) -> list[str]:
         found.append(f"--seed: stored {stored.get('seed')}, given {given['seed']}")
     # An option added since the attempts were stored had the value they ran with.
     old = stored.get("train", {})
+    keys = set(old) | set(given["train"])
     old = {**resume.added_later(old), **old} if old else old
     new = given["train"]
-    for key in sorted(set(old) | set(new)):
+    for key in sorted(keys):
         if old.get(key) != new.get(key):
             flag = "--" + key.replace("_", "-")
             found.append(f"{flag}: stored {old.get(key)!r}, given {new.get(key)!r}")

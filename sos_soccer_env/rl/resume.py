@@ -4,10 +4,11 @@ A run writes ``args.json`` (its arguments) when it starts, and after every evalu
 ``resume.json`` with the learner's file (``resume-<timesteps>.zip`` or ``.pt``: the
 weights and the optimizer's state), the timesteps, the training seconds spent, the
 evaluations' record and best score, the opponent schedule (stage, promotions, every
-opponent's record, the snapshots in ``pool/``) and when the next evaluation and
-snapshot are due. ``--resume DIR`` rebuilds the run from them and trains on to
-``--timesteps`` or ``--time-budget`` (counted over all sittings), so a crash or a
-Ctrl-C loses at most the training since the last evaluation. The games after a resume
+opponent's record, the snapshots in ``pool/``), the curriculum's stage and checks
+(``rl/curriculum.py``) and when the next evaluation and snapshot are due. ``--resume
+DIR`` rebuilds the run from them, in the game of the curriculum's stage it was at, and
+trains on to ``--timesteps`` or ``--time-budget`` (counted over all sittings), so a
+crash or a Ctrl-C loses at most the training since the last evaluation. The games after a resume
 are drawn afresh (new match seeds), so a resumed run is not bit-identical to an
 uninterrupted one; the curves and counts go on where they were.
 
@@ -39,9 +40,10 @@ MAY_CHANGE = ("time_budget", "timesteps", "no_progress", "verbose", "resume", "r
 def added_later(stored: dict[str, Any]) -> dict[str, Any]:
     """The options added after ``stored`` (a run's arguments) may have been written
     without them, at the values such a run had: the whistle a termination, MAPPO's
-    critic the team's."""
+    critic the team's, no curriculum."""
     return {"whistle": "termination", "scenario": None,
-            "critic": "team" if stored.get("algo") == "mappo" else "player"}  # fmt: skip
+            "critic": "team" if stored.get("algo") == "mappo" else "player",
+            "curriculum": None, "curriculum_success": 0.8, "curriculum_games": 20}  # fmt: skip
 
 
 def write_text_atomic(path: Path, text: str) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 
 from sos_soccer_env.console import install_hint, missing_modules
+from sos_soccer_env.rl import curriculum
 from sos_soccer_env.rl.learning_rate import SCHEDULES
 from sos_soccer_env.rl.rewards import REWARD_PRESETS
 
@@ -64,6 +65,12 @@ class DefaultsHelpFormatter(argparse.HelpFormatter):
         return text
 
 
+def comma_list(text: str) -> list[str]:
+    """A comma-separated option as its items (checked later, with the other options, so a
+    bad name is one line naming what is allowed)."""
+    return [item.strip() for item in text.split(",")]
+
+
 def add_train_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", choices=ALGOS, default="ippo", help="ippo (SB3) or mappo (TorchRL)")
     p.add_argument(
@@ -71,6 +78,21 @@ def add_train_arguments(p: argparse.ArgumentParser) -> None:
         help="train on an academy scenario (docs/academy.md): its game (team sizes, field, "
         "start, length, early ends; --max-cycles does not apply), its opponent as --opponent "
         "and as --eval-opponents unless given, --side both meaning its learner's side",
+    )  # fmt: skip
+    p.add_argument(
+        "--curriculum", type=comma_list, default=None, metavar="NAMES",
+        help="academy scenarios to train on before the run's own game, comma-separated, "
+        "easiest first (rl/curriculum.py): each against its bot, on its learner's side, "
+        "until a check after an evaluation succeeds in --curriculum-success of "
+        "--curriculum-games games",
+    )  # fmt: skip
+    p.add_argument(
+        "--curriculum-success", type=float, default=0.8, metavar="SHARE",
+        help="the share of a check's games, in (0, 1], that passes a curriculum stage",
+    )  # fmt: skip
+    p.add_argument(
+        "--curriculum-games", type=int, default=20, metavar="N",
+        help="games of a curriculum stage's check (1..=1000), after each evaluation",
     )  # fmt: skip
     p.add_argument(
         "--reward", choices=tuple(REWARD_PRESETS), default="scoring",
@@ -242,8 +264,9 @@ def ladder_specs(args) -> tuple[list[str], bool]:
 
 def check_train_args(args) -> str | None:
     """The first bad value among the train options, as a message (None: all good). A
-    ``--scenario`` fills in its opponent, evaluation opponents and learner side."""
-    error = apply_scenario(args)
+    ``--scenario`` fills in its opponent, evaluation opponents and learner side; with
+    ``--curriculum`` the scenario is the run's own game, played after the curriculum's."""
+    error = apply_scenario(args) or curriculum.check_args(args)
     if error:
         return error
     for name in _POSITIVE:
