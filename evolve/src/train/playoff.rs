@@ -22,7 +22,9 @@ use sos_soccer::GameResult;
 use super::config::TrainConfig;
 use super::error::TrainError;
 use super::report::err_line;
-use super::run_dir::{hall_of_fame, CHAMPION_FILE, HALL_OF_FAME_DIR, PLAYOFF_FILE};
+use super::run_dir::{
+    hall_of_fame, hall_of_fame_generation, CHAMPION_FILE, HALL_OF_FAME_DIR, PLAYOFF_FILE,
+};
 use crate::evaluate::{EvalError, Executor, GameSpec};
 use crate::files::atomic_write;
 use crate::genome::Genome;
@@ -100,7 +102,7 @@ pub(crate) fn play(
     let mut files = Vec::new();
     let mut teams = Vec::new();
     for (path, genome) in hall_of_fame(dir)? {
-        let Some(generation) = generation_of(&path) else {
+        let Some(generation) = hall_of_fame_generation(&file_name(&path)) else {
             continue;
         };
         // Only this run's champions of the generations it has done (a file
@@ -267,13 +269,4 @@ fn file_name(path: &Path) -> String {
     path.file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default()
-}
-
-/// `gen-NNNNNN.json` -> NNNNNN.
-fn generation_of(path: &Path) -> Option<u64> {
-    file_name(path)
-        .strip_prefix("gen-")?
-        .strip_suffix(".json")?
-        .parse()
-        .ok()
 }

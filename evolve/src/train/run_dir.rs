@@ -64,9 +64,18 @@ pub const TOURNAMENT_FILE: &str = "tournament.json";
 
 /// Whether `name` is a hall-of-fame file the trainer writes: `gen-NNNNNN.json`.
 pub fn is_hall_of_fame_file(name: &str) -> bool {
+    hall_of_fame_digits(name).is_some()
+}
+
+/// The generation of a hall-of-fame file's name (`gen-NNNNNN.json` -> NNNNNN).
+pub fn hall_of_fame_generation(name: &str) -> Option<u64> {
+    hall_of_fame_digits(name)?.parse().ok()
+}
+
+fn hall_of_fame_digits(name: &str) -> Option<&str> {
     name.strip_prefix("gen-")
         .and_then(|r| r.strip_suffix(".json"))
-        .is_some_and(|d| d.len() >= 6 && d.bytes().all(|b| b.is_ascii_digit()))
+        .filter(|d| d.len() >= 6 && d.bytes().all(|b| b.is_ascii_digit()))
 }
 
 /// Whether `name` (in the run directory, or in `hall_of_fame/` when
@@ -210,4 +219,31 @@ pub fn remove_trainer_files(dir: &Path) -> Result<(), TrainError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_hall_of_fame_name_is_gen_six_or_more_digits_and_gives_its_generation() {
+        assert_eq!(hall_of_fame_generation("gen-000120.json"), Some(120));
+        assert_eq!(hall_of_fame_generation("gen-1234567.json"), Some(1_234_567));
+        assert_eq!(hall_of_fame_file(120), "gen-000120.json");
+        for other in [
+            "gen-12.json",
+            "gen-0001x0.json",
+            "gen-+00120.json",
+            "gen-000120.json.tmp",
+            "champion.json",
+        ] {
+            assert!(
+                !is_hall_of_fame_file(other) && hall_of_fame_generation(other).is_none(),
+                "{other}"
+            );
+        }
+        // Written by the trainer, but past u64: a file of no generation.
+        let huge = format!("gen-{}.json", "9".repeat(25));
+        assert!(is_hall_of_fame_file(&huge) && hall_of_fame_generation(&huge).is_none());
+    }
 }
