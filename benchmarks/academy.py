@@ -14,8 +14,8 @@ training seeds with a 95% Student-t interval; a bot's with a 95% Wilson interval
 its games) and writes OUT/academy.json and OUT/academy.md.
 
 Each cell is kept in OUT/cells/ once played, and a cut training resumes from its
-checkpoint (both trainers count the time budget over sittings), so the table can be
-made in sittings: 8 scenarios x 3 learners x 3 seeds x 5 minutes is 6 hours.
+checkpoint with the rest of its time budget (both trainers count it over sittings), so
+the table can be made in sittings: 8 scenarios x 3 learners x 3 seeds x 5 minutes is 6 hours.
 `--quick` (the test's mode) trains for a few seconds on one scenario and seed.
 """
 
@@ -55,7 +55,9 @@ def train_command(learner: str, scenario: str, seed: int, run: Path, seconds: fl
     """The command that trains (or, once begun, resumes) one run for `seconds` of training."""
     if learner == "ga":
         if (run / "checkpoint.json").exists():
-            return [sos_evolve(), "train", "--resume", str(run), "--quiet"]
+            # The budget is the sitting's flag, counted over the run's sittings.
+            return [sos_evolve(), "train", "--resume", str(run), "--time-budget", str(seconds),
+                    "--threads", "2", "--quiet"]  # fmt: skip
         # Generations without end: the time budget stops it.
         return [sos_evolve(), "train", "--scenario", scenario, "--seed", str(seed),
                 "--generations", "100000000", "--time-budget", str(seconds),

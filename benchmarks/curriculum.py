@@ -71,15 +71,17 @@ def train(run: Path, flags: list[str], seed: int, generations: int) -> None:
 
 
 def stages(run: Path) -> tuple[int, int | None]:
-    """Scenarios passed, and the generation the run's own game began at (None: never)."""
+    """Scenarios passed (not left out of patience), and the generation the run's own game
+    began at (None: never)."""
     config = tomllib.loads((run / "config.toml").read_text())
     scenarios = len(config.get("curriculum", {}).get("scenarios", []))
-    passed, began = 0, None if scenarios else 0
+    passed, done, began = 0, 0, None if scenarios else 0
     with open(run / "log.jsonl") as log:
         for line in log:
             line = json.loads(line)
-            passed += bool(line.get("advanced"))
-            if line.get("advanced") and passed == scenarios:
+            done += bool(line.get("advanced"))
+            passed += bool(line.get("advanced")) and not line.get("out_of_patience")
+            if line.get("advanced") and done == scenarios:
                 began = line["generation"] + 1
     return passed, began
 

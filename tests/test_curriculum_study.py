@@ -40,7 +40,8 @@ def test_the_quick_mode_trains_each_arm_and_tables_its_held_out_games(tmp_path, 
         row = results[arm][seed]
         own_game = [line["generation"] for line in lines if "stage" not in line]
         assert row["full_game_from"] == (own_game[0] if own_game else None)
-        assert row["scenarios_passed"] == sum("advanced" in line for line in lines)
+        passed = [line for line in lines if "advanced" in line and "out_of_patience" not in line]
+        assert row["scenarios_passed"] == len(passed)
         if not wanted:
             assert row["full_game_from"] == 0
         for bot, record in row["evaluation"].items():

@@ -169,8 +169,10 @@ def test_a_resumed_curriculum_goes_on_at_its_stage_and_refuses_another(
     second = json.loads((out / "run.json").read_text())["curriculum"]
     assert second["checks"][: len(first["checks"])] == first["checks"]
     later = second["checks"][len(first["checks"]) :]
-    # (MAPPO's resumed run evaluates again at the timesteps it stopped at.)
-    assert later and later[0]["stage"] == at and later[0]["timesteps"] >= state["timesteps"]
+    # A resumed run's evaluation at the step count it stopped at is not checked again.
+    assert later and later[0]["stage"] == at and later[0]["timesteps"] > state["timesteps"]
+    steps = [c["timesteps"] for c in second["checks"]]
+    assert len(set(steps)) == len(steps)
     seeds = [c["first_seed"] for c in second["checks"]]
     assert len(set(seeds)) == len(seeds)  # the checks' seeds go on, none played twice
 
@@ -190,6 +192,8 @@ def test_a_resumed_curriculum_goes_on_at_its_stage_and_refuses_another(
         (["--curriculum", PENALTY, "--curriculum-games", "1001"], "got 1001"),
         (["--curriculum", PENALTY, "--warm-start", "chase"],
          "--warm-start does not go with --curriculum"),
+        (["--curriculum-games", "0"], "--curriculum-games must be an integer in 1..=1000"),
+        (["--curriculum-success", "2"], "--curriculum-success must be a share in (0, 1]"),
     ],
 )  # fmt: skip
 def test_bad_curriculum_options_are_one_line_and_write_nothing(tmp_path, capsys, flags,
@@ -299,3 +303,19 @@ def test_a_check_on_a_game_of_both_sides_alternates_them_on_seeds_of_its_own():
     assert curriculum.options()["scenario"] == "5v5-half" and curriculum.opponent() == "chase"
     curriculum.stage = 1  # the penalty's rules fix the learner home
     assert all(g[0] is learner for g in curriculum.check_games(learner, bot))
+
+
+def test_none_is_no_curriculum_and_a_step_count_is_checked_once():
+    from types import SimpleNamespace
+
+    from sos_soccer_env.rl.curriculum import Curriculum, check_args
+
+    args = SimpleNamespace(curriculum=["none"], curriculum_success=0.8, curriculum_games=20,
+                           warm_start=None)  # fmt: skip
+    assert check_args(args) is None and args.curriculum is None
+    curriculum = Curriculum([PENALTY], 0.5, 4, rewards={}, side="home")
+    assert curriculum.due(0)
+    curriculum.checks.append({"timesteps": 0, "moved_on": False})
+    assert not curriculum.due(0) and curriculum.due(2000)
+    curriculum.stage = 1  # passed: no more checks
+    assert not curriculum.due(4000)

@@ -143,6 +143,7 @@ fn help_is_complete_for_every_subcommand() {
                 "--curriculum",
                 "--curriculum-success",
                 "--curriculum-games",
+                "--curriculum-patience",
                 "restarts",
                 "strong",
                 "--address",
@@ -631,20 +632,20 @@ fn a_curriculum_is_reported_and_its_bad_settings_are_refused() {
     let d = out.to_str().unwrap();
     let o = sos_evolve(&[
         "train",
+        "--preset",
+        "chase",
         "--curriculum",
         "penalty-empty-goal,empty-goal",
         "--curriculum-success",
         "0.5",
         "--curriculum-games",
         "4",
-        "--opponents",
-        "still",
         "--population",
         "4",
-        "--hidden",
+        "--seed",
         "1",
         "--generations",
-        "3",
+        "4",
         "--benchmark-interval",
         "0",
         "--out",
@@ -661,8 +662,18 @@ fn a_curriculum_is_reported_and_its_bad_settings_are_refused() {
         .collect();
     let passed = lines.iter().filter(|l| l.get("advanced").is_some()).count();
     assert_eq!(lines[0]["stage"], "penalty-empty-goal");
+    // This seed's champion passes the penalty at generation 2 (2 of 4 checks, the
+    // bar exactly), and not yet the empty goal.
+    assert_eq!(passed, 1, "{log}");
+    assert_eq!(
+        (
+            lines[2]["stage_success"].as_f64(),
+            lines[3]["stage"].as_str()
+        ),
+        (Some(0.5), Some("empty-goal"))
+    );
     assert!(
-        stdout(&o).contains(&format!("curriculum: {passed} of 2 scenarios passed")),
+        stdout(&o).contains(&format!("curriculum: {passed} of 2 scenarios done")),
         "{}",
         stdout(&o)
     );

@@ -195,7 +195,7 @@ def make_callbacks(out: Path, schedule, evaluator, args, start: float, restored=
             better = score > evaluator.best
             if better:
                 evaluator.best = score
-            if curriculum is not None and not curriculum.done:
+            if curriculum is not None and curriculum.due(self.num_timesteps):
                 check = after_evaluation(curriculum, evaluator, learner, self.num_timesteps)
                 self.logger.record("curriculum/stage", check["stage"])
                 self.logger.record("curriculum/success_rate", check["success_rate"])

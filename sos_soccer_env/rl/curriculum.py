@@ -62,12 +62,9 @@ def scenarios_problem(names: list[str]) -> str | None:
 
 
 def check_args(args) -> str | None:
-    """The first bad curriculum option as a message (None: all good, or no curriculum)."""
-    if args.curriculum is None:
-        return None
-    problem = scenarios_problem(args.curriculum)
-    if problem:
-        return problem
+    """The first bad curriculum option as a message (None: all good). The bar and the
+    check's games are checked with or without a curriculum, as sos-evolve does;
+    ``--curriculum none`` is no curriculum."""
     success = float(args.curriculum_success)
     if not (math.isfinite(success) and 0.0 < success <= 1.0):
         return f"--curriculum-success must be a share in (0, 1], got {args.curriculum_success}"
@@ -76,6 +73,13 @@ def check_args(args) -> str | None:
             f"--curriculum-games must be an integer in 1..={MAX_CHECK_GAMES}, "
             f"got {args.curriculum_games}"
         )
+    if args.curriculum == ["none"]:
+        args.curriculum = None
+    if args.curriculum is None:
+        return None
+    problem = scenarios_problem(args.curriculum)
+    if problem:
+        return problem
     if args.warm_start:
         # Both decide where RL starts, and the warm start's anchor would pull the actor
         # towards the teacher's full games while a stage trains on another game.
@@ -113,6 +117,13 @@ class Curriculum:
     def done(self) -> bool:
         """Every scenario passed: the run plays its own game."""
         return self.stage >= len(self.scenarios)
+
+    def due(self, timesteps: int) -> bool:
+        """Whether an evaluation at ``timesteps`` is followed by a check: the curriculum
+        lasts, and this step count has none yet (a run's last evaluation, or a resumed
+        run's first, can come at the step count of the one before; a second check there
+        would be a second chance at the bar on other seeds)."""
+        return not self.done and not (self.checks and self.checks[-1]["timesteps"] == timesteps)
 
     @property
     def scenario(self) -> str | None:

@@ -357,7 +357,7 @@ def train_mappo(args, out: Path, options: dict, schedule, evaluator, restored,
         if better:
             evaluator.best = score
         moved_on = False
-        if curriculum is not None and not curriculum.done:
+        if curriculum is not None and curriculum.due(steps):
             check = after_evaluation(curriculum, evaluator, learner, steps)
             writer.add_scalar("curriculum/stage", check["stage"], steps)
             writer.add_scalar("curriculum/success_rate", check["success_rate"], steps)

@@ -61,14 +61,15 @@ fn config_of(a: &TrainArgs) -> Result<TrainConfig, String> {
     with_flags(base_config(a)?, a)
 }
 
-/// The config of `--resume DIR` with the flags given: the run's own
-/// (config.toml) under them, unless `--config` or `--preset` replaces it, so
-/// a refused change names the flag's option, not a default's.
+/// The config of `--resume DIR` with the flags given: the checkpoint's
+/// under them, unless `--config` or `--preset` replaces it, so a refused
+/// change names the flag's option, not a default's. Without a checkpoint
+/// that reads, the defaults under them (the resume then says what is wrong).
 fn resumed_config_of(dir: &std::path::Path, a: &TrainArgs) -> Result<TrainConfig, String> {
-    let own = dir.join(train::CONFIG_FILE);
-    if a.config.is_none() && a.preset.is_none() && own.is_file() {
-        let base = TrainConfig::from_toml_file(&own).map_err(|e| e.to_string())?;
-        return with_flags(base, a);
+    if a.config.is_none() && a.preset.is_none() {
+        if let Ok(loaded) = crate::train::checkpoint::load_checkpoint(dir) {
+            return with_flags(loaded.config().clone(), a);
+        }
     }
     config_of(a)
 }
@@ -318,7 +319,7 @@ pub(super) fn train(a: TrainArgs, hooks: &dyn CliHooks, program: &str) -> Result
     Ok(0)
 }
 
-/// "; 2 restarts; curriculum: 2 of 3 scenarios passed; ladder climbed to
+/// "; 2 restarts; curriculum: 2 of 3 scenarios done; ladder climbed to
 /// positional" (nothing without any of them).
 fn restarts_note(o: &TrainOutcome) -> String {
     let mut note = match o.restarts {
@@ -328,7 +329,7 @@ fn restarts_note(o: &TrainOutcome) -> String {
     };
     if o.scenarios > 0 {
         note += &format!(
-            "; curriculum: {} of {} scenarios passed",
+            "; curriculum: {} of {} scenarios done",
             o.scenarios_passed, o.scenarios
         );
     }

@@ -119,7 +119,7 @@ impl OpponentFile {
 /// A run's current start, for `ga.restart_after`: the generation it began at,
 /// whether one of its islands has beaten every opponent at a judging since,
 /// and how many starts came before it; the rungs of `opponents.ladder`
-/// climbed so far, and the curriculum's stage (scenarios passed).
+/// climbed so far, and the curriculum's stage (scenarios done with).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Attempt {
@@ -354,6 +354,11 @@ impl Loaded {
     }
 
     /// The run's config as it was saved, and the state to go on from.
+    /// The config the run was started with.
+    pub(crate) fn config(&self) -> &TrainConfig {
+        &self.checkpoint.config
+    }
+
     pub(crate) fn into_run(self) -> (TrainConfig, RunState) {
         let cp = self.checkpoint;
         let state = RunState {
@@ -614,8 +619,13 @@ fn parse_checkpoint(
             ),
         });
     }
-    // A champion is kept from the first judging on, and only then.
-    let judged = cp.next_generation >= cp.config.ga.recolonize_interval.max(1);
+    // A champion is kept from the first judging of the run's own game on, and
+    // only then: with a curriculum that game begins at the start (`attempt.start`)
+    // once every scenario is passed, and a restart comes only after such a judging.
+    let interval = cp.config.ga.recolonize_interval.max(1);
+    let own_game = cp.attempt.stage as usize >= cp.config.curriculum.scenarios.len();
+    let judged = cp.attempt.restarts > 0
+        || (own_game && cp.next_generation >= (cp.attempt.start + 1).div_ceil(interval) * interval);
     let kept_right = match cp.kept_rungs {
         None => !(cp.config.ga.keep_best && judged),
         Some(rungs) => {
@@ -630,8 +640,9 @@ fn parse_checkpoint(
             path: path.clone(),
             message: format!(
                 "damaged checkpoint: `kept_rungs` is {} at next_generation {} (with ga.keep_best \
-                 it is set from the first judging on, at most the ladder's {} rungs, and at \
-                 most the rungs climbed unless the run restarted; without it, absent)",
+                 it is set from the first judging of the run's own game on, at most the \
+                 ladder's {} rungs, and at most the rungs climbed unless the run restarted; \
+                 without it, absent)",
                 cp.kept_rungs
                     .map_or_else(|| "absent".to_string(), |r| r.to_string()),
                 cp.next_generation,

@@ -265,6 +265,25 @@ fn a_restart_starts_again_at_the_first_scenario_and_its_clock_starts_on_the_runs
         "{restarts} restarts, {starts_on_own_game}"
     );
     assert_eq!(outcome.restarts, restarts);
+    // Cut where a start passes the curriculum after a restart: that start at the own
+    // game, not yet played, is no restart of its own (a restart on the last
+    // generation would be one not counted).
+    let passed_last = (0..lines.len())
+        .rev()
+        .find(|&g| lines[g].get("advanced").is_some())
+        .unwrap();
+    let before = lines[..passed_last]
+        .iter()
+        .filter(|l| l.get("restarted").is_some())
+        .count() as u64;
+    assert!(before > 0);
+    let cut = TrainConfig {
+        generations: passed_last as u64 + 1,
+        out_dir: tmp("curriculum-restarts-cut"),
+        ..c.clone()
+    };
+    let short = train(cut, RunOptions::default()).unwrap();
+    assert_eq!((short.restarts, short.scenarios_passed), (before, 1));
     // With patience, every start's first stage lasts that long: a restart's clock
     // for it begins with the start.
     let mut patient = c.clone();
@@ -330,4 +349,57 @@ fn with_patience_a_stage_that_is_not_passed_is_left_after_that_many_generations(
     };
     let resumed = stopped_then_resumed(&part, 6);
     assert_eq!(log_without_timings(&resumed.log_path()), lines);
+}
+
+#[test]
+fn keep_best_keeps_champions_of_the_own_game_and_its_checkpoints_read_back() {
+    let mut c = small("curriculum-keep-best");
+    c.generations = 30;
+    // Seed 11 passes the scenario at generation 9.
+    c.seed = 11;
+    c.checkpoint_interval = 1;
+    c.curriculum.scenarios = vec![EASY.into()];
+    c.curriculum.success = 0.3;
+    c.ga = crate::ga::GaConfig {
+        islands: 2,
+        recolonize_interval: 2,
+        keep_best: true,
+        ..Default::default()
+    };
+    // Every checkpoint is read back whole: none is taken for damaged.
+    let warnings = std::sync::Mutex::new(Vec::new());
+    let collect = || RunOptions {
+        warnings: super::Warnings::Collect(&warnings),
+        ..Default::default()
+    };
+    let whole = train(c.clone(), collect()).unwrap();
+    let lines = log_without_timings(&whole.log_path());
+    let entered = lines
+        .iter()
+        .position(|l| l.get("stage").is_none())
+        .expect("own game");
+    assert!(entered > 1, "a stage of {entered} generations");
+    // Kept only at judgings of the own game: the first of them keeps.
+    let kept: Vec<usize> = (0..lines.len())
+        .filter(|&g| lines[g].get("kept").is_some())
+        .collect();
+    let first_judging = (entered..).find(|g| (g + 1) % 2 == 0).unwrap();
+    assert_eq!(kept.first(), Some(&first_judging), "{kept:?}");
+    assert_eq!(whole.kept_from, Some(*kept.last().unwrap() as u64));
+    // A stop in the stage, and one in the own game before its first judging.
+    for at in [entered as u64 - 1, entered as u64 + 1] {
+        let part = TrainConfig {
+            out_dir: tmp(&format!("curriculum-keep-best-{at}")),
+            ..c.clone()
+        };
+        let stop = RunOptions {
+            stop_after: Some(at),
+            ..collect()
+        };
+        assert!(train(part.clone(), stop).unwrap().stopped);
+        let resumed = resume(&part.out_dir, &ResumeOverrides::default(), None, collect()).unwrap();
+        assert_eq!(bits(&resumed.champion), bits(&whole.champion));
+        assert_eq!(log_without_timings(&resumed.log_path()), lines);
+    }
+    assert_eq!(warnings.into_inner().unwrap(), Vec::<String>::new());
 }

@@ -56,8 +56,8 @@ pub struct TrainOutcome {
     pub restarts: u64,
     /// The bots of `opponents.ladder` the current start has climbed to.
     pub climbed: Vec<sos_soccer::BotKind>,
-    /// The scenarios of `curriculum.scenarios` the current start has passed,
-    /// of `scenarios`.
+    /// The scenarios of `curriculum.scenarios` the current start is done with
+    /// (passed, or left by `curriculum.patience`), of `scenarios`.
     pub scenarios_passed: usize,
     pub scenarios: usize,
 }
@@ -950,9 +950,14 @@ fn run(
         champion,
         games_total: state.games_total,
         wall_s: wall(&start, state.wall_before),
-        // A restart decided on the last generation bred a start that never ran.
+        // A restart decided on the last generation bred a start that never ran
+        // (a start at the run's own game after the curriculum is no restart).
         restarts: state.attempt.restarts
-            - u64::from(state.attempt.restarts > 0 && state.attempt.start >= state.next_generation),
+            - u64::from(
+                state.attempt.restarts > 0
+                    && state.attempt.start >= state.next_generation
+                    && (stages.is_empty() || (state.attempt.stage as usize) < stages.len()),
+            ),
         climbed: config.opponents.ladder
             [..(state.attempt.rungs as usize).min(config.opponents.ladder.len())]
             .to_vec(),
