@@ -53,13 +53,14 @@ BOTS = ["chase", "still", "positional"]
 FIRST_EVAL_SEED = 50_000
 
 
-def sos_evolve() -> str:
+def sos_evolve(script: str = "benchmarks/ablation.py") -> str:
+    """$SOS_EVOLVE, else the one beside this Python, else the one on PATH; else `script`
+    (the benchmark asking) exits saying how to get one."""
     beside_python = str(Path(sys.executable).parent)
     found = os.environ.get("SOS_EVOLVE") or shutil.which("sos-evolve", path=beside_python)
     found = found or shutil.which("sos-evolve")
     if not found:
-        sys.exit("benchmarks/ablation.py: no sos-evolve: run the README's first command, "
-                 "or set SOS_EVOLVE")  # fmt: skip
+        sys.exit(f"{script}: no sos-evolve: run the README's first command, or set SOS_EVOLVE")
     return found
 
 

@@ -22,10 +22,10 @@ the table can be made in sittings: 8 scenarios x 3 learners x 3 seeds x 5 minute
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import math
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -34,20 +34,18 @@ from sos_soccer_env.envs.config import get_scenario, scenario_names
 from sos_soccer_env.study.evolved_vs_rl import t_interval
 from sos_soccer_env.study.league import load_team, play_games
 
+# The installed trainer is found as benchmarks/ablation.py finds it.
+_spec = importlib.util.spec_from_file_location("ablation", Path(__file__).parent / "ablation.py")
+ablation = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(ablation)
+
 LEARNERS = ("ga", "mappo", "ippo")
 SCRIPTED = ("chase", "positional")
 FIRST_EVAL_SEED = 50_000
 
 
 def sos_evolve() -> str:
-    """$SOS_EVOLVE, else the one beside this Python, else the one on PATH."""
-    beside_python = str(Path(sys.executable).parent)
-    found = os.environ.get("SOS_EVOLVE") or shutil.which("sos-evolve", path=beside_python)
-    found = found or shutil.which("sos-evolve")
-    if not found:
-        sys.exit("benchmarks/academy.py: no sos-evolve: run the README's first command, "
-                 "or set SOS_EVOLVE")  # fmt: skip
-    return found
+    return ablation.sos_evolve("benchmarks/academy.py")
 
 
 def train_command(learner: str, scenario: str, seed: int, run: Path, seconds: float,

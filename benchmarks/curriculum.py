@@ -60,11 +60,11 @@ def train(run: Path, flags: list[str], seed: int, generations: int) -> None:
     """Trains one run, resumes it if a sitting was cut, or reuses it if it is finished."""
     if finished(run):
         return
+    trainer = ablation.sos_evolve("benchmarks/curriculum.py")
     if (run / "checkpoint.json").exists():
-        command = [ablation.sos_evolve(), "train", "--resume", str(run), "--threads", "1",
-                   "--quiet"]  # fmt: skip
+        command = [trainer, "train", "--resume", str(run), "--threads", "1", "--quiet"]
     else:
-        command = [ablation.sos_evolve(), "train", *PRESET, "--generations", str(generations),
+        command = [trainer, "train", *PRESET, "--generations", str(generations),
                    *flags, "--seed", str(seed), "--out", str(run), "--force", "--threads", "1",
                    "--quiet"]  # fmt: skip
     subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
