@@ -55,6 +55,27 @@ fn small(name: &str) -> TrainConfig {
     }
 }
 
+/// `small` with one stage of the easiest scenario (passed once 2 of 6 check games succeed),
+/// on two islands judged every 2 generations, with `ga`'s other settings.
+fn one_stage_on_two_islands(
+    name: &str,
+    seed: u64,
+    generations: u64,
+    ga: crate::ga::GaConfig,
+) -> TrainConfig {
+    let mut c = small(name);
+    c.seed = seed;
+    c.generations = generations;
+    c.curriculum.scenarios = vec![EASY.into()];
+    c.curriculum.success = 0.3;
+    c.ga = crate::ga::GaConfig {
+        islands: 2,
+        recolonize_interval: 2,
+        ..ga
+    };
+    c
+}
+
 /// The check of generation `g` played again one game at a time: the share
 /// of games the champion led on goals, on the scenario's learner side.
 fn check_again(c: &TrainConfig, scenario: &str, champion: &Genome, g: u64) -> f64 {
@@ -219,21 +240,14 @@ fn a_curriculum_run_is_the_same_on_one_thread_and_resumed_inside_a_stage() {
 
 #[test]
 fn a_restart_starts_again_at_the_first_scenario_and_its_clock_starts_on_the_runs_own_game() {
-    let mut c = small("curriculum-restarts");
-    c.generations = 40;
-    // Seed 3 passes the scenario 4 times in 40 generations.
-    c.seed = 3;
-    c.curriculum.scenarios = vec![EASY.into()];
-    c.curriculum.success = 0.3;
-    // Two islands judged every 2 generations; never found (margin 1e5), so a
-    // start on the own game is restarted 4 generations into it.
-    c.ga = crate::ga::GaConfig {
-        islands: 2,
-        recolonize_interval: 2,
+    // Seed 3 passes the scenario 4 times in 40 generations. Never found (margin
+    // 1e5), a start on the own game is restarted 4 generations into it.
+    let ga = crate::ga::GaConfig {
         restart_after: 4,
         restart_margin: 1e5,
         ..Default::default()
     };
+    let c = one_stage_on_two_islands("curriculum-restarts", 3, 40, ga);
     let outcome = train(c.clone(), RunOptions::default()).unwrap();
     let lines = log_without_timings(&outcome.log_path());
     let (mut entered, mut starts_on_own_game, mut restarts) = (None, 0, 0);
@@ -353,19 +367,13 @@ fn with_patience_a_stage_that_is_not_passed_is_left_after_that_many_generations(
 
 #[test]
 fn keep_best_keeps_champions_of_the_own_game_and_its_checkpoints_read_back() {
-    let mut c = small("curriculum-keep-best");
-    c.generations = 30;
     // Seed 11 passes the scenario at generation 9.
-    c.seed = 11;
-    c.checkpoint_interval = 1;
-    c.curriculum.scenarios = vec![EASY.into()];
-    c.curriculum.success = 0.3;
-    c.ga = crate::ga::GaConfig {
-        islands: 2,
-        recolonize_interval: 2,
+    let ga = crate::ga::GaConfig {
         keep_best: true,
         ..Default::default()
     };
+    let mut c = one_stage_on_two_islands("curriculum-keep-best", 11, 30, ga);
+    c.checkpoint_interval = 1;
     // Every checkpoint is read back whole: none is taken for damaged.
     let warnings = std::sync::Mutex::new(Vec::new());
     let collect = || RunOptions {
