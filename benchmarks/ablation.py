@@ -198,6 +198,21 @@ def table(results: dict) -> str:
     return "\n".join(lines)
 
 
+def progress(name: str, seed: int, evaluation: dict, start: float) -> str:
+    """A row's line as it is played: its wins against chase and goals against still."""
+    chase = evaluation["chase"]
+    return (f"{name}, seed {seed}: {chase['wins']} of {chase['games']} against chase, "
+            f"{evaluation['still']['goals_for']} goals against still "
+            f"({time.perf_counter() - start:.0f} s)")  # fmt: skip
+
+
+def write_results(out: Path, stem: str, results: dict, markdown: str) -> None:
+    """OUT/STEM.json (every run's record) and OUT/STEM.md (the table), and the table."""
+    (out / f"{stem}.json").write_text(json.dumps(results, indent=1))
+    (out / f"{stem}.md").write_text(markdown + "\n")
+    print(markdown)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("runs/ablation"))
@@ -225,14 +240,8 @@ def main(argv: list[str] | None = None) -> int:
             evaluation = evaluate(run / "champion.json", eval_seeds)
             results[name][seed] = {"run": run.name, "flags": flags, "cpu_s": round(cpu, 1),
                                    "evaluation": evaluation}  # fmt: skip
-            chase = evaluation["chase"]
-            print(f"{name}, seed {seed}: {chase['wins']} of {chase['games']} against chase, "
-                  f"{evaluation['still']['goals_for']} goals against still "
-                  f"({time.perf_counter() - start:.0f} s)", flush=True)  # fmt: skip
-    markdown = table(results)
-    (args.out / "ablation.json").write_text(json.dumps(results, indent=1))
-    (args.out / "ablation.md").write_text(markdown + "\n")
-    print(markdown)
+            print(progress(name, seed, evaluation, start), flush=True)
+    write_results(args.out, "ablation", results, table(results))
     return 0
 
 

@@ -125,14 +125,8 @@ def main(argv: list[str] | None = None) -> int:
             passed, began = stages(run)
             results[arm][seed] = {"run": run.name, "flags": flags, "scenarios_passed": passed,
                                   "full_game_from": began, "evaluation": evaluation}  # fmt: skip
-            chase = evaluation["chase"]
-            print(f"{name}, seed {seed}: {chase['wins']} of {chase['games']} against chase, "
-                  f"{evaluation['still']['goals_for']} goals against still "
-                  f"({time.perf_counter() - start:.0f} s)", flush=True)  # fmt: skip
-    markdown = table(results)
-    (args.out / "curriculum.json").write_text(json.dumps(results, indent=1))
-    (args.out / "curriculum.md").write_text(markdown + "\n")
-    print(markdown)
+            print(ablation.progress(name, seed, evaluation, start), flush=True)
+    ablation.write_results(args.out, "curriculum", results, table(results))
     return 0
 
 
